@@ -1,0 +1,1 @@
+"""Test automation: the cycle-following driver."""

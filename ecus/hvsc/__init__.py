@@ -1,0 +1,1 @@
+"""Supervisory control strategies (the device under test)."""

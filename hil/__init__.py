@@ -1,0 +1,7 @@
+"""powertrain-hil: the bench (network, buses, clocks, runtimes, traces, results, CLI).
+
+`hil` knows nothing of engines; what runs on the bench lives in `ecus` and is
+found through the entry-point group ``powertrain_hil.vehicles``.
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,5 @@
+"""Buses the bench runs on. Every one is a ``can.BusABC``."""
+
+from hil.buses.lockstep import LockstepBus, LockstepChannel
+
+__all__ = ["LockstepBus", "LockstepChannel"]

@@ -1,0 +1,118 @@
+"""The in-process lockstep bus: a ``can.BusABC`` whose channel belongs to a run.
+
+Frames sent during tick k wait in the channel until the runtime calls
+:meth:`LockstepChannel.deliver` at the start of tick k+1, so a receiver never
+sees a frame in the tick it was sent, like a real bus. Each endpoint states
+the identifiers it accepts (its acceptance filter); a sender does not
+receive its own frames. No module globals: two runs never share a channel.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Iterable
+
+import can
+
+from hil.clock import Clock
+
+Listener = Callable[[can.Message], None]
+
+
+class LockstepChannel:
+    """One virtual CAN segment: its endpoints, its pending frames and its taps."""
+
+    def __init__(self, clock: Clock, name: str = "can0") -> None:
+        self.clock = clock
+        self.name = name
+        self._pending: list[tuple[LockstepBus, can.Message]] = []
+        self._routes: dict[int, list[tuple[LockstepBus, deque]]] = {}
+        self._promiscuous: list[tuple[LockstepBus, deque]] = []
+        self._taps: list[Listener] = []
+        self.frames = 0
+
+    def connect(self, name: str, rx_ids: Iterable[int] | None = None) -> LockstepBus:
+        """A new endpoint; ``rx_ids=None`` receives every frame."""
+        return LockstepBus(self, name, rx_ids)
+
+    def _attach(self, bus: LockstepBus, queue: deque, rx_ids: Iterable[int] | None) -> None:
+        if rx_ids is None:
+            self._promiscuous.append((bus, queue))
+            for routes in self._routes.values():
+                routes.append((bus, queue))
+        else:
+            for frame_id in rx_ids:
+                self._routes.setdefault(frame_id, list(self._promiscuous)).append((bus, queue))
+
+    def _detach(self, bus: LockstepBus) -> None:
+        self._promiscuous = [r for r in self._promiscuous if r[0] is not bus]
+        for frame_id, routes in self._routes.items():
+            self._routes[frame_id] = [r for r in routes if r[0] is not bus]
+
+    def add_tap(self, listener: Listener) -> None:
+        """Call ``listener(msg)`` for every frame, in bus order, when it is delivered."""
+        self._taps.append(listener)
+
+    def _submit(self, sender: LockstepBus, msg: can.Message) -> None:
+        self._pending.append((sender, msg))
+
+    def deliver(self) -> int:
+        """Hand the frames sent since the last call to their receivers; returns their number."""
+        pending, self._pending = self._pending, []
+        routes, promiscuous, taps = self._routes, self._promiscuous, self._taps
+        for sender, msg in pending:
+            for receiver, queue in routes.get(msg.arbitration_id, promiscuous):
+                if receiver is not sender:
+                    queue.append(msg)
+            for tap in taps:
+                tap(msg)
+        self.frames += len(pending)
+        return len(pending)
+
+
+class LockstepBus(can.BusABC):
+    """One node's connection to a :class:`LockstepChannel`."""
+
+    def __init__(self, channel: LockstepChannel, name: str = "node",
+                 rx_ids: Iterable[int] | None = None, **kwargs) -> None:
+        self._lockstep = channel
+        self._queue: deque[can.Message] = deque()
+        self.channel_info = f"lockstep {channel.name} ({name})"
+        self._clock = channel.clock
+        self._channel_name = channel.name
+        channel._attach(self, self._queue, rx_ids)
+        super().__init__(channel=channel.name, **kwargs)
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        """Queue ``msg`` for the next tick, stamped with the channel's clock.
+
+        The message object is handed over, not copied: do not change it after sending.
+        """
+        msg.timestamp = self._clock.now_ns() / 1e9
+        msg.channel = self._channel_name
+        self._lockstep._submit(self, msg)
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        queue = self._queue
+        return (queue.popleft() if queue else None), False
+
+    def drain(self) -> list[can.Message]:
+        """Take every frame waiting for this endpoint at once (the runtime's fast path).
+
+        Same frames, same order as calling ``recv(0)`` until it returns None;
+        software filters set with ``set_filters`` apply.
+        """
+        queue = self._queue
+        if not queue:
+            return []
+        frames = list(queue)
+        queue.clear()
+        if self._filters is not None:
+            frames = [m for m in frames if self._matches_filters(m)]
+        return frames
+
+    def shutdown(self) -> None:
+        if self._is_shutdown:
+            return
+        self._lockstep._detach(self)
+        super().shutdown()

@@ -1,0 +1,36 @@
+"""Where time comes from. Frames are stamped by the clock; ECUs receive ``t_s``."""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol
+
+
+class Clock(Protocol):
+    def now_ns(self) -> int:
+        """Current time in integer nanoseconds since the run started."""
+
+
+class VirtualClock:
+    """Integer-nanosecond clock moved only by the lockstep runtime."""
+
+    def __init__(self) -> None:
+        self._now_ns = 0
+
+    def now_ns(self) -> int:
+        return self._now_ns
+
+    def set_ns(self, t_ns: int) -> None:
+        if t_ns < self._now_ns:
+            raise ValueError("virtual time cannot go backwards")
+        self._now_ns = t_ns
+
+
+class WallClock:
+    """Monotonic wall time since construction (``time.perf_counter_ns``)."""
+
+    def __init__(self) -> None:
+        self._t0_ns = time.perf_counter_ns()
+
+    def now_ns(self) -> int:
+        return time.perf_counter_ns() - self._t0_ns

@@ -1,0 +1,99 @@
+"""Drive cycles: CSV files ``time_s,speed_mps[,grade]``, validated on load."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hil.errors import CycleError
+from hil.paths import CYCLES_DIR
+
+REQUIRED = ("time_s", "speed_mps")
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """A speed trace: time (s), speed (m/s) and grade (fraction) per sample."""
+
+    name: str
+    time_s: np.ndarray
+    speed_m_per_s: np.ndarray
+    grade: np.ndarray
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.time_s[-1] - self.time_s[0])
+
+
+def cycle_names(directory: Path = CYCLES_DIR) -> list[str]:
+    """The cycles shipped in ``cycles/``."""
+    return sorted(p.stem for p in directory.glob("*.csv"))
+
+
+def resolve_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Path:
+    """A shipped cycle by name, or a CSV path."""
+    if name_or_path.endswith(".csv") or "/" in name_or_path:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise CycleError(f"{path}: cycle file not found")
+        return path
+    path = directory / f"{name_or_path}.csv"
+    if not path.is_file():
+        raise CycleError(f"unknown cycle {name_or_path!r}: expected one of {', '.join(cycle_names(directory))} "
+                         f"or a path to a .csv file")
+    return path
+
+
+def _parse_rows(path: Path) -> tuple[list[str], list[tuple[int, list[float]]]]:
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CycleError(f"{path}: cannot read cycle: {exc}") from None
+    reader = csv.reader(line for line in text.splitlines() if line.strip())
+    header = next(reader, None)
+    if header is None:
+        raise CycleError(f"{path}: empty cycle file (expected a header {','.join(REQUIRED)},grade)")
+    header = [h.strip() for h in header]
+    missing = [c for c in REQUIRED if c not in header]
+    if missing:
+        raise CycleError(f"{path}: missing column(s) {', '.join(missing)} (header is {','.join(header)})")
+    rows = []
+    for lineno, row in enumerate(reader, start=2):
+        if len(row) != len(header):
+            raise CycleError(f"{path}, line {lineno}: {len(row)} fields, expected {len(header)}")
+        try:
+            values = [float(x) for x in row]
+        except ValueError:
+            raise CycleError(f"{path}, line {lineno}: non-numeric value in {','.join(row)!r}") from None
+        if not all(math.isfinite(v) for v in values):
+            raise CycleError(f"{path}, line {lineno}: value is not finite")
+        rows.append((lineno, values))
+    return header, rows
+
+
+def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
+    """Load and check a cycle: at least two samples, time strictly increasing, speed >= 0."""
+    path = resolve_cycle(name_or_path, directory)
+    header, rows = _parse_rows(path)
+    if len(rows) < 2:
+        raise CycleError(f"{path}: a cycle needs at least two samples, found {len(rows)}")
+    col = {name: header.index(name) for name in header}
+    t_prev = -math.inf
+    for lineno, values in rows:
+        t, v = values[col["time_s"]], values[col["speed_mps"]]
+        if t <= t_prev:
+            raise CycleError(f"{path}, line {lineno}: time_s {t:g} is not greater than the previous {t_prev:g}")
+        if v < 0:
+            raise CycleError(f"{path}, line {lineno}: negative speed_mps {v:g}")
+        t_prev = t
+    data = np.array([values for _, values in rows])
+    grade = data[:, col["grade"]] if "grade" in col else np.zeros(len(rows))
+    if np.any(np.abs(grade) > 1):
+        raise CycleError(f"{path}: grade is a fraction; |grade| > 1 found")
+    name = path.stem if path.parent.resolve() == directory.resolve() else str(path)
+    time_s = data[:, col["time_s"]]
+    return Cycle(name, time_s - time_s[0], data[:, col["speed_mps"]], grade)

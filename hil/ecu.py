@@ -1,0 +1,124 @@
+"""The ECU contract and the host that connects one ECU to a bus.
+
+An ECU is a DBC node with a period and ``step(t_s, rx) -> tx`` in physical
+signal values: ``rx`` maps each message it receives to its latest accepted
+values (DBC start values until the first frame), ``tx`` maps messages it
+sends to their values. The host does the rest: it packs, counts, CRCs and
+sends the due messages, and receives, checks and decodes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import can
+
+from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
+from hil.network import Network
+from hil.schedule import every_ticks, to_ns
+
+Signals = Mapping[str, float]
+Connect = Callable[[str, frozenset[int]], can.BusABC]
+
+
+@runtime_checkable
+class Ecu(Protocol):
+    node: str
+    period_s: float
+    #: messages sent, with the signals set; messages received, with the signals read
+    tx: Mapping[str, tuple[str, ...]]
+    rx: Mapping[str, tuple[str, ...]]
+
+    def step(self, t_s: float, rx: Mapping[str, Signals]) -> Mapping[str, Signals]: ...
+
+
+@dataclass
+class RxStats:
+    """What one receiver saw: accepted frames and the reasons for the rest."""
+
+    accepted: int = 0
+    crc_errors: int = 0
+    length_errors: int = 0
+    stale_counter: int = 0
+    counter_gaps: int = 0  # frames missing between two accepted counters
+
+    @property
+    def rejected(self) -> int:
+        return self.crc_errors + self.length_errors + self.stale_counter
+
+
+@dataclass
+class _TxSlot:
+    name: str
+    frame_id: int
+    extended: bool
+    every: int
+    encode: object
+    values: dict = field(default_factory=dict)
+    counter: int = 0
+
+
+class EcuHost:
+    """One ECU on one bus endpoint, stepped by a runtime on a tick grid."""
+
+    def __init__(self, ecu: Ecu, network: Network, connect: Connect, tick_ns: int) -> None:
+        """``connect(node, rx_ids)`` opens the node's bus with its acceptance filter."""
+        network.require(ecu.node, ecu.tx, ecu.rx)
+        self.ecu = ecu
+        self.node = ecu.node
+        self.every = every_ticks(to_ns(ecu.period_s), tick_ns)
+        self.stats = RxStats()
+        self.rx_state: dict[str, dict[str, float]] = {}
+        self._rx: dict[int, tuple] = {}
+        for name in ecu.rx:
+            msg = network.message(name)
+            state = dict(msg.start_values)
+            self.rx_state[name] = state
+            self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None])
+        self._tx = [
+            _TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns), m.codec.encode)
+            for m in (network.message(n) for n in ecu.tx)]
+        self.rx_ids = frozenset(self._rx)
+        self.bus = connect(self.node, self.rx_ids)
+
+    def receive(self, frames) -> None:
+        """Check and decode frames; accepted values update ``rx_state``."""
+        stats = self.stats
+        rx = self._rx
+        for msg in frames:
+            entry = rx.get(msg.arbitration_id)
+            if entry is None:
+                continue
+            decode, state, scratch, last = entry
+            counter = decode(msg.data, scratch)
+            if counter < 0:
+                if counter == CRC_MISMATCH:
+                    stats.crc_errors += 1
+                elif counter == BAD_LENGTH:
+                    stats.length_errors += 1
+                continue
+            previous = last[0]
+            if counter != NO_COUNTER and previous is not None:
+                if counter == previous:
+                    stats.stale_counter += 1
+                    continue
+                stats.counter_gaps += (counter - previous - 1) % 16
+            last[0] = counter
+            state.update(scratch)
+            stats.accepted += 1
+
+    def step(self, tick: int, t_s: float) -> None:
+        """Run the ECU's task and send what is due at this tick."""
+        out = self.ecu.step(t_s, self.rx_state)
+        send = self.bus.send
+        for slot in self._tx:
+            values = out.get(slot.name)
+            if values is not None:
+                slot.values = values
+            if tick % slot.every == 0:
+                data = slot.encode(slot.values, slot.counter)
+                slot.counter = (slot.counter + 1) & 15
+                send(can.Message(arbitration_id=slot.frame_id, is_extended_id=slot.extended,
+                                 data=data, check=False))

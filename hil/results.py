@@ -1,0 +1,49 @@
+"""Run results: the columnar history of a run and the results contract."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+class History:
+    """Columns ``"NODE.key"`` of ECU snapshots, appended every ``save_interval`` ticks."""
+
+    def __init__(self, save_interval: int = 1) -> None:
+        if save_interval < 1:
+            raise ValueError("save_interval must be >= 1")
+        self.save_interval = save_interval
+        self._columns: dict[str, list[float]] = {"t_s": []}
+
+    def record(self, t_s: float, snapshots: dict[str, dict[str, float]]) -> None:
+        cols = self._columns
+        cols["t_s"].append(t_s)
+        for node, snap in snapshots.items():
+            for key, value in snap.items():
+                col = cols.get(f"{node}.{key}")
+                if col is None:
+                    col = cols[f"{node}.{key}"] = []
+                col.append(value)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The columns as arrays, built once at the end."""
+        return {k: np.asarray(v, dtype=float) for k, v in self._columns.items()}
+
+
+@dataclass
+class RunResult:
+    """What ``hil run --json`` prints (DESIGN.md, results contract)."""
+
+    vehicle: str
+    cycle: str
+    mode: str
+    metrics: dict[str, Any]
+    trace_misses: int
+    timing: dict[str, Any]
+    history: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,
+                "metrics": self.metrics, "trace_misses": self.trace_misses, "timing": self.timing}

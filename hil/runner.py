@@ -1,0 +1,51 @@
+"""Run one vehicle over one cycle on the lockstep bench and collect the results."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from contextlib import ExitStack
+from pathlib import Path
+
+from hil.bench_node import BenchEcu
+from hil.cycles import Cycle, load_cycle
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from hil.results import RunResult
+from hil.runtime.lockstep import LockstepRun
+from hil.traces import open_writer
+from hil.vehicles import Vehicle
+
+
+def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
+                 progress: Callable[[float], None] | None = None) -> RunResult:
+    """One lockstep run; every frame goes over the bus and into each log."""
+    ecus = list(vehicle.build_ecus(cycle))
+    if "BENCH_Control" in network.by_name:
+        ecus.append(BenchEcu(cycle.name))
+    run = LockstepRun(network, ecus)
+    with ExitStack() as stack:
+        for path in logs:
+            run.add_listener(stack.enter_context(open_writer(path)))
+        history = run.run(cycle.duration_s, progress)
+    run.close()
+    arrays = history.arrays()
+    metrics, misses = vehicle.metrics(arrays, cycle)
+    return RunResult(vehicle.name, cycle.name, "lockstep", metrics, misses, run.timing(), arrays)
+
+
+class Bench:
+    """What a vehicle's table procedure may ask of the bench: cycles and runs."""
+
+    def __init__(self, vehicle: Vehicle, network: Network | None = None,
+                 progress_factory: Callable[[str, float], Callable[[float], None] | None] | None = None) -> None:
+        self.vehicle = vehicle
+        self.network = network or Network.from_file(DBC_DEFAULT)
+        self._progress = progress_factory or (lambda label, total: None)
+
+    def cycle(self, name: str) -> Cycle:
+        return load_cycle(name)
+
+    def run(self, cycle: str | Cycle, vehicle: Vehicle | None = None) -> RunResult:
+        cycle = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)
+        progress = self._progress(f"{(vehicle or self.vehicle).name} {cycle.name}", cycle.duration_s)
+        return run_lockstep(vehicle or self.vehicle, cycle, self.network, progress=progress)

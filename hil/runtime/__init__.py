@@ -1,0 +1,1 @@
+"""Runtimes decide how time passes and how frames travel; ECUs are the same in all."""

@@ -1,0 +1,91 @@
+"""Lockstep runtime: one process, a virtual clock, every frame over a LockstepBus.
+
+Each tick: frames sent in the previous tick are delivered; every ECU due at
+this tick decodes what it received, steps, and sends what is due; snapshots
+are recorded. Deterministic: ECUs run in a fixed order and time is integer
+nanoseconds, so the same run gives the same trace byte for byte.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+
+import can
+
+from hil.buses.lockstep import LockstepChannel
+from hil.clock import VirtualClock
+from hil.ecu import Ecu, EcuHost
+from hil.errors import StepError
+from hil.network import Network
+from hil.results import History
+from hil.schedule import tick_ns, to_ns
+
+Progress = Callable[[float], None]
+
+
+class LockstepRun:
+    """A set of ECUs on one lockstep channel, ready to run for a duration."""
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1) -> None:
+        self.network = network
+        self.clock = VirtualClock()
+        self.channel = LockstepChannel(self.clock)
+        periods = [to_ns(e.period_s) for e in ecus]
+        periods += [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
+        self.tick_ns = tick_ns(periods)
+        self.hosts = [EcuHost(e, network, self.channel.connect, self.tick_ns) for e in ecus]
+        self.history = History(save_interval)
+        self.wall_s = 0.0
+
+    def add_listener(self, listener: can.Listener | Callable[[can.Message], None]) -> None:
+        """Give every frame, in bus order, to a python-can listener (a log writer, say)."""
+        self.channel.add_tap(listener.on_message_received if isinstance(listener, can.Listener) else listener)
+
+    def run(self, duration_s: float, progress: Progress | None = None) -> History:
+        """Run ticks 0..N covering ``[0, duration_s]``; returns the history."""
+        n_ticks = to_ns(duration_s) // self.tick_ns + 1
+        tick = self.tick_ns
+        hosts = self.hosts
+        snapshotters = [(h.node, h.ecu.snapshot) for h in hosts if hasattr(h.ecu, "snapshot")]
+        history, interval = self.history, self.history.save_interval
+        deliver, set_ns = self.channel.deliver, self.clock.set_ns
+        report_every = max(1, n_ticks // 200)
+        start = time.perf_counter()
+        for k in range(n_ticks):
+            t_ns = k * tick
+            set_ns(t_ns)
+            deliver()
+            t_s = t_ns / 1e9
+            for host in hosts:
+                if k % host.every == 0:
+                    host.receive(host.bus.drain())
+                    try:
+                        host.step(k, t_s)
+                    except Exception as exc:
+                        raise StepError(t_s, host.node, f"{type(exc).__name__}: {exc}") from exc
+            if k % interval == 0:
+                history.record(t_s, {node: snap() for node, snap in snapshotters})
+            if progress is not None and k % report_every == 0:
+                progress(t_s)
+        set_ns(n_ticks * tick)
+        deliver()  # the last tick's frames reach the bus (and the logs)
+        self.wall_s = time.perf_counter() - start
+        self.duration_s = duration_s
+        return history
+
+    def timing(self) -> dict:
+        """Frame counts and speed of the last run (the ``timing`` block of the results)."""
+        rejected = sum(h.stats.rejected for h in self.hosts)
+        return {
+            "frames": self.channel.frames,
+            "frames_rejected": rejected,
+            "counter_gaps": sum(h.stats.counter_gaps for h in self.hosts),
+            "tick_ms": self.tick_ns / 1e6,
+            "wall_s": round(self.wall_s, 3),
+            "realtime_factor": round(self.duration_s / self.wall_s, 1) if self.wall_s > 0 else None,
+        }
+
+    def close(self) -> None:
+        for h in self.hosts:
+            h.bus.shutdown()
