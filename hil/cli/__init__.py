@@ -1,0 +1,42 @@
+"""``hil``: the command line. One module per subcommand, each with ``add_subparser``."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from importlib import import_module
+
+from hil import __version__
+from hil.errors import HilError
+
+SUBCOMMANDS = ("run", "table", "list", "validate")
+EXIT_BAD_INPUT = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="hil", description="CAN-bus HIL bench for hybrid powertrains")
+    parser.add_argument("--version", action="version", version=f"powertrain-hil {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        import_module(f"hil.cli.{name}").add_subparser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s: %(message)s")
+    try:
+        return args.func(args) or 0
+    except HilError as exc:
+        if args.debug:
+            raise
+        print(f"hil: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("hil: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0

@@ -1,0 +1,76 @@
+"""Options and output shared by the subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from hil.network import Network
+from hil.overrides import parse_overrides
+from hil.paths import DBC_DEFAULT
+from hil.vehicles import Vehicle, load_vehicle
+
+
+def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("name", metavar="NAME", help="vehicle name (see `hil list`)")
+    parser.add_argument("--set", dest="overrides", action="append", metavar="KEY.PATH=VALUE",
+                        help="override a vehicle-file value (repeatable)")
+    parser.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
+    parser.add_argument("--json", action="store_true", help="print JSON (the results contract)")
+
+
+def load(args) -> tuple[Vehicle, Network]:
+    """Vehicle and network named by the common options (each validated, errors are HilError)."""
+    vehicle = load_vehicle(args.name, parse_overrides(args.overrides))
+    return vehicle, Network.from_file(args.dbc)
+
+
+def progress_factory() -> Callable[[str, float], Callable[[float], None] | None]:
+    """A tqdm bar per run on a terminal; nothing otherwise."""
+    if not sys.stderr.isatty():
+        return lambda label, total: None
+    from tqdm import tqdm
+
+    def factory(label: str, total_s: float):
+        bar = tqdm(total=round(total_s), desc=label, unit="s", leave=False, file=sys.stderr)
+
+        def update(t_s: float) -> None:
+            bar.update(round(t_s) - bar.n)
+            if t_s >= total_s:
+                bar.close()
+        return update
+    return factory
+
+
+def print_json(data: Any) -> None:
+    json.dump(data, sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def _fmt(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def print_mapping(title: str, rows: Mapping[str, Any], indent: str = "") -> None:
+    """A nested mapping as aligned ``key  value`` lines."""
+    print(f"{indent}{title}")
+    width = max((len(k) for k in rows), default=0)
+    for key, value in rows.items():
+        if isinstance(value, Mapping):
+            print_mapping(f"{key}:", value, indent + "  ")
+        else:
+            print(f"{indent}  {key:<{width}}  {_fmt(value)}")
+
+
+def print_columns(rows: Mapping[str, Mapping[str, Any]]) -> None:
+    """Sections side by side: one column per key of ``rows``, one line per metric."""
+    names = list(rows)
+    metrics = list(dict.fromkeys(k for r in rows.values() for k in r if not isinstance(r[k], Mapping)))
+    width = max(len(m) for m in metrics)
+    print(f"{'':<{width}}  " + "  ".join(f"{n:>10}" for n in names))
+    for m in metrics:
+        cells = [_fmt(rows[n][m]) if m in rows[n] else "" for n in names]
+        print(f"{m:<{width}}  " + "  ".join(f"{c:>10}" for c in cells))
