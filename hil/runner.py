@@ -22,12 +22,10 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
     ecus = list(vehicle.build_ecus(cycle))
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
-    run = LockstepRun(network, ecus)
-    with ExitStack() as stack:
+    with LockstepRun(network, ecus) as run, ExitStack() as stack:
         for path in logs:
             run.add_listener(stack.enter_context(open_writer(path)))
         history = run.run(cycle.duration_s, progress)
-    run.close()
     arrays = history.arrays()
     metrics, misses = vehicle.metrics(arrays, cycle)
     return RunResult(vehicle.name, cycle.name, "lockstep", metrics, misses, run.timing(), arrays)

@@ -34,7 +34,13 @@ class LockstepRun:
         periods = [to_ns(e.period_s) for e in ecus]
         periods += [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
         self.tick_ns = tick_ns(periods)
-        self.hosts = [EcuHost(e, network, self.channel.connect, self.tick_ns) for e in ecus]
+        self.hosts: list[EcuHost] = []
+        try:
+            for ecu in ecus:
+                self.hosts.append(EcuHost(ecu, network, self.channel.connect, self.tick_ns))
+        except BaseException:
+            self.close()
+            raise
         self.history = History(save_interval)
         self.wall_s = 0.0
 
@@ -89,3 +95,9 @@ class LockstepRun:
     def close(self) -> None:
         for h in self.hosts:
             h.bus.shutdown()
+
+    def __enter__(self) -> LockstepRun:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,208 @@
+"""Benchmark: a full UDDS glider run in lockstep, against a naive python-can + cantools frame stack.
+
+Bench: ``run_lockstep(glider, udds, network)``, the real bench with physics, E2E
+counters/CRCs and history, timed with ``perf_counter`` around the whole call.
+
+Naive baseline: the same frame schedule (same messages, same order per tick,
+same number of ticks), carried with no physics through python-can's ``virtual``
+bus: per message one channel with one sending bus and one receiving bus per
+node that the DBC lists as a receiver among the glider's nodes. Every frame is
+``cantools`` ``encode_message`` (strict) + ``can.Message`` + send, and per
+receiver ``recv`` + ``decode_message``. The schedule is built from the DBC
+(cycle times) and the ECUs' ``tx`` order, as ``EcuHost`` sends them; its frame
+count must equal the bench's ``timing['frames']`` (``--check-order`` also
+compares it frame by frame with a recorded real run).
+
+Usage (from the repository root)::
+
+    /tmp/v/bin/python benchmarks/lockstep.py [--runs N] [--profile] [--check-order]
+
+The last line printed is one JSON object with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import platform
+import pstats
+import statistics
+import sys
+import time
+import uuid
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import can
+import cantools
+
+from hil.bench_node import BenchEcu
+from hil.cycles import Cycle, load_cycle
+from hil.ecu import Ecu
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from hil.runner import run_lockstep
+from hil.runtime.lockstep import LockstepRun
+from hil.schedule import every_ticks, tick_ns, to_ns
+from hil.vehicles import load_vehicle
+
+VEHICLE, CYCLE = "glider", "udds"
+
+#: one tick's frames, in bus order: ``(message name, sending node)``
+Tick = tuple[tuple[str, str], ...]
+
+
+def bench_ecus(network: Network, cycle: Cycle) -> list[Ecu]:
+    """The ECUs ``run_lockstep`` builds, in its order (the vehicle's, then BENCH)."""
+    ecus = list(load_vehicle(VEHICLE).build_ecus(cycle))
+    if "BENCH_Control" in network.by_name:
+        ecus.append(BenchEcu(cycle.name))
+    return ecus
+
+
+def build_schedule(network: Network, ecus: Sequence[Ecu], duration_s: float) -> list[Tick]:
+    """Per tick, the frames sent: ECUs in run order, each ECU's due ``tx`` messages in order."""
+    periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
+    tick = tick_ns(periods)
+    plan = [(every_ticks(to_ns(e.period_s), tick),
+             [(n, e.node, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]) for e in ecus]
+    n_ticks = to_ns(duration_s) // tick + 1
+    patterns: dict[Tick, Tick] = {}  # share equal ticks: two patterns for UDDS, not 136,901 tuples
+    out = []
+    for k in range(n_ticks):
+        row = tuple((n, node) for ecu_every, slots in plan if k % ecu_every == 0
+                    for n, node, every in slots if k % every == 0)
+        out.append(patterns.setdefault(row, row))
+    return out
+
+
+def recorded_schedule(network: Network, cycle: Cycle) -> list[str]:
+    """Message names of every frame of one real run, in bus order (for ``--check-order``)."""
+    run = LockstepRun(network, bench_ecus(network, cycle))
+    names: list[str] = []
+    run.add_listener(lambda msg: names.append(network.by_id[msg.arbitration_id].name))
+    run.run(cycle.duration_s)
+    run.close()
+    return names
+
+
+def run_naive(db: Any, schedule: list[Tick], receivers: Mapping[str, Sequence[str]]) -> tuple[int, int]:
+    """Carry ``schedule`` over python-can virtual buses, each frame to ``receivers[name]``.
+
+    Returns ``(frames sent, frames received)``.
+    """
+    tag = uuid.uuid4().hex[:8]
+    buses: list[can.BusABC] = []
+    routes: dict[str, tuple] = {}
+    for name in {n for row in schedule for n, _ in row}:
+        msg = db.get_message_by_name(name)
+        channel = f"naive-{tag}-{name}"
+        sender = can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
+        receivers = [can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
+                     for _ in receivers.get(name, ())]
+        buses += [sender, *receivers]
+        values = {s.name: (s.raw_initial or 0) * s.scale + s.offset for s in msg.signals}
+        routes[name] = (msg.frame_id, msg.is_extended_frame, values, sender, receivers)
+    encode, decode = db.encode_message, db.decode_message
+    sent = received = 0
+    previous: Tick = ()
+    try:
+        for row in [*schedule, ()]:  # the extra empty tick receives the last tick's frames
+            for name, _ in previous:  # frames sent last tick arrive now, like the lockstep bus
+                for rx in routes[name][4]:
+                    frame = rx.recv(timeout=0)
+                    decode(frame.arbitration_id, frame.data)
+                    received += 1
+            for name, _ in row:
+                frame_id, extended, values, sender, _ = routes[name]
+                sender.send(can.Message(arbitration_id=frame_id, is_extended_id=extended,
+                                        data=encode(name, values)))
+                sent += 1
+            previous = row
+    finally:
+        for bus in buses:
+            bus.shutdown()
+    return sent, received
+
+
+def timed(fn: Callable[[], Any], runs: int, label: str) -> tuple[float, list[Any]]:
+    """Median wall time of ``runs`` calls of ``fn`` and their results."""
+    walls, results = [], []
+    for i in range(runs):
+        start = time.perf_counter()
+        results.append(fn())
+        walls.append(time.perf_counter() - start)
+        print(f"  {label} run {i + 1}/{runs}: {walls[-1]:.3f} s", flush=True)
+    return statistics.median(walls), results
+
+
+def profile_bench(network: Network, cycle: Cycle, top: int = 20) -> None:
+    """One bench run under cProfile; the top functions by own time."""
+    vehicle = load_vehicle(VEHICLE)
+    profiler = cProfile.Profile()
+    profiler.runcall(run_lockstep, vehicle, cycle, network)
+    print(f"cProfile of one {VEHICLE} {CYCLE} lockstep run, top {top} by tottime:")
+    pstats.Stats(profiler, stream=sys.stdout).sort_stats("tottime").print_stats(top)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3, help="timed runs of each side (median is kept)")
+    parser.add_argument("--profile", action="store_true", help="profile one bench run instead")
+    parser.add_argument("--check-order", action="store_true",
+                        help="also compare the schedule frame by frame with a recorded real run")
+    parser.add_argument("--receivers", choices=("dbc", "ecu"), default="dbc",
+                        help="naive receivers of a frame: the glider nodes the DBC lists (default), "
+                             "or only the ECUs that decode it, as the bench does")
+    args = parser.parse_args(argv)
+    network, cycle = Network.from_file(DBC_DEFAULT), load_cycle(CYCLE)
+    if args.profile:
+        profile_bench(network, cycle)
+        return 0
+    ecus = bench_ecus(network, cycle)
+    schedule = build_schedule(network, ecus, cycle.duration_s)
+    n_sched = sum(len(row) for row in schedule)
+    if args.check_order:
+        same = recorded_schedule(network, cycle) == [n for row in schedule for n, _ in row]
+        print(f"schedule vs recorded run, frame by frame: {'identical' if same else 'DIFFERENT'}")
+        if not same:
+            return 1
+
+    print(f"bench: {VEHICLE} over {CYCLE} ({cycle.duration_s:g} s simulated), {args.runs} runs", flush=True)
+    vehicle = load_vehicle(VEHICLE)
+    bench_wall, results = timed(lambda: run_lockstep(vehicle, cycle, network), args.runs, "bench")
+    frames = {r.timing["frames"] for r in results}
+    loop_wall = statistics.median(r.timing["wall_s"] for r in results)
+
+    nodes = frozenset(e.node for e in ecus)
+    ecu_rx = {n: [e.node for e in ecus if n in e.rx] for e in ecus for n in e.rx}
+    dbc_rx = {m.name: sorted(m.receivers & nodes) for m in network.by_name.values()}
+    db = cantools.database.load_file(str(DBC_DEFAULT))
+    print(f"naive: python-can virtual + cantools, {len(schedule)} ticks, receivers per the "
+          f"{args.receivers.upper()}, {args.runs} runs", flush=True)
+    rx_map = dbc_rx if args.receivers == "dbc" else ecu_rx
+    naive_wall, counts = timed(lambda: run_naive(db, schedule, rx_map), args.runs, "naive")
+    sent, received = counts[0]
+
+    bench_frames = frames.pop() if len(frames) == 1 else -1
+    decodes = sum(len(ecu_rx.get(n, ())) for row in schedule for n, _ in row)
+    print(f"frames: bench timing['frames'] = {bench_frames}, naive sent = {sent} "
+          f"(schedule {n_sched}); naive received+decoded = {received}, bench decodes = {decodes}")
+    if not (bench_frames == sent == n_sched) or len(set(counts)) != 1:
+        print("FRAME COUNT MISMATCH: the baseline does not carry the bench's schedule", file=sys.stderr)
+        return 1
+    rtf = cycle.duration_s / bench_wall
+    print(f"bench median {bench_wall:.3f} s (runtime loop {loop_wall:.3f} s): {rtf:.1f}x real time, "
+          f"{bench_wall / bench_frames * 1e6:.2f} us/frame")
+    print(f"naive median {naive_wall:.3f} s: {cycle.duration_s / naive_wall:.1f}x real time, "
+          f"{naive_wall / sent * 1e6:.2f} us/frame; naive/bench = {naive_wall / bench_wall:.2f}")
+    print(json.dumps({"frames": bench_frames, "realtime_factor": round(rtf, 1),
+                      "naive_ratio": round(naive_wall / bench_wall, 2),
+                      "bench_wall_s": round(bench_wall, 3), "naive_wall_s": round(naive_wall, 3),
+                      "runs": args.runs, "python": platform.python_version(), "machine": platform.machine()}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

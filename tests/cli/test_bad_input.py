@@ -1,0 +1,91 @@
+"""Bad input: one clear message naming the file/key, exit code 2, no traceback."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hil.paths import DBC_DEFAULT
+
+
+def expect_error(result, *fragments):
+    assert result.code == 2, result.err
+    assert result.err.startswith("hil: error: ")
+    assert "Traceback" not in result.err
+    assert len(result.err.strip().splitlines()) == 1
+    for f in fragments:
+        assert f in result.err, result.err
+
+
+def test_unknown_vehicle(hil):
+    expect_error(hil("run", "nosuch", "--cycle", "udds"), "unknown vehicle 'nosuch'", "glider")
+
+
+def test_unknown_cycle(hil):
+    expect_error(hil("run", "glider", "--cycle", "nosuch"), "unknown cycle 'nosuch'", "udds")
+
+
+@pytest.mark.parametrize("text,fragments", [
+    ("", ["empty cycle file"]),
+    ("time_s,grade\n0,0\n1,0\n", ["missing column(s) speed_mps"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,fast,0\n", ["line 3", "non-numeric"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,-2,0\n", ["line 3", "negative speed_mps -2"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,1,0\n1,2,0\n", ["line 4", "time_s 1 is not greater"]),
+    ("time_s,speed_mps,grade\n0,0,0\n", ["at least two samples"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,2\n", ["line 3", "2 fields, expected 3"]),
+], ids=["empty", "missing-column", "non-numeric", "negative-speed", "time-not-increasing", "one-row", "short-row"])
+def test_malformed_cycle(hil, tmp_path, text, fragments):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    expect_error(hil("run", "glider", "--cycle", path), str(path), *fragments)
+
+
+def test_missing_cycle_file(hil, tmp_path):
+    expect_error(hil("run", "glider", "--cycle", tmp_path / "none.csv"), "cycle file not found")
+
+
+def test_malformed_dbc(hil, tmp_path):
+    path = tmp_path / "bad.dbc"
+    path.write_text('VERSION ""\nBO_ 12 Broken: 8 X\n SG_ Sig : 0|xx@1+ (1,0) [0|1] "" Y\n')
+    expect_error(hil("run", "glider", "--cycle", "udds", "--dbc", path), str(path), "not a valid DBC")
+
+
+def test_empty_dbc(hil, tmp_path):
+    path = tmp_path / "empty.dbc"
+    path.write_text("")
+    expect_error(hil("table", "glider", "--dbc", path), str(path))
+
+
+def test_dbc_missing_a_message_the_vehicle_needs(hil, tmp_path):
+    text = DBC_DEFAULT.read_text()
+    start = text.index("BO_ 179 MCU_Limits")
+    end = text.index("\n\n", start)
+    path = tmp_path / "no_limits.dbc"
+    path.write_text(text[:start] + text[end + 2:])
+    expect_error(hil("run", "glider", "--cycle", "udds", "--dbc", path), str(path), "MCU_Limits")
+
+
+def test_missing_dbc_file(hil, tmp_path):
+    expect_error(hil("run", "glider", "--cycle", "udds", "--dbc", tmp_path / "x.dbc"), "DBC file not found")
+
+
+@pytest.mark.parametrize("setting,fragments", [
+    ("glider.mas_kg=1600", ["glider.yaml", "unknown key 'mas_kg'", "mass_kg"]),
+    ("glider.mass_kg=heavy", ["glider.mass_kg: expected float, got 'heavy'"]),
+    ("glider.mass_kg=-1500", ["glider.mass_kg: expected a value > 0, got -1500"]),
+    ("glider.mass_kg", ["expected key.path=value"]),
+], ids=["unknown-key", "wrong-type", "negative-mass", "no-value"])
+def test_bad_set(hil, setting, fragments):
+    expect_error(hil("run", "glider", "--cycle", "udds", "--set", setting), *fragments)
+
+
+def test_unsupported_log_suffix(hil, tmp_path):
+    expect_error(hil("run", "glider", "--cycle", "udds", "--log", tmp_path / "x.xyz"), "unsupported log format")
+
+
+def test_console_script_prints_no_traceback():
+    proc = subprocess.run([sys.executable, "-m", "hil.cli", "run", "nosuch", "--cycle", "udds"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("hil: error: unknown vehicle") and "Traceback" not in proc.stderr
