@@ -108,10 +108,14 @@ def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
 def _compile_fallback(message, layout: E2ELayout) -> tuple[Encode, Decode]:
     e2e = {n for n in (layout.counter_signal, layout.crc_signal) if n}
     defaults = {s.name: (s.raw_initial or 0) * s.scale + s.offset for s in message.signals}
+    bounds = {s.name: sorted((lo * s.scale + s.offset, hi * s.scale + s.offset))
+              for s in message.signals if not s.is_float for lo, hi in [_raw_limits(s)]}
     crc_byte = layout.crc_byte
 
     def encode(values: Mapping[str, float], counter: int) -> bytes:
         full = {**defaults, **values}
+        for name, (lo, hi) in bounds.items():
+            full[name] = min(max(full[name], lo), hi)
         if layout.counter_signal:
             full[layout.counter_signal] = counter & 15
         data = bytearray(message.encode(full, scaling=True, strict=False))

@@ -16,6 +16,7 @@ from typing import Protocol, runtime_checkable
 import can
 
 from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
+from hil.errors import DbcError
 from hil.network import Network
 from hil.schedule import every_ticks, to_ns
 
@@ -77,9 +78,13 @@ class EcuHost:
             state = dict(msg.start_values)
             self.rx_state[name] = state
             self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None])
-        self._tx = [
-            _TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns), m.codec.encode)
-            for m in (network.message(n) for n in ecu.tx)]
+        self._tx = []
+        for m in (network.message(n) for n in ecu.tx):
+            if m.cycle_time_ns % to_ns(ecu.period_s):
+                raise DbcError(f"{network.path}: message {m.name} has a cycle time of {m.cycle_time_ns / 1e6:g} ms, "
+                               f"not a multiple of node {self.node}'s period {ecu.period_s * 1e3:g} ms")
+            self._tx.append(_TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns),
+                                    m.codec.encode))
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
 

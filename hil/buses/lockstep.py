@@ -88,13 +88,21 @@ class LockstepBus(can.BusABC):
 
         The message object is handed over, not copied: do not change it after sending.
         """
+        if self._is_shutdown:
+            raise can.CanOperationError(f"{self.channel_info} is shut down")
         msg.timestamp = self._clock.now_ns() / 1e9
         msg.channel = self._channel_name
         self._lockstep._submit(self, msg)
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        """The next waiting frame that passes the software filters (lockstep never blocks:
+        frames arrive only when the runtime delivers, so an empty queue returns at once)."""
         queue = self._queue
-        return (queue.popleft() if queue else None), False
+        while queue:
+            msg = queue.popleft()
+            if self._matches_filters(msg):
+                return msg, True
+        return None, True
 
     def drain(self) -> list[can.Message]:
         """Take every frame waiting for this endpoint at once (the runtime's fast path).

@@ -31,6 +31,8 @@ class LockstepRun:
         self.network = network
         self.clock = VirtualClock()
         self.channel = LockstepChannel(self.clock)
+        for ecu in ecus:
+            network.require(ecu.node, ecu.tx, ecu.rx)
         periods = [to_ns(e.period_s) for e in ecus]
         periods += [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
         self.tick_ns = tick_ns(periods)
