@@ -1,23 +1,15 @@
-"""Benchmark: a full UDDS glider run in lockstep, against a naive python-can + cantools frame stack.
+"""Benchmark: a full UDDS glider run in lockstep vs a naive python-can + cantools frame stack.
 
-Bench: ``run_lockstep(glider, udds, network)``, the real bench with physics, E2E
-counters/CRCs and history, timed with ``perf_counter`` around the whole call.
+Bench: ``run_lockstep(glider, udds, network)`` (physics, E2E counter/CRC, history),
+timed with ``perf_counter`` around the whole call. Naive: the same frame schedule
+(same messages, same order per tick, same ticks; built from the DBC cycle times and
+the ECUs' ``tx`` order, checked against the bench's frame count) carried, with no
+physics, over python-can ``virtual`` buses: per message one channel, one sending
+bus and one receiving bus per glider node the DBC lists as a receiver; per frame
+``encode_message`` (strict) + ``can.Message`` + send, per receiver ``recv`` +
+``decode_message``. Medians of ``--runs`` runs each; the last line is one JSON object.
 
-Naive baseline: the same frame schedule (same messages, same order per tick,
-same number of ticks), carried with no physics through python-can's ``virtual``
-bus: per message one channel with one sending bus and one receiving bus per
-node that the DBC lists as a receiver among the glider's nodes. Every frame is
-``cantools`` ``encode_message`` (strict) + ``can.Message`` + send, and per
-receiver ``recv`` + ``decode_message``. The schedule is built from the DBC
-(cycle times) and the ECUs' ``tx`` order, as ``EcuHost`` sends them; its frame
-count must equal the bench's ``timing['frames']`` (``--check-order`` also
-compares it frame by frame with a recorded real run).
-
-Usage (from the repository root)::
-
-    /tmp/v/bin/python benchmarks/lockstep.py [--runs N] [--profile] [--check-order]
-
-The last line printed is one JSON object with the figures.
+    /tmp/v/bin/python benchmarks/lockstep.py [--runs N] [--receivers dbc|ecu] [--check-order] [--profile]
 """
 
 from __future__ import annotations
@@ -49,8 +41,21 @@ from hil.vehicles import load_vehicle
 
 VEHICLE, CYCLE = "glider", "udds"
 
-#: one tick's frames, in bus order: ``(message name, sending node)``
-Tick = tuple[tuple[str, str], ...]
+#: how ``--profile`` groups functions by own time: (layer, test on (file, function))
+LAYERS: list[tuple[str, Callable[[str, str], bool]]] = [
+    ("codec encode (generated)", lambda p, f: p.startswith("<codec") and f == "encode"),
+    ("codec decode (generated)", lambda p, f: p.startswith("<codec") and f == "decode"),
+    ("EcuHost.step/receive (hil/ecu.py)", lambda p, f: p.endswith("hil/ecu.py")),
+    ("can.Message construction", lambda p, f: p.endswith("can/message.py")),
+    ("LockstepBus/Channel (hil/buses)", lambda p, f: "hil/buses/" in p),
+    ("ECU models (ecus/)", lambda p, f: "/ecus/" in p),
+    ("runtime loop (hil/runtime)", lambda p, f: "hil/runtime/" in p),
+    ("history recording (hil/results.py)", lambda p, f: p.endswith("hil/results.py")),
+    ("builtins (round, dict.get, min, ...)", lambda p, f: p == "~"),
+]
+
+#: one tick's frames, in bus order, by message name
+Tick = tuple[str, ...]
 
 
 def bench_ecus(network: Network, cycle: Cycle) -> list[Ecu]:
@@ -66,21 +71,19 @@ def build_schedule(network: Network, ecus: Sequence[Ecu], duration_s: float) -> 
     periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
     tick = tick_ns(periods)
     plan = [(every_ticks(to_ns(e.period_s), tick),
-             [(n, e.node, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]) for e in ecus]
+             [(n, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]) for e in ecus]
     n_ticks = to_ns(duration_s) // tick + 1
     patterns: dict[Tick, Tick] = {}  # share equal ticks: two patterns for UDDS, not 136,901 tuples
     out = []
     for k in range(n_ticks):
-        row = tuple((n, node) for ecu_every, slots in plan if k % ecu_every == 0
-                    for n, node, every in slots if k % every == 0)
+        row = tuple(n for ecu_every, slots in plan if k % ecu_every == 0 for n, every in slots if k % every == 0)
         out.append(patterns.setdefault(row, row))
     return out
 
 
 def recorded_schedule(network: Network, cycle: Cycle) -> list[str]:
     """Message names of every frame of one real run, in bus order (for ``--check-order``)."""
-    run = LockstepRun(network, bench_ecus(network, cycle))
-    names: list[str] = []
+    run, names = LockstepRun(network, bench_ecus(network, cycle)), list[str]()
     run.add_listener(lambda msg: names.append(network.by_id[msg.arbitration_id].name))
     run.run(cycle.duration_s)
     run.close()
@@ -92,29 +95,25 @@ def run_naive(db: Any, schedule: list[Tick], receivers: Mapping[str, Sequence[st
 
     Returns ``(frames sent, frames received)``.
     """
-    tag = uuid.uuid4().hex[:8]
-    buses: list[can.BusABC] = []
-    routes: dict[str, tuple] = {}
-    for name in {n for row in schedule for n, _ in row}:
-        msg = db.get_message_by_name(name)
-        channel = f"naive-{tag}-{name}"
-        sender = can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
-        receivers = [can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
-                     for _ in receivers.get(name, ())]
-        buses += [sender, *receivers]
-        values = {s.name: (s.raw_initial or 0) * s.scale + s.offset for s in msg.signals}
-        routes[name] = (msg.frame_id, msg.is_extended_frame, values, sender, receivers)
+    tag, buses, routes = uuid.uuid4().hex[:8], list[can.BusABC](), dict[str, tuple]()
     encode, decode = db.encode_message, db.decode_message
     sent = received = 0
-    previous: Tick = ()
+    previous: Tick = ()  # frames sent last tick arrive now, like the lockstep bus
     try:
+        for name in dict.fromkeys(n for row in schedule for n in row):
+            msg = db.get_message_by_name(name)
+            ends = [can.Bus(interface="virtual", channel=f"naive-{tag}-{name}", receive_own_messages=False)
+                    for _ in range(1 + len(receivers.get(name, ())))]  # the sender, then one per receiver
+            buses += ends
+            values = {s.name: (s.raw_initial or 0) * s.scale + s.offset for s in msg.signals}
+            routes[name] = (msg.frame_id, msg.is_extended_frame, values, ends[0], ends[1:])
         for row in [*schedule, ()]:  # the extra empty tick receives the last tick's frames
-            for name, _ in previous:  # frames sent last tick arrive now, like the lockstep bus
+            for name in previous:
                 for rx in routes[name][4]:
                     frame = rx.recv(timeout=0)
                     decode(frame.arbitration_id, frame.data)
                     received += 1
-            for name, _ in row:
+            for name in row:
                 frame_id, extended, values, sender, _ = routes[name]
                 sender.send(can.Message(arbitration_id=frame_id, is_extended_id=extended,
                                         data=encode(name, values)))
@@ -139,11 +138,19 @@ def timed(fn: Callable[[], Any], runs: int, label: str) -> tuple[float, list[Any
 
 def profile_bench(network: Network, cycle: Cycle, top: int = 20) -> None:
     """One bench run under cProfile; the top functions by own time."""
-    vehicle = load_vehicle(VEHICLE)
     profiler = cProfile.Profile()
-    profiler.runcall(run_lockstep, vehicle, cycle, network)
+    profiler.runcall(run_lockstep, load_vehicle(VEHICLE), cycle, network)
     print(f"cProfile of one {VEHICLE} {CYCLE} lockstep run, top {top} by tottime:")
-    pstats.Stats(profiler, stream=sys.stdout).sort_stats("tottime").print_stats(top)
+    stats = pstats.Stats(profiler, stream=sys.stdout).sort_stats("tottime")
+    stats.print_stats(top)
+    layers: dict[str, float] = {}
+    for (path, _, func), (_, _, own, _, _) in stats.stats.items():  # type: ignore[attr-defined]
+        layer = next((name for name, match in LAYERS if match(path, func)), "other")
+        layers[layer] = layers.get(layer, 0.0) + own
+    total = sum(layers.values())
+    print("own time by layer (profiled; cProfile inflates many-call functions):")
+    for name, own in sorted(layers.items(), key=lambda kv: -kv[1]):
+        print(f"  {name:<40} {own:7.2f} s {100 * own / total:5.1f} %")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -156,6 +163,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="naive receivers of a frame: the glider nodes the DBC lists (default), "
                              "or only the ECUs that decode it, as the bench does")
     args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
     network, cycle = Network.from_file(DBC_DEFAULT), load_cycle(CYCLE)
     if args.profile:
         profile_bench(network, cycle)
@@ -164,7 +173,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     schedule = build_schedule(network, ecus, cycle.duration_s)
     n_sched = sum(len(row) for row in schedule)
     if args.check_order:
-        same = recorded_schedule(network, cycle) == [n for row in schedule for n, _ in row]
+        same = recorded_schedule(network, cycle) == [n for row in schedule for n in row]
         print(f"schedule vs recorded run, frame by frame: {'identical' if same else 'DIFFERENT'}")
         if not same:
             return 1
@@ -172,9 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"bench: {VEHICLE} over {CYCLE} ({cycle.duration_s:g} s simulated), {args.runs} runs", flush=True)
     vehicle = load_vehicle(VEHICLE)
     bench_wall, results = timed(lambda: run_lockstep(vehicle, cycle, network), args.runs, "bench")
-    frames = {r.timing["frames"] for r in results}
-    loop_wall = statistics.median(r.timing["wall_s"] for r in results)
-
+    frames, loop_wall = {r.timing["frames"] for r in results}, statistics.median(r.timing["wall_s"] for r in results)
     nodes = frozenset(e.node for e in ecus)
     ecu_rx = {n: [e.node for e in ecus if n in e.rx] for e in ecus for n in e.rx}
     dbc_rx = {m.name: sorted(m.receivers & nodes) for m in network.by_name.values()}
@@ -186,7 +193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     sent, received = counts[0]
 
     bench_frames = frames.pop() if len(frames) == 1 else -1
-    decodes = sum(len(ecu_rx.get(n, ())) for row in schedule for n, _ in row)
+    decodes = sum(len(ecu_rx.get(n, ())) for row in schedule for n in row)
     print(f"frames: bench timing['frames'] = {bench_frames}, naive sent = {sent} "
           f"(schedule {n_sched}); naive received+decoded = {received}, bench decodes = {decodes}")
     if not (bench_frames == sent == n_sched) or len(set(counts)) != 1:

@@ -6,6 +6,8 @@ from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 
+import numpy as np
+
 from hil.bench_node import BenchEcu
 from hil.cycles import Cycle, load_cycle
 from hil.network import Network
@@ -42,6 +44,12 @@ class Bench:
 
     def cycle(self, name: str) -> Cycle:
         return load_cycle(name)
+
+    def make_cycle(self, name: str, time_s, speed_m_per_s, grade=None) -> Cycle:
+        """A synthetic cycle (performance tests); ``name`` may select a shift schedule."""
+        t = np.asarray(time_s, dtype=float)
+        return Cycle(name, t, np.asarray(speed_m_per_s, dtype=float),
+                     np.zeros_like(t) if grade is None else np.asarray(grade, dtype=float))
 
     def run(self, cycle: str | Cycle, vehicle: Vehicle | None = None) -> RunResult:
         cycle = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)

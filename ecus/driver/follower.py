@@ -4,6 +4,9 @@ Error ``e = v_cycle(t) − v`` (m/s) → pedal command ``u ∈ [−100, 100] %``
 positive is the accelerator (APP), negative the brake (BPP). A feed-forward
 term on the cycle's acceleration over the next ``preview_s`` and a clamped,
 conditionally-integrated integral (anti-windup) are allowed by the spec.
+While the cycle stands still the driver holds the brake at
+``standstill_brake_pct`` and clears the integral, as a driver does at a stop
+(otherwise a wound-up integral creeps the car against the brake).
 """
 
 from __future__ import annotations
@@ -24,10 +27,12 @@ class DriverParams:
     kd: float = 0.05
     feedforward_pct_per_m_per_s2: float = 0.0
     preview_s: float = 0.0
+    standstill_brake_pct: float = 20.0
 
     def __post_init__(self) -> None:
         for name in ("kp", "ki", "kd", "feedforward_pct_per_m_per_s2", "preview_s"):
             check_range(name, getattr(self, name), lo=0.0)
+        check_range("standstill_brake_pct", self.standstill_brake_pct, lo=0.0, hi=100.0)
 
 
 @dataclass
@@ -80,6 +85,11 @@ class CycleFollower:
         t0, t1 = t[i], t[i + 1]
         return v[i] + (v[i + 1] - v[i]) * (t_s - t0) / (t1 - t0)
 
+    def _at_stop(self) -> bool:
+        """The cycle is at rest at both ends of the current interval."""
+        i = self._i
+        return self._v[i] == 0.0 and self._v[min(i + 1, len(self._v) - 1)] == 0.0
+
     def _preview_accel(self, t_s: float, v_now: float) -> float:
         if self.p.preview_s <= 0.0:
             return 0.0
@@ -92,8 +102,11 @@ class CycleFollower:
     def step(self, t_s: float, rx) -> dict:
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
         target = self.target_m_per_s = self.cycle_speed(t_s)
-        ff = self.p.feedforward_pct_per_m_per_s2 * self._preview_accel(t_s, target)
-        u, self.state = pid_step(self.p, self.state, target - v, ff, self.period_s)
+        if target == 0.0 and self._at_stop():
+            u, self.state = -self.p.standstill_brake_pct, PidState()
+        else:
+            ff = self.p.feedforward_pct_per_m_per_s2 * self._preview_accel(t_s, target)
+            u, self.state = pid_step(self.p, self.state, target - v, ff, self.period_s)
         self.pedal_pct = u
         pedals, status = self._out["DRIVER_Pedals"], self._out["DRIVER_Status"]
         pedals["AccelPedalPos"] = u if u > 0.0 else 0.0

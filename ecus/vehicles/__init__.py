@@ -16,7 +16,8 @@ from ecus.vehicles.params import VehicleParams
 DIRECTORY = Path(__file__).resolve().parent
 
 #: architecture → "module:Class" composing the ECUs, imported on first use
-COMPOSERS = {"glider": "ecus.vehicles.glider:GliderVehicle"}
+COMPOSERS = {"glider": "ecus.vehicles.glider:GliderVehicle",
+             "conventional": "ecus.vehicles.conventional:ConventionalVehicle"}
 
 
 def _composer(architecture: str):

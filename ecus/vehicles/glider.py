@@ -8,47 +8,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import numpy as np
-
 from ecus.driver.follower import CycleFollower
 from ecus.hvsc.wheel_torque import WheelTorqueHvsc
 from ecus.plant.glider import GliderEcu, launch_power_kw, steady_power_kw, wheel_energy
 from ecus.plant.ideal_drive import IdealDriveEcu
-from ecus.units import J_PER_WH, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.units import mph_to_m_per_s
+from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
 
-TABLE_CYCLES = ("udds", "hwfet", "us06")
-COMBINED_WEIGHTS = {"udds": 0.55, "hwfet": 0.45}
 PER_KM = ("positive_wh_per_km", "braking_wh_per_km", "net_tractive_wh_per_km")
-TRACE_MISS_M_PER_S = 2.0 * M_PER_S_PER_MPH
-
-
-def combine(rows: Mapping[str, Mapping[str, float]], keys) -> dict[str, float]:
-    """The study's combined figure: 55 % UDDS + 45 % HWFET, per-km quantities weighted linearly."""
-    return {k: sum(w * rows[c][k] for c, w in COMBINED_WEIGHTS.items()) for k in keys}
-
-
-def trace_errors_m_per_s(history: Mapping[str, np.ndarray]) -> np.ndarray:
-    """|v − v_cycle| per sample. VDS's snapshot at tick k is the speed at tick k+1, hence the shift."""
-    v = history["VDS.speed_m_per_s"][:-1]
-    target = history["DRIVER.cycle_speed_m_per_s"][1:]
-    return np.abs(v - target)
-
-
-def wheel_metrics(history: Mapping[str, np.ndarray]) -> dict[str, float]:
-    """Distance and wheel energies of a forward run, from the VDS accumulators."""
-    km = history["VDS.distance_m"][-1] / 1000.0
-    pos, neg = history["VDS.wheel_pos_j"][-1], history["VDS.wheel_neg_j"][-1]
-    return {"distance_km": float(km),
-            "net_tractive_wh_per_km": float((pos + neg) / J_PER_WH / km),
-            "positive_wh_per_km": float(pos / J_PER_WH / km),
-            "braking_wh_per_km": float(neg / J_PER_WH / km)}
 
 
 class GliderVehicle:
     def __init__(self, params: VehicleParams) -> None:
-        if params.ideal_drive is None:
-            raise ValueError("missing key ideal_drive (the glider's actuator)")
         self.params = params
         self.name = params.name
 
@@ -61,11 +33,11 @@ class GliderVehicle:
                 GliderEcu(p.glider, cycle, (("MCU_Status", "MotorTorque", 1.0),))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
-        errors = trace_errors_m_per_s(history)
+        misses, max_error = trace_misses(history)
         metrics = wheel_metrics(history)
-        metrics["max_speed_error_mph"] = float(errors.max() / M_PER_S_PER_MPH)
-        metrics["losses_kj"] = {"friction_brake": float(history["VDS.brake_j"][-1] / 1000.0)}
-        return metrics, int(np.count_nonzero(errors > TRACE_MISS_M_PER_S))
+        metrics["max_speed_error_mph"] = max_error
+        metrics["losses_kj"] = {"friction_brake": final(history, "VDS.brake_j") / 1000.0}
+        return metrics, misses
 
     def table(self, bench) -> dict:
         g = self.params.glider

@@ -35,6 +35,8 @@ def _unwrap_optional(tp: Any) -> tuple[Any, bool]:
 
 
 def _type_name(tp: Any) -> str:
+    if typing.get_origin(tp) is tuple:
+        return f"a list of {_type_name(typing.get_args(tp)[0])}"
     return "a mapping" if _is_dataclass_type(tp) else getattr(tp, "__name__", str(tp))
 
 
@@ -48,6 +50,10 @@ def _convert(tp: Any, value: Any, key: str) -> Any:
         return build(tp, value, key)
     if tp is float and isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
+    if typing.get_origin(tp) is tuple and typing.get_args(tp)[1:] == (Ellipsis,):
+        if not isinstance(value, list):
+            raise VehicleFileError(f"{key}: expected a list, got {value!r}")
+        return tuple(_convert(typing.get_args(tp)[0], x, f"{key}[{i}]") for i, x in enumerate(value))
     if tp in (int, bool, str) and type(value) is tp:
         return value
     raise VehicleFileError(f"{key}: expected {_type_name(tp)}, got {value!r}")

@@ -5,11 +5,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ecus.driver.follower import DriverParams
-from ecus.hvsc.wheel_torque import BrakeParams
+from ecus.hvsc.brakes import BrakeParams
+from ecus.params import check_range
+from ecus.plant.engine import EngineParams
+from ecus.plant.gearbox import GearboxParams
 from ecus.plant.glider import GliderParams
 from ecus.plant.ideal_drive import IdealDriveParams
 
-ARCHITECTURES = ("glider",)
+#: architecture → the sections it needs besides ``glider``
+ARCHITECTURES = {"glider": ("ideal_drive",), "conventional": ("engine", "gearbox")}
 
 
 @dataclass(frozen=True)
@@ -22,8 +26,15 @@ class VehicleParams:
     glider: GliderParams
     driver: DriverParams = field(default_factory=DriverParams)
     brakes: BrakeParams = field(default_factory=BrakeParams)
+    accessory_w: float = 600.0
     ideal_drive: IdealDriveParams | None = None
+    engine: EngineParams | None = None
+    gearbox: GearboxParams | None = None
 
     def __post_init__(self) -> None:
         if self.architecture not in ARCHITECTURES:
             raise ValueError(f"architecture: expected one of {', '.join(ARCHITECTURES)}, got {self.architecture!r}")
+        for section in ARCHITECTURES[self.architecture]:
+            if getattr(self, section) is None:
+                raise ValueError(f"{section}: missing section, needed by architecture {self.architecture!r}")
+        check_range("accessory_w", self.accessory_w, lo=0.0)

@@ -1,0 +1,222 @@
+"""The engine (MODELS.md §2, §3) as pure functions, and the ECM ECU.
+
+Two fuel models share one WOT torque curve:
+- ``power_loss``: fuel power = P + C0 + C1·P + C2·P² (kW, P = shaft output);
+- ``torque_speed``: fuel power = T·ω / η(bmep), η = η_ind·bmep/(bmep + fmep)
+  below the bmep of peak efficiency and the peak efficiency above it.
+Near-zero output (idle and deceleration, no fuel cut) burns the study's idle
+rate, 0.15 g/s of E10 for its 1.512 L engine, scaled with displacement, the
+same fuel energy rate for every fuel. ``calibration`` chooses the friction mean effective pressure:
+``none`` is fmep0 as published; a family name adds that family's speed terms
+(``CALIBRATIONS``), fitted once on the study's references (docs/calibration.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ecus.params import check_range
+from ecus.plant.fuels import fuel
+from ecus.units import RPM_PER_RAD_PER_S
+
+MODELS = ("power_loss", "torque_speed")
+#: family → (c1 kPa per krpm, c2 kPa per krpm²): fmep = fmep0 + c1·(rpm/1000) + c2·(rpm/1000)²
+CALIBRATIONS: dict[str, tuple[float, float]] = {"none": (0.0, 0.0)}
+
+
+@dataclass(frozen=True)
+class EngineParams:
+    """A base engine and its scale ``scale`` (torque, power and displacement × scale; speeds kept)."""
+
+    model: str
+    fuel: str
+    peak_torque_nm: float
+    peak_torque_rpm: float
+    peak_power_kw: float
+    peak_power_rpm: float
+    redline_rpm: float
+    idle_rpm: float
+    displacement_l: float
+    idle_torque_fraction: float = 0.6       # WOT torque at idle / peak torque
+    scale: float = 1.0
+    eta_ind: float = 0.0                    # torque-speed model
+    fmep0_kpa: float = 0.0
+    peak_eff: float = 0.0
+    bmep_peak_eff_kpa: float = 0.0
+    pl_c0_kw: float = 0.0                   # power-loss model
+    pl_c1: float = 0.0
+    pl_c2_per_kw: float = 0.0
+    idle_fuel_ref_g_per_s: float = 0.15         # the study's idle/decel rate (E10) ...
+    idle_fuel_ref_displacement_l: float = 1.512  # ... of its 1.512 L engine, scaled with displacement
+    calibration: str = "none"
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {self.model!r}")
+        try:
+            fuel(self.fuel)
+        except ValueError as exc:
+            raise ValueError(f"fuel: {exc}") from None
+        if self.calibration not in CALIBRATIONS:
+            raise ValueError(f"calibration: expected one of {', '.join(CALIBRATIONS)}, got {self.calibration!r}")
+        for name in ("peak_torque_nm", "peak_torque_rpm", "peak_power_kw", "peak_power_rpm", "redline_rpm",
+                     "idle_rpm", "displacement_l", "scale"):
+            check_range(name, getattr(self, name), lo=0.0, lo_open=True)
+        check_range("idle_torque_fraction", self.idle_torque_fraction, lo=0.0, hi=1.0)
+        if not self.idle_rpm < self.peak_torque_rpm <= self.peak_power_rpm <= self.redline_rpm:
+            raise ValueError("idle_rpm < peak_torque_rpm <= peak_power_rpm <= redline_rpm must hold")
+        if self.model == "torque_speed":
+            for name in ("eta_ind", "peak_eff"):
+                check_range(name, getattr(self, name), lo=0.0, hi=1.0, lo_open=True)
+            for name in ("fmep0_kpa", "bmep_peak_eff_kpa"):
+                check_range(name, getattr(self, name), lo=0.0, lo_open=True)
+        check_range("idle_fuel_ref_g_per_s", self.idle_fuel_ref_g_per_s, lo=0.0)
+        check_range("idle_fuel_ref_displacement_l", self.idle_fuel_ref_displacement_l, lo=0.0, lo_open=True)
+
+    @property
+    def displacement_scaled_l(self) -> float:
+        return self.displacement_l * self.scale
+
+    @property
+    def redline_rad_per_s(self) -> float:
+        return self.redline_rpm / RPM_PER_RAD_PER_S
+
+    @property
+    def idle_rad_per_s(self) -> float:
+        return self.idle_rpm / RPM_PER_RAD_PER_S
+
+
+def wot_torque_nm(p: EngineParams, speed_rad_per_s: float) -> float:
+    """Wide-open-throttle torque: linear from ``idle_torque_fraction``·T_pk at idle to T_pk at its speed,
+    linear to T(P_pk) at peak-power speed, constant power to redline, zero 100 rpm above it."""
+    rpm = speed_rad_per_s * RPM_PER_RAD_PER_S
+    t_pk = p.peak_torque_nm * p.scale
+    t_ppk = p.peak_power_kw * 1000.0 * p.scale / (p.peak_power_rpm / RPM_PER_RAD_PER_S)
+    if rpm <= p.idle_rpm:
+        return p.idle_torque_fraction * t_pk
+    if rpm <= p.peak_torque_rpm:
+        return t_pk * (p.idle_torque_fraction + (1 - p.idle_torque_fraction)
+                       * (rpm - p.idle_rpm) / (p.peak_torque_rpm - p.idle_rpm))
+    if rpm <= p.peak_power_rpm:
+        return t_pk + (t_ppk - t_pk) * (rpm - p.peak_torque_rpm) / max(p.peak_power_rpm - p.peak_torque_rpm, 1e-9)
+    power_w = p.peak_power_kw * 1000.0 * p.scale
+    if rpm <= p.redline_rpm:
+        return power_w / speed_rad_per_s
+    return max(0.0, power_w / speed_rad_per_s * (1.0 - (rpm - p.redline_rpm) / 100.0))
+
+
+def fmep_kpa(p: EngineParams, speed_rad_per_s: float) -> float:
+    """Friction mean effective pressure with the engine's calibration."""
+    c1, c2 = CALIBRATIONS[p.calibration]
+    krpm = speed_rad_per_s * RPM_PER_RAD_PER_S / 1000.0
+    return p.fmep0_kpa + c1 * krpm + c2 * krpm * krpm
+
+
+def bmep_kpa(p: EngineParams, torque_nm: float) -> float:
+    """Brake mean effective pressure of a 4-stroke: 4π·T / V_d (kPa with T in N·m and V_d in L)."""
+    return 4.0 * math.pi * torque_nm / p.displacement_scaled_l
+
+
+def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float) -> float:
+    """Brake efficiency at a positive torque (torque-speed model)."""
+    bmep = bmep_kpa(p, torque_nm)
+    if bmep >= p.bmep_peak_eff_kpa:
+        return p.peak_eff
+    return min(p.peak_eff, p.eta_ind * bmep / (bmep + fmep_kpa(p, speed_rad_per_s)))
+
+
+def idle_fuel_w(p: EngineParams) -> float:
+    """The study's idle/deceleration fuel power (W): same energy rate for every fuel."""
+    e10 = fuel("E10")
+    rate_g_per_s = p.idle_fuel_ref_g_per_s * p.displacement_scaled_l / p.idle_fuel_ref_displacement_l
+    return rate_g_per_s * e10.lhv_wh_per_kg * 3.6
+
+
+def fuel_power_w(p: EngineParams, torque_nm: float, speed_rad_per_s: float, near_zero: bool) -> float:
+    """Fuel power (W, lower heating value) for a shaft torque (accessory included) at a speed."""
+    if near_zero:
+        return idle_fuel_w(p)
+    if p.model == "power_loss":
+        kw = max(torque_nm * speed_rad_per_s, 0.0) / 1000.0
+        return 1000.0 * (kw + p.pl_c0_kw + p.pl_c1 * kw + p.pl_c2_per_kw * kw * kw)
+    if torque_nm <= 0.0:
+        return idle_fuel_w(p)
+    return torque_nm * speed_rad_per_s / efficiency(p, torque_nm, speed_rad_per_s)
+
+
+def fuel_rate_g_per_s(p: EngineParams, fuel_power: float) -> float:
+    return fuel_power / (fuel(p.fuel).lhv_wh_per_kg * 3.6)
+
+
+@dataclass
+class EngineState:
+    speed_rad_per_s: float = 0.0
+    torque_nm: float = 0.0        # delivered to the driveline (accessory excluded)
+    fuel_w: float = 0.0
+    fuel_j: float = 0.0
+    shaft_j: float = 0.0          # to the driveline
+    accessory_j: float = 0.0
+    idle_s: float = 0.0           # near-zero output at rest
+    decel_s: float = 0.0          # near-zero output while moving
+
+
+OFF, RUNNING, IDLE = 0, 3, 2
+
+
+class EngineEcu:
+    """ECM node: delivers the requested torque within WOT, burns fuel, reports speed, limits, fuel rate.
+
+    Engine speed is the gearbox input speed the TCM reports (idle speed while
+    the launch device slips). ``accessory_w`` is a mechanical load on the shaft.
+    """
+
+    node = "ECM"
+    period_s = 0.01
+    tx = {"ECM_Status": ("EngineSpeed", "EngineTorque", "EngineState"),
+          "ECM_Limits": ("EngineTorqueMax", "EngineTorqueMin"),
+          "ECM_Fuel": ("FuelRate", "FuelPower")}
+    rx = {"HVSC_EngineCmd": ("EngineTorqueReq", "EngineOnReq"), "TCM_Status": ("InputSpeed",),
+          "VDS_Status": ("VehicleSpeed",)}
+
+    def __init__(self, params: EngineParams, accessory_w: float) -> None:
+        self.p = params
+        self.accessory_w = accessory_w
+        self.state = EngineState()
+        self._out = {"ECM_Status": {}, "ECM_Limits": {"EngineTorqueMin": 0.0}, "ECM_Fuel": {}}
+
+    def step(self, t_s: float, rx) -> dict:
+        p, s, dt = self.p, self.state, self.period_s
+        cmd = rx["HVSC_EngineCmd"]
+        on = cmd["EngineOnReq"] >= 1
+        omega = max(rx["TCM_Status"]["InputSpeed"] / RPM_PER_RAD_PER_S, p.idle_rad_per_s) if on else 0.0
+        acc_nm = self.accessory_w / omega if omega > 0 else 0.0
+        t_max = max(wot_torque_nm(p, omega) - acc_nm, 0.0) if on else 0.0
+        req = cmd["EngineTorqueReq"]
+        torque = 0.0 if req <= 0.0 else (t_max if req > t_max else req)
+        near_zero = torque <= 0.0
+        fuel_w = fuel_power_w(p, torque + acc_nm, omega, near_zero) if on else 0.0
+        s.speed_rad_per_s, s.torque_nm, s.fuel_w = omega, torque, fuel_w
+        s.fuel_j += fuel_w * dt
+        s.shaft_j += torque * omega * dt
+        s.accessory_j += self.accessory_w * dt if on else 0.0
+        if on and near_zero:
+            if rx["VDS_Status"]["VehicleSpeed"] > 0.0:
+                s.decel_s += dt
+            else:
+                s.idle_s += dt
+        status = self._out["ECM_Status"]
+        status["EngineSpeed"] = omega * RPM_PER_RAD_PER_S
+        status["EngineTorque"] = torque
+        status["EngineState"] = (IDLE if near_zero else RUNNING) if on else OFF
+        self._out["ECM_Limits"]["EngineTorqueMax"] = t_max
+        fuel_msg = self._out["ECM_Fuel"]
+        fuel_msg["FuelRate"] = fuel_rate_g_per_s(p, fuel_w)
+        fuel_msg["FuelPower"] = fuel_w / 1000.0
+        return self._out
+
+    def snapshot(self) -> dict[str, float]:
+        s = self.state
+        return {"speed_rad_per_s": s.speed_rad_per_s, "torque_nm": s.torque_nm, "fuel_w": s.fuel_w,
+                "fuel_j": s.fuel_j, "shaft_j": s.shaft_j, "accessory_j": s.accessory_j,
+                "idle_s": s.idle_s, "decel_s": s.decel_s}

@@ -1,0 +1,56 @@
+"""Fuels and grid electricity (MODELS.md §8): well-to-wheel factors, heating values, tank range."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ecus.units import M_PER_MILE, WH_PER_GAL_GASOLINE_EQUIV
+
+TANK_US_GAL = 10.0
+CHARGER_EFF = 0.87  # grid AC → battery DC
+
+
+@dataclass(frozen=True)
+class Energy:
+    """One energy carrier. GHG in g CO2e per kWh delivered to the vehicle."""
+
+    name: str
+    wtw_ghg_g_per_kwh: float
+    upstream_pe_kwh_per_kwh: float
+    downstream_pe_kwh_per_kwh: float
+    lhv_wh_per_kg: float | None
+    density_kg_per_l: float | None
+
+    @property
+    def wtw_peu_kwh_per_kwh(self) -> float:
+        return self.upstream_pe_kwh_per_kwh + self.downstream_pe_kwh_per_kwh
+
+
+ENERGIES = {e.name: e for e in (
+    Energy("E10", 322.0, 0.044, 0.94, 11440.0, 0.746),
+    Energy("E85", 261.0, 0.056, 0.26, 7960.0, 0.787),
+    Energy("B20", 288.0, 0.049, 0.81, 11550.0, 0.855),
+    Energy("grid", 648.0, 0.034, 0.0, None, None),
+)}
+FUELS = tuple(n for n, e in ENERGIES.items() if e.lhv_wh_per_kg is not None)
+
+
+def fuel(name: str) -> Energy:
+    """A liquid fuel by name; ``ValueError`` names the choices."""
+    if name not in FUELS:
+        raise ValueError(f"expected one of {', '.join(FUELS)}, got {name!r}")
+    return ENERGIES[name]
+
+
+def wtw_ghg_g_per_km(energy_wh_per_km: float, carrier: Energy) -> float:
+    return energy_wh_per_km / 1000.0 * carrier.wtw_ghg_g_per_kwh
+
+
+def tank_range_km(fuel_wh_per_km: float, tank_us_gal: float = TANK_US_GAL) -> float:
+    """The study counts the tank as gasoline-gallon equivalents, whatever the fuel (MODELS.md §9)."""
+    return tank_us_gal * WH_PER_GAL_GASOLINE_EQUIV / fuel_wh_per_km
+
+
+def mpgge(fuel_wh_per_km: float) -> float:
+    """Miles per gasoline-gallon equivalent (33.3 kWh/gal)."""
+    return WH_PER_GAL_GASOLINE_EQUIV / (fuel_wh_per_km * M_PER_MILE / 1000.0)

@@ -1,0 +1,119 @@
+"""Six-speed automatic: ratios, speed-window shift schedules, launch slip, redline protection; the TCM ECU.
+
+Gear n is used from its upshift speed (mph) to the next one (MODELS.md §4);
+if the next gear's engine speed would pass redline the gearbox shifts up early.
+Below the first gear's idle speed the launch device slips: the engine turns
+at idle while the gearbox input follows the wheels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ecus.params import check_range
+from ecus.plant.driveline import DrivelineParams, output_torque_nm
+from ecus.units import KPH_PER_M_PER_S, M_PER_S_PER_MPH, RPM_PER_RAD_PER_S
+
+SCHEDULES = ("udds", "hwfet", "us06", "acceleration")
+
+
+@dataclass(frozen=True)
+class ShiftSchedules:
+    """Upshift speeds (mph) into gears 2..n, per cycle, and for the acceleration test."""
+
+    udds: tuple[float, ...]
+    hwfet: tuple[float, ...]
+    us06: tuple[float, ...]
+    acceleration: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        for name in SCHEDULES:
+            speeds = getattr(self, name)
+            if any(b <= a for a, b in zip(speeds, speeds[1:])) or any(s <= 0 for s in speeds):
+                raise ValueError(f"{name}: upshift speeds must be positive and increasing, got {list(speeds)}")
+
+
+@dataclass(frozen=True)
+class GearboxParams:
+    ratios: tuple[float, ...]
+    final_drive: float
+    shift_mph: ShiftSchedules
+    driveline: DrivelineParams
+
+    def __post_init__(self) -> None:
+        if not self.ratios or any(r <= 0 for r in self.ratios):
+            raise ValueError(f"ratios: expected a list of positive ratios, got {list(self.ratios)}")
+        check_range("final_drive", self.final_drive, lo=0.0, lo_open=True)
+        for name in SCHEDULES:
+            n = len(getattr(self.shift_mph, name))
+            if n != len(self.ratios) - 1:
+                raise ValueError(f"shift_mph.{name}: expected {len(self.ratios) - 1} upshift speeds for "
+                                 f"{len(self.ratios)} gears, got {n}")
+
+
+def schedule_for(cycle_name: str) -> str:
+    """The shift schedule of a cycle; user cycles use the UDDS schedule."""
+    return cycle_name if cycle_name in SCHEDULES else "udds"
+
+
+def overall_ratio(p: GearboxParams, gear: int) -> float:
+    return p.ratios[gear - 1] * p.final_drive
+
+
+def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_radius_m: float,
+                redline_rad_per_s: float) -> int:
+    """Gear from the speed windows, shifted up early where the engine would pass redline."""
+    mph = speed_m_per_s / M_PER_S_PER_MPH
+    gear = 1 + sum(1 for s in getattr(p.shift_mph, schedule) if mph >= s)
+    wheel = speed_m_per_s / wheel_radius_m
+    while gear < len(p.ratios) and wheel * overall_ratio(p, gear) > redline_rad_per_s:
+        gear += 1
+    return gear
+
+
+@dataclass
+class GearboxState:
+    gear: int = 1
+    input_j: float = 0.0   # engine side
+    output_j: float = 0.0  # at the wheels
+    output_torque_nm: float = 0.0
+
+
+class GearboxEcu:
+    """TCM node: picks the gear, reports the engine (input) speed and the wheel torque after losses."""
+
+    node = "TCM"
+    period_s = 0.01
+    tx = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
+    rx = {"ECM_Status": ("EngineSpeed", "EngineTorque"), "VDS_Status": ("VehicleSpeed",)}
+
+    def __init__(self, params: GearboxParams, wheel_radius_m: float, idle_rad_per_s: float,
+                 redline_rad_per_s: float, cycle_name: str) -> None:
+        self.p = params
+        self.r = wheel_radius_m
+        self.idle = idle_rad_per_s
+        self.redline = redline_rad_per_s
+        self.schedule = schedule_for(cycle_name)
+        self.state = GearboxState()
+        self._out = {"TCM_Status": {"ShiftInProgress": 0}}
+
+    def step(self, t_s: float, rx) -> dict:
+        s, dt = self.state, self.period_s
+        v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
+        gear = s.gear = select_gear(self.p, self.schedule, v, self.r, self.redline)
+        ratio = overall_ratio(self.p, gear)
+        wheel = v / self.r
+        engine = rx["ECM_Status"]
+        t_in, w_in = engine["EngineTorque"], engine["EngineSpeed"] / RPM_PER_RAD_PER_S
+        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_in, w_in) * ratio
+        s.input_j += t_in * w_in * dt
+        s.output_j += t_wheel * wheel * dt
+        out = self._out["TCM_Status"]
+        out["GearActual"] = gear
+        out["OutputTorque"] = t_wheel
+        out["InputSpeed"] = max(wheel * ratio, self.idle) * RPM_PER_RAD_PER_S
+        return self._out
+
+    def snapshot(self) -> dict[str, float]:
+        s = self.state
+        return {"gear": s.gear, "input_j": s.input_j, "output_j": s.output_j}

@@ -1,0 +1,101 @@
+"""A conventional car: DRIVER + HVSC + ECM (engine) + TCM (gearbox, driveline) + VDS (body, brakes)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ecus.driver.follower import CycleFollower
+from ecus.hvsc.conventional import ConventionalHvsc
+from ecus.plant import engine as eng
+from ecus.plant.driveline import output_torque_nm
+from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
+from ecus.plant.gearbox import GearboxEcu, overall_ratio
+from ecus.plant.glider import GliderEcu
+from ecus.units import J_PER_WH, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.vehicles.params import VehicleParams
+from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+
+
+ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
+ACCEL_DURATION_S = 40.0
+
+
+class ConventionalVehicle:
+    def __init__(self, params: VehicleParams) -> None:
+        self.params = params
+        self.name = params.name
+        self.fuel = fuel(params.engine.fuel)
+
+    def build_ecus(self, cycle) -> list:
+        p = self.params
+        e = p.engine
+        r = p.glider.wheel_radius_m
+        return [CycleFollower(p.driver, cycle),
+                ConventionalHvsc(p.brakes, p.glider.mass_kg),
+                eng.EngineEcu(e, p.accessory_w),
+                GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name),
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+
+    def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
+        misses, max_error = trace_misses(history)
+        m = wheel_metrics(history)
+        km = m["distance_km"]
+        fuel_j, shaft_j = final(history, "ECM.fuel_j"), final(history, "ECM.shaft_j")
+        accessory_j = final(history, "ECM.accessory_j")
+        fuel_wh_per_km = fuel_j / J_PER_WH / km
+        idle_s, decel_s = final(history, "ECM.idle_s"), final(history, "ECM.decel_s")
+        idle_w = eng.idle_fuel_w(self.params.engine)
+        losses_kj = {"engine": (fuel_j - shaft_j - accessory_j) / 1000.0,
+                     "driveline": (final(history, "TCM.input_j") - final(history, "TCM.output_j")) / 1000.0,
+                     "accessory": accessory_j / 1000.0,
+                     "friction_brake": final(history, "VDS.brake_j") / 1000.0}
+        net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
+        m.update({
+            "fuel_wh_per_km": fuel_wh_per_km,
+            "mpgge": mpgge(fuel_wh_per_km),
+            "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, self.fuel),
+            "range_km": tank_range_km(fuel_wh_per_km),
+            "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / fuel_wh_per_km,
+            "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / fuel_wh_per_km,
+            "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j,
+            "idle_s": idle_s, "decel_s": decel_s,
+            "idle_fuel_g_per_s": eng.fuel_rate_g_per_s(self.params.engine, idle_w),
+            "idle_decel_fuel_wh_per_km": (idle_s + decel_s) * idle_w / J_PER_WH / km,
+            "max_speed_error_mph": max_error,
+            "losses_kj": losses_kj,
+            "energy_balance_error_pct": 100.0 * (fuel_j - 1000.0 * sum(losses_kj.values()) - net_j) / fuel_j,
+        })
+        return m, misses
+
+    def wheel_force_available_n(self, speed_m_per_s: float) -> float:
+        """Largest steady wheel force at a speed, over the gears that keep the engine under redline."""
+        p, e = self.params, self.params.engine
+        r = p.glider.wheel_radius_m
+        best = 0.0
+        for gear in range(1, len(p.gearbox.ratios) + 1):
+            ratio = overall_ratio(p.gearbox, gear)
+            omega = max(speed_m_per_s / r * ratio, e.idle_rad_per_s)
+            if omega > e.redline_rad_per_s:
+                continue
+            t_in = eng.wot_torque_nm(e, omega) - p.accessory_w / omega
+            best = max(best, output_torque_nm(p.gearbox.driveline, t_in, omega) * ratio / r)
+        return best
+
+    def performance(self, bench) -> dict:
+        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
+        result = bench.run(launch)
+        g = self.params.glider
+        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
+                "top_speed_kph": 3.6 * top_speed_m_per_s(g, self.wheel_force_available_n),
+                "gradeability_pct": gradeability_pct(g, self.wheel_force_available_n, mph_to_m_per_s(60.0))}
+
+    def table(self, bench) -> dict:
+        rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}
+        combined = combine(rows, ("fuel_wh_per_km", "wtw_ghg_g_per_km", "net_tractive_wh_per_km"))
+        combined["mpgge"] = mpgge(combined["fuel_wh_per_km"])
+        combined["range_km"] = tank_range_km(combined["fuel_wh_per_km"])
+        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"],
+                "performance": self.performance(bench)}

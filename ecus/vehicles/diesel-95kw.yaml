@@ -1,0 +1,51 @@
+# 1500 kg conventional, CIDI turbo diesel 2.0 L 95 kW @ 4000 rpm, 283 Nm @ 2000 rpm, GM F40-6, torque-speed models, B20
+name: diesel-95kw
+description: 1500 kg conventional, CIDI turbo diesel 2.0 L 95 kW @ 4000 rpm, 283 Nm @ 2000 rpm, GM F40-6, torque-speed models, B20
+architecture: conventional
+glider:
+  mass_kg: 1500.0
+  gvwr_kg: 2000.0
+  cda_m2: 0.75
+  crr: 0.009
+  f_rot: 1.04
+  wheel_radius_m: 0.32
+driver:
+  kp: 250.0
+  ki: 10.0
+  kd: 0.05
+  feedforward_pct_per_m_per_s2: 0.0
+  preview_s: 0.0
+brakes:
+  max_decel_g: 0.9
+accessory_w: 600.0           # mechanical load on the engine
+engine:
+  model: torque_speed
+  fuel: B20
+  peak_torque_nm: 283.0
+  peak_torque_rpm: 2000.0
+  peak_power_kw: 95.0
+  peak_power_rpm: 4000.0
+  redline_rpm: 4500.0
+  idle_rpm: 800.0
+  displacement_l: 2.0
+  idle_torque_fraction: 0.6
+  scale: 1.0
+  eta_ind: 0.455
+  fmep0_kpa: 200.0
+  peak_eff: 0.406
+  bmep_peak_eff_kpa: 1650.0
+  # Idle/decel fuel: the study's 0.15 g/s (E10) of its 1.512 L engine, scaled with displacement,
+  # the same fuel energy rate for every fuel (MODELS.md §3); no fuel cut.
+  idle_fuel_ref_g_per_s: 0.15
+  idle_fuel_ref_displacement_l: 1.512
+  calibration: none
+gearbox:                     # GM F40-6
+  ratios: [4.15, 2.37, 1.56, 1.16, 0.86, 0.69]
+  final_drive: 3.20
+  shift_mph:                 # upshift into gears 2..6 (MODELS.md §4)
+    udds: [10.0, 20.0, 30.0, 40.0, 50.0]
+    hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
+    us06: [15.0, 30.0, 45.0, 55.0, 60.0]
+    acceleration: [25.0, 42.0, 65.0, 87.0, 89.0]
+  driveline:
+    model: torque_speed

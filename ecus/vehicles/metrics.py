@@ -1,0 +1,58 @@
+"""Results of a run from its history (MODELS.md §9), shared by every vehicle kind."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from ecus.units import J_PER_WH, M_PER_S_PER_MPH
+
+TABLE_CYCLES = ("udds", "hwfet", "us06")
+COMBINED_WEIGHTS = {"udds": 0.55, "hwfet": 0.45}
+TRACE_MISS_M_PER_S = 2.0 * M_PER_S_PER_MPH
+
+
+def combine(rows: Mapping[str, Mapping[str, float]], keys: Iterable[str]) -> dict[str, float]:
+    """The study's combined figure: 55 % UDDS + 45 % HWFET, per-km quantities weighted linearly."""
+    return {k: sum(w * rows[c][k] for c, w in COMBINED_WEIGHTS.items()) for k in keys}
+
+
+def trace_errors_m_per_s(history: Mapping[str, np.ndarray]) -> np.ndarray:
+    """|v − v_cycle| per sample. VDS's snapshot at tick k is the speed at tick k+1, hence the shift."""
+    v = history["VDS.speed_m_per_s"][:-1]
+    target = history["DRIVER.cycle_speed_m_per_s"][1:]
+    return np.abs(v - target)
+
+
+def trace_misses(history: Mapping[str, np.ndarray]) -> tuple[int, float]:
+    """Samples more than 2 mph off the cycle, and the largest error (mph)."""
+    errors = trace_errors_m_per_s(history)
+    return int(np.count_nonzero(errors > TRACE_MISS_M_PER_S)), float(errors.max() / M_PER_S_PER_MPH)
+
+
+def final(history: Mapping[str, np.ndarray], column: str) -> float:
+    return float(history[column][-1])
+
+
+def wheel_metrics(history: Mapping[str, np.ndarray]) -> dict[str, float]:
+    """Distance and wheel energies of a forward run, from the VDS accumulators."""
+    km = final(history, "VDS.distance_m") / 1000.0
+    pos, neg = final(history, "VDS.wheel_pos_j"), final(history, "VDS.wheel_neg_j")
+    return {"distance_km": km,
+            "net_tractive_wh_per_km": (pos + neg) / J_PER_WH / km,
+            "positive_wh_per_km": pos / J_PER_WH / km,
+            "braking_wh_per_km": neg / J_PER_WH / km}
+
+
+def time_to_speed_s(history: Mapping[str, np.ndarray], speed_m_per_s: float) -> float | None:
+    """First time the vehicle reaches ``speed_m_per_s`` (linear between samples), None if never."""
+    t = history["t_s"] + (history["t_s"][1] - history["t_s"][0])  # VDS snapshot k is the speed at k+1
+    v = history["VDS.speed_m_per_s"]
+    above = np.nonzero(v >= speed_m_per_s)[0]
+    if not len(above):
+        return None
+    i = int(above[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (speed_m_per_s - v[i - 1]) / (v[i] - v[i - 1]) * (t[i] - t[i - 1]))
