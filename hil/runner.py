@@ -41,6 +41,7 @@ class Bench:
         self.vehicle = vehicle
         self.network = network or Network.from_file(DBC_DEFAULT)
         self._progress = progress_factory or (lambda label, total: None)
+        self._runs: dict[str, RunResult] = {}
 
     def cycle(self, name: str) -> Cycle:
         return load_cycle(name)
@@ -51,7 +52,13 @@ class Bench:
         return Cycle(name, t, np.asarray(speed_m_per_s, dtype=float),
                      np.zeros_like(t) if grade is None else np.asarray(grade, dtype=float))
 
-    def run(self, cycle: str | Cycle, vehicle: Vehicle | None = None) -> RunResult:
-        cycle = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)
-        progress = self._progress(f"{(vehicle or self.vehicle).name} {cycle.name}", cycle.duration_s)
-        return run_lockstep(vehicle or self.vehicle, cycle, self.network, progress=progress)
+    def run(self, cycle: str | Cycle) -> RunResult:
+        """A lockstep run of the bench's vehicle; runs of named cycles are done once and kept."""
+        if isinstance(cycle, str) and cycle in self._runs:
+            return self._runs[cycle]
+        loaded = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)
+        progress = self._progress(f"{self.vehicle.name} {loaded.name}", loaded.duration_s)
+        result = run_lockstep(self.vehicle, loaded, self.network, progress=progress)
+        if isinstance(cycle, str):
+            self._runs[cycle] = result
+        return result

@@ -34,6 +34,12 @@ class Vehicle(Protocol):
     def table(self, run: Callable[..., Any], load_cycle: Callable[[str], Any]) -> dict[str, Any]:
         """The study's table for this vehicle, shaped like its targets.yaml entry."""
 
+    def plot(self, result, out_path) -> None:
+        """Draw a finished run (a ``RunResult``) as a PNG at ``out_path``; ``hil plot`` calls it.
+
+        Optional: ``hil plot`` reports a vehicle without it as an error. Needs matplotlib.
+        """
+
 
 @cache
 def catalogs() -> tuple:

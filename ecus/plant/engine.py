@@ -6,9 +6,12 @@ Two fuel models share one WOT torque curve:
   below the bmep of peak efficiency and the peak efficiency above it.
 Near-zero output (idle and deceleration, no fuel cut) burns the study's idle
 rate, 0.15 g/s of E10 for its 1.512 L engine, scaled with displacement, the
-same fuel energy rate for every fuel. ``calibration`` chooses the friction mean effective pressure:
-``none`` is fmep0 as published; a family name adds that family's speed terms
-(``CALIBRATIONS``), fitted once on the study's references (docs/calibration.md).
+same fuel energy rate for every fuel. ``calibration`` names a per-family correction of the
+torque-speed fuel model (``CALIBRATIONS``): ``none`` is the equations as
+published; ``e10_si`` adds a speed term to the friction mean effective
+pressure and a load derating above a fraction of WOT, fitted once on the
+study's conv-100kw fuel figures and used unchanged for every size and cycle
+(docs/calibration.md).
 """
 
 from __future__ import annotations
@@ -21,8 +24,28 @@ from ecus.plant.fuels import fuel
 from ecus.units import RPM_PER_RAD_PER_S
 
 MODELS = ("power_loss", "torque_speed")
-#: family → (c1 kPa per krpm, c2 kPa per krpm²): fmep = fmep0 + c1·(rpm/1000) + c2·(rpm/1000)²
-CALIBRATIONS: dict[str, tuple[float, float]] = {"none": (0.0, 0.0)}
+
+
+@dataclass(frozen=True)
+class EngineCalibration:
+    """Correction of the torque-speed fuel model for one engine family.
+
+    fmep = fmep0 + c1·(rpm/1000) + c2·(rpm/1000)²; above ``derate_load_start``
+    (fraction of WOT torque) fuel rises linearly to ×(1 + ``derate_at_wot``)
+    at WOT (full-load enrichment; 0.3 is λ ≈ 0.77, the richest we allow).
+    """
+
+    fmep_c1_kpa_per_krpm: float = 0.0
+    fmep_c2_kpa_per_krpm2: float = 0.0
+    derate_load_start: float = 1.0
+    derate_at_wot: float = 0.0
+
+
+#: fitted by docs/calibration/fit_engine.py on targets.yaml conv-100kw (fuel, three cycles)
+CALIBRATIONS: dict[str, EngineCalibration] = {
+    "none": EngineCalibration(),
+    "e10_si": EngineCalibration(fmep_c1_kpa_per_krpm=-15.0, derate_load_start=0.4, derate_at_wot=0.3),
+}
 
 
 @dataclass(frozen=True)
@@ -106,11 +129,10 @@ def wot_torque_nm(p: EngineParams, speed_rad_per_s: float) -> float:
     return max(0.0, power_w / speed_rad_per_s * (1.0 - (rpm - p.redline_rpm) / 100.0))
 
 
-def fmep_kpa(p: EngineParams, speed_rad_per_s: float) -> float:
-    """Friction mean effective pressure with the engine's calibration."""
-    c1, c2 = CALIBRATIONS[p.calibration]
+def fmep_kpa(p: EngineParams, speed_rad_per_s: float, cal: EngineCalibration) -> float:
+    """Friction mean effective pressure with a calibration."""
     krpm = speed_rad_per_s * RPM_PER_RAD_PER_S / 1000.0
-    return p.fmep0_kpa + c1 * krpm + c2 * krpm * krpm
+    return p.fmep0_kpa + cal.fmep_c1_kpa_per_krpm * krpm + cal.fmep_c2_kpa_per_krpm2 * krpm * krpm
 
 
 def bmep_kpa(p: EngineParams, torque_nm: float) -> float:
@@ -118,12 +140,21 @@ def bmep_kpa(p: EngineParams, torque_nm: float) -> float:
     return 4.0 * math.pi * torque_nm / p.displacement_scaled_l
 
 
-def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float) -> float:
-    """Brake efficiency at a positive torque (torque-speed model)."""
+def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float,
+               cal: EngineCalibration | None = None) -> float:
+    """Brake efficiency at a positive torque (torque-speed model), with the engine's calibration."""
+    cal = CALIBRATIONS[p.calibration] if cal is None else cal
     bmep = bmep_kpa(p, torque_nm)
     if bmep >= p.bmep_peak_eff_kpa:
-        return p.peak_eff
-    return min(p.peak_eff, p.eta_ind * bmep / (bmep + fmep_kpa(p, speed_rad_per_s)))
+        eta = p.peak_eff
+    else:
+        eta = min(p.peak_eff, p.eta_ind * bmep / (bmep + fmep_kpa(p, speed_rad_per_s, cal)))
+    if cal.derate_at_wot:
+        load = torque_nm / max(wot_torque_nm(p, speed_rad_per_s), 1e-9)
+        excess = (load - cal.derate_load_start) / (1.0 - cal.derate_load_start)
+        if excess > 0.0:
+            eta /= 1.0 + cal.derate_at_wot * min(excess, 1.0)
+    return eta
 
 
 def idle_fuel_w(p: EngineParams) -> float:
@@ -133,7 +164,8 @@ def idle_fuel_w(p: EngineParams) -> float:
     return rate_g_per_s * e10.lhv_wh_per_kg * 3.6
 
 
-def fuel_power_w(p: EngineParams, torque_nm: float, speed_rad_per_s: float, near_zero: bool) -> float:
+def fuel_power_w(p: EngineParams, torque_nm: float, speed_rad_per_s: float, near_zero: bool,
+                 cal: EngineCalibration | None = None) -> float:
     """Fuel power (W, lower heating value) for a shaft torque (accessory included) at a speed."""
     if near_zero:
         return idle_fuel_w(p)
@@ -142,7 +174,7 @@ def fuel_power_w(p: EngineParams, torque_nm: float, speed_rad_per_s: float, near
         return 1000.0 * (kw + p.pl_c0_kw + p.pl_c1 * kw + p.pl_c2_per_kw * kw * kw)
     if torque_nm <= 0.0:
         return idle_fuel_w(p)
-    return torque_nm * speed_rad_per_s / efficiency(p, torque_nm, speed_rad_per_s)
+    return torque_nm * speed_rad_per_s / efficiency(p, torque_nm, speed_rad_per_s, cal)
 
 
 def fuel_rate_g_per_s(p: EngineParams, fuel_power: float) -> float:

@@ -2,8 +2,14 @@
 
 Gear n is used from its upshift speed (mph) to the next one (MODELS.md §4);
 if the next gear's engine speed would pass redline the gearbox shifts up early.
+Kick-down: with the accelerator at or above ``kickdown_pedal_pct`` the TCM
+uses the acceleration schedule, as an automatic does under full pedal.
 Below the first gear's idle speed the launch device slips: the engine turns
-at idle while the gearbox input follows the wheels.
+at idle while the gearbox input follows the wheels. The spec asks for no extra
+loss there, so the device conserves power (a torque converter without slip
+loss): gearbox input torque = engine torque × ω_engine/ω_input, up to
+``launch_torque_ratio`` (a converter's stall torque ratio); only beyond that
+cap does slip dissipate, and that is counted as driveline loss.
 """
 
 from __future__ import annotations
@@ -39,8 +45,12 @@ class GearboxParams:
     final_drive: float
     shift_mph: ShiftSchedules
     driveline: DrivelineParams
+    launch_torque_ratio: float = 2.0
+    kickdown_pedal_pct: float = 95.0
 
     def __post_init__(self) -> None:
+        check_range("launch_torque_ratio", self.launch_torque_ratio, lo=1.0)
+        check_range("kickdown_pedal_pct", self.kickdown_pedal_pct, lo=0.0, hi=100.0)
         if not self.ratios or any(r <= 0 for r in self.ratios):
             raise ValueError(f"ratios: expected a list of positive ratios, got {list(self.ratios)}")
         check_range("final_drive", self.final_drive, lo=0.0, lo_open=True)
@@ -58,6 +68,15 @@ def schedule_for(cycle_name: str) -> str:
 
 def overall_ratio(p: GearboxParams, gear: int) -> float:
     return p.ratios[gear - 1] * p.final_drive
+
+
+def launch_multiplication(p: GearboxParams, engine_rad_per_s: float, input_rad_per_s: float) -> float:
+    """Torque multiplication of the slipping launch device (1 when locked)."""
+    if input_rad_per_s >= engine_rad_per_s:
+        return 1.0
+    if input_rad_per_s * p.launch_torque_ratio <= engine_rad_per_s:
+        return p.launch_torque_ratio
+    return engine_rad_per_s / input_rad_per_s
 
 
 def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_radius_m: float,
@@ -85,7 +104,8 @@ class GearboxEcu:
     node = "TCM"
     period_s = 0.01
     tx = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
-    rx = {"ECM_Status": ("EngineSpeed", "EngineTorque"), "VDS_Status": ("VehicleSpeed",)}
+    rx = {"ECM_Status": ("EngineSpeed", "EngineTorque"), "VDS_Status": ("VehicleSpeed",),
+          "DRIVER_Pedals": ("AccelPedalPos",)}
 
     def __init__(self, params: GearboxParams, wheel_radius_m: float, idle_rad_per_s: float,
                  redline_rad_per_s: float, cycle_name: str) -> None:
@@ -100,13 +120,15 @@ class GearboxEcu:
     def step(self, t_s: float, rx) -> dict:
         s, dt = self.state, self.period_s
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
-        gear = s.gear = select_gear(self.p, self.schedule, v, self.r, self.redline)
+        kickdown = rx["DRIVER_Pedals"]["AccelPedalPos"] >= self.p.kickdown_pedal_pct
+        gear = s.gear = select_gear(self.p, "acceleration" if kickdown else self.schedule, v, self.r, self.redline)
         ratio = overall_ratio(self.p, gear)
         wheel = v / self.r
         engine = rx["ECM_Status"]
-        t_in, w_in = engine["EngineTorque"], engine["EngineSpeed"] / RPM_PER_RAD_PER_S
-        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_in, w_in) * ratio
-        s.input_j += t_in * w_in * dt
+        t_e, w_e = engine["EngineTorque"], engine["EngineSpeed"] / RPM_PER_RAD_PER_S
+        k = launch_multiplication(self.p, w_e, wheel * ratio)
+        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_e * k, w_e / k) * ratio
+        s.input_j += t_e * w_e * dt
         s.output_j += t_wheel * wheel * dt
         out = self._out["TCM_Status"]
         out["GearActual"] = gear

@@ -38,7 +38,7 @@ engine:
   # the same fuel energy rate for every fuel (MODELS.md §3); no fuel cut.
   idle_fuel_ref_g_per_s: 0.15
   idle_fuel_ref_displacement_l: 1.512
-  calibration: none
+  calibration: e10_si         # the E10 SI family calibration (docs/calibration.md); none = equations as published
 gearbox:                     # GM 6T30
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87

@@ -70,6 +70,16 @@ class ConventionalVehicle:
         })
         return m, misses
 
+    def plot(self, result, out_path) -> None:
+        from ecus.plots import plot_conventional
+        plot_conventional(self.params, result, out_path)
+
+    def validation_variants(self) -> dict[str, dict]:
+        """Other settings docs/validation.md reports beside this vehicle: the uncalibrated engine."""
+        if self.params.engine.calibration == "none":
+            return {}
+        return {"as published": {"engine.calibration": "none"}}
+
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Largest steady wheel force at a speed, over the gears that keep the engine under redline."""
         p, e = self.params, self.params.engine

@@ -39,6 +39,10 @@ class GliderVehicle:
         metrics["losses_kj"] = {"friction_brake": final(history, "VDS.brake_j") / 1000.0}
         return metrics, misses
 
+    def plot(self, result, out_path) -> None:
+        from ecus.plots import plot_glider
+        plot_glider(result, out_path)
+
     def table(self, bench) -> dict:
         g = self.params.glider
         rows = {}

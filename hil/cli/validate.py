@@ -1,11 +1,13 @@
-"""``hil validate``: run every shipped vehicle of the study, write docs/validation.md."""
+"""``hil validate``: run every shipped vehicle, compare with the study, write docs/validation.md."""
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 from hil import __version__
-from hil.cli.common import progress_factory
 from hil.network import Network
 from hil.paths import DBC_DEFAULT, ROOT, TARGETS
 from hil.runner import Bench
@@ -13,63 +15,106 @@ from hil.validation import Comparison, compare, load_targets
 from hil.vehicles import load_vehicle, vehicle_names
 
 RUN_CYCLES = ("udds", "hwfet", "us06")
+SUMMARY = (("udds", "fuel_wh_per_km"), ("hwfet", "fuel_wh_per_km"), ("us06", "fuel_wh_per_km"),
+           ("combined", "fuel_wh_per_km"), ("combined", "wtw_ghg_g_per_km"), ("performance", "zero_to_60_s"),
+           ("performance", "top_speed_kph"), ("performance", "gradeability_pct"))
 
 
 def add_subparser(sub) -> None:
     p = sub.add_parser("validate", help="compare every vehicle with the study; write docs/validation.md")
-    p.add_argument("vehicles", nargs="*", metavar="NAME", help="only these vehicles (default: all in targets)")
+    p.add_argument("vehicles", nargs="*", metavar="NAME", help="only these vehicles (default: all shipped)")
     p.add_argument("--out", default=str(ROOT / "docs" / "validation.md"), metavar="FILE")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")
     p.add_argument("--strict", action="store_true", help="exit 1 if any value is outside its tolerance")
     p.set_defaults(func=_do_validate)
+
+
+def evaluate(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The table of a vehicle and a summary of its forward runs (picklable, for worker processes)."""
+    vehicle = load_vehicle(name, overrides)
+    bench = Bench(vehicle, Network.from_file(DBC_DEFAULT))
+    table = vehicle.table(bench)
+    runs = {}
+    for cycle in RUN_CYCLES:
+        r = bench.run(cycle)
+        runs[cycle] = {"trace_misses": r.trace_misses, **{k: r.metrics.get(k) for k in (
+            "max_speed_error_mph", "net_tractive_wh_per_km", "energy_balance_error_pct")}}
+    variants = getattr(vehicle, "validation_variants", dict)()
+    return {"table": table, "runs": runs, "variants": variants}
 
 
 def _fmt(x: float | None) -> str:
     return "—" if x is None else f"{x:.4g}"
 
 
-def _table_lines(rows: list[Comparison]) -> list[str]:
-    lines = ["| section | metric | study | ours | error | tolerance | |", "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r.section} | {r.metric} | {r.study:g} | {_fmt(r.ours)} | {r.error} | {r.rule} | "
-                     f"{'ok' if r.ok else '**out**'} |")
+def _comparison_lines(rows: list[Comparison], variant: tuple[str, list[Comparison]] | None) -> list[str]:
+    head = "| section | metric | study | ours | error | tolerance | |"
+    rule = "|---|---|---|---|---|---|---|"
+    if variant:
+        head = f"| section | metric | study | {variant[0]} | error | ours | error | tolerance | |"
+        rule = "|---|---|---|---|---|---|---|---|---|"
+    lines = [head, rule]
+    for i, r in enumerate(rows):
+        cells = [r.section, r.metric, f"{r.study:g}"]
+        if variant:
+            v = variant[1][i]
+            cells += [_fmt(v.ours), v.error]
+        cells += [_fmt(r.ours), r.error, r.rule, "ok" if r.ok else "**out**"]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
-def _runs_lines(bench: Bench, table: dict) -> list[str]:
+def _runs_lines(runs: dict) -> list[str]:
     lines = ["| cycle | trace misses | max speed error (mph) | net tractive, run (Wh/km) | "
-             "net tractive, table (Wh/km) | difference |", "|---|---|---|---|---|---|"]
-    for cycle in RUN_CYCLES:
-        r = bench.run(cycle)
-        run_net = r.metrics["net_tractive_wh_per_km"]
-        table_net = table.get(cycle, {}).get("net_tractive_wh_per_km")
-        diff = f"{100 * (run_net - table_net) / table_net:+.2f} %" if table_net else "—"
-        lines.append(f"| {cycle} | {r.trace_misses} | {r.metrics.get('max_speed_error_mph', float('nan')):.2f} | "
-                     f"{run_net:.2f} | {_fmt(table_net)} | {diff} |")
+             "energy balance error | ", "|---|---|---|---|---|"]
+    for cycle, r in runs.items():
+        balance = r["energy_balance_error_pct"]
+        lines.append(f"| {cycle} | {r['trace_misses']} | {r['max_speed_error_mph']:.2f} | "
+                     f"{r['net_tractive_wh_per_km']:.2f} | {'—' if balance is None else f'{balance:+.3f} %'} |")
+    return lines
+
+
+def _summary_lines(results: dict[str, dict]) -> list[str]:
+    head = "| vehicle | " + " | ".join(f"{s} {m}" for s, m in SUMMARY) + " |"
+    lines = [head, "|---" * (len(SUMMARY) + 1) + "|"]
+    for name, res in results.items():
+        cells = [_fmt(res["table"].get(s, {}).get(m)) for s, m in SUMMARY]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return lines
 
 
 def _do_validate(args) -> int:
     targets = load_targets()
-    shipped = set(vehicle_names())
-    names = args.vehicles or [n for n in targets if n in shipped]
-    network = Network.from_file(DBC_DEFAULT)
+    names = args.vehicles or vehicle_names()
+    for name in names:
+        load_vehicle(name)  # bad names fail here, before any work
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        results = dict(zip(names, pool.map(evaluate, names)))
+        variant_jobs = {(n, label): pool.submit(evaluate, n, ov)
+                        for n in names if n in targets for label, ov in results[n]["variants"].items()}
+        variant_tables = {key: job.result()["table"] for key, job in variant_jobs.items()}
     out = ["# Validation against the study", "",
            f"Generated by `hil validate` (powertrain-hil {__version__}) from `{TARGETS.relative_to(ROOT)}`; "
-           "do not edit by hand.", "",
-           "Each table compares `hil table NAME --json` with the study's published value; "
-           "the second table runs the vehicle forward over CAN in lockstep (`hil run NAME --cycle C`).", ""]
+           "do not edit by hand. Every figure is a lockstep run over CAN (`hil table NAME --json`).", "",
+           "## All shipped vehicles", ""] + _summary_lines(results) + [""]
     failures = 0
     for name in names:
-        vehicle = load_vehicle(name)
-        bench = Bench(vehicle, network, progress_factory())
-        table = vehicle.table(bench)
-        rows = compare(targets[name], table)
+        if name not in targets:
+            continue
+        res = results[name]
+        rows = compare(targets[name], res["table"])
+        variant = next(((label, compare(targets[name], variant_tables[(name, label)]))
+                        for label in res["variants"]), None)
         failures += sum(not r.ok for r in rows)
         out += [f"## {name}", "", f"{sum(r.ok for r in rows)} of {len(rows)} values within tolerance.", ""]
-        out += _table_lines(rows) + ["", "Forward runs over CAN:", ""] + _runs_lines(bench, table) + [""]
-    missing = [n for n in targets if n not in shipped]
+        out += _comparison_lines(rows, variant) + ["", "Forward runs over CAN:", ""]
+        out += _runs_lines(res["runs"]) + [""]
+    missing = [n for n in targets if n not in vehicle_names()]
     if missing and not args.vehicles:
         out += ["## Not yet on the bench", "", ", ".join(f"`{n}`" for n in missing), ""]
+    notes = ROOT / "docs" / "validation_notes.md"
+    if notes.is_file() and not args.vehicles:
+        out += [notes.read_text()]
     Path(args.out).write_text("\n".join(out))
     print(f"wrote {args.out}: {len(names)} vehicle(s), {failures} value(s) outside tolerance")
     return 1 if (args.strict and failures) else 0
