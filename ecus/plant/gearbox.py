@@ -3,7 +3,8 @@
 Gear n is used from its upshift speed (mph) to the next one (MODELS.md §4);
 if the next gear's engine speed would pass redline the gearbox shifts up early.
 Kick-down: with the accelerator at or above ``kickdown_pedal_pct`` the TCM
-uses the acceleration schedule, as an automatic does under full pedal.
+uses the acceleration schedule, as an automatic does under full pedal, until
+the pedal falls ``KICKDOWN_HYSTERESIS_PCT`` below it (no gear hunting).
 Below the first gear's idle speed the launch device slips: the engine turns
 at idle while the gearbox input follows the wheels. The spec asks for no extra
 loss there, so the device conserves power (a torque converter without slip
@@ -21,6 +22,7 @@ from ecus.plant.driveline import DrivelineParams, output_torque_nm
 from ecus.units import KPH_PER_M_PER_S, M_PER_S_PER_MPH, RPM_PER_RAD_PER_S
 
 SCHEDULES = ("udds", "hwfet", "us06", "acceleration")
+KICKDOWN_HYSTERESIS_PCT = 15.0
 
 
 @dataclass(frozen=True)
@@ -93,6 +95,7 @@ def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_rad
 @dataclass
 class GearboxState:
     gear: int = 1
+    kickdown: bool = False
     input_j: float = 0.0   # engine side
     output_j: float = 0.0  # at the wheels
     output_torque_nm: float = 0.0
@@ -120,8 +123,11 @@ class GearboxEcu:
     def step(self, t_s: float, rx) -> dict:
         s, dt = self.state, self.period_s
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
-        kickdown = rx["DRIVER_Pedals"]["AccelPedalPos"] >= self.p.kickdown_pedal_pct
-        gear = s.gear = select_gear(self.p, "acceleration" if kickdown else self.schedule, v, self.r, self.redline)
+        app = rx["DRIVER_Pedals"]["AccelPedalPos"]
+        threshold = self.p.kickdown_pedal_pct
+        s.kickdown = app >= threshold or (s.kickdown and app > threshold - KICKDOWN_HYSTERESIS_PCT)
+        schedule = "acceleration" if s.kickdown else self.schedule
+        gear = s.gear = select_gear(self.p, schedule, v, self.r, self.redline)
         ratio = overall_ratio(self.p, gear)
         wheel = v / self.r
         engine = rx["ECM_Status"]

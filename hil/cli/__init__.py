@@ -10,7 +10,7 @@ from importlib import import_module
 from hil import __version__
 from hil.errors import HilError
 
-SUBCOMMANDS = ("run", "table", "list", "validate")
+SUBCOMMANDS = ("run", "table", "list", "validate", "plot")
 EXIT_BAD_INPUT = 2
 
 

@@ -1,0 +1,166 @@
+"""Figures of a finished run: speed trace, wheel power, engine operating points over the efficiency map.
+
+matplotlib is imported inside the functions (Agg backend), so ``import ecus``
+stays light and works without it. A run is anything shaped like the bench's
+``RunResult`` (``RunLike``); nothing here imports ``hil``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from ecus.plant import engine as eng
+from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from ecus.vehicles.params import VehicleParams
+
+DPI = 120
+MAX_POINTS = 5000
+
+
+class RunLike(Protocol):
+    vehicle: str
+    cycle: str
+    trace_misses: int
+    metrics: Mapping[str, Any]
+    history: Mapping[str, np.ndarray]
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _title(result: RunLike) -> str:
+    return f"{result.vehicle} on {Path(result.cycle).name}: trace misses {result.trace_misses}"
+
+
+def _save(fig, out: str | os.PathLike[str]) -> None:
+    plt = _pyplot()
+    try:
+        fig.tight_layout()
+        fig.savefig(out, dpi=DPI)
+    finally:
+        plt.close(fig)
+
+
+def decimate(values: np.ndarray, max_points: int = MAX_POINTS) -> np.ndarray:
+    """Every k-th sample, k the smallest step leaving at most ``max_points``."""
+    return values[::max(1, math.ceil(len(values) / max_points))]
+
+
+def speed_trace(ax: Axes, history: Mapping[str, np.ndarray]) -> None:
+    """Cycle speed and achieved speed (km/h) over time. VDS's sample k is the speed at tick k+1."""
+    t = history["t_s"]
+    dt = t[1] - t[0] if len(t) > 1 else 0.0
+    ax.plot(t, history["DRIVER.cycle_speed_m_per_s"] * KPH_PER_M_PER_S, color="0.6", lw=2.5, label="cycle")
+    ax.plot(t + dt, history["VDS.speed_m_per_s"] * KPH_PER_M_PER_S, color="tab:blue", lw=1.0, label="achieved")
+    ax.set(xlabel="time (s)", ylabel="speed (km/h)", xlim=(t[0], t[-1]))
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+
+
+def wheel_power_kw(history: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Net wheel power (kW) from the VDS wheel-energy accumulators."""
+    energy_j = history["VDS.wheel_pos_j"] + history["VDS.wheel_neg_j"]
+    return np.gradient(energy_j, history["t_s"]) / 1000.0
+
+
+def _hide_time_labels(ax: Axes) -> None:
+    """The upper of two time panels sharing the axis: no tick labels, no axis label."""
+    ax.tick_params(labelbottom=False)
+    ax.set_xlabel("")
+
+
+def plot_glider(result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace and net wheel power of a glider run, as a PNG."""
+    plt = _pyplot()
+    h = result.history
+    fig, (ax_v, ax_p) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    speed_trace(ax_v, h)
+    _hide_time_labels(ax_v)
+    ax_p.plot(h["t_s"], wheel_power_kw(h), color="tab:green", lw=1.0)
+    ax_p.axhline(0.0, color="0.3", lw=0.8)
+    ax_p.set(xlabel="time (s)", ylabel="net wheel power (kW)")
+    ax_p.grid(alpha=0.3)
+    fig.suptitle(_title(result))
+    _save(fig, out)
+
+
+def _eff(p: eng.EngineParams, torque_nm: float, speed_rad_per_s: float) -> float:
+    if p.model == "power_loss":
+        return torque_nm * speed_rad_per_s / eng.fuel_power_w(p, torque_nm, speed_rad_per_s, near_zero=False)
+    return eng.efficiency(p, torque_nm, speed_rad_per_s)
+
+
+def efficiency_map(p: eng.EngineParams, n_speed: int = 120, n_torque: int = 100
+                   ) -> tuple[np.ndarray, np.ndarray, np.ma.MaskedArray]:
+    """``(speed_rpm, torque_nm, eff)``: brake efficiency (0–1), rows torque, columns speed,
+    over idle..redline and 0..peak WOT torque; masked (NaN) at zero torque and above WOT."""
+    speed_rpm = np.linspace(p.idle_rpm, p.redline_rpm, n_speed)
+    omegas = speed_rpm / RPM_PER_RAD_PER_S
+    wot = np.array([eng.wot_torque_nm(p, w) for w in omegas])
+    torque_nm = np.linspace(0.0, wot.max(), n_torque)
+    eff = np.full((n_torque, n_speed), np.nan)
+    for j, (w, t_max) in enumerate(zip(omegas, wot)):
+        for i, t in enumerate(torque_nm):
+            if 0.0 < t <= t_max:
+                eff[i, j] = _eff(p, float(t), float(w))
+    return speed_rpm, torque_nm, np.ma.masked_invalid(eff)
+
+
+def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray]) -> None:
+    """Engine operating points (decimated) over efficiency contours and the WOT line."""
+    fig = ax.get_figure()
+    speed_rpm, torque_nm, eff = efficiency_map(p)
+    pct = 100.0 * eff
+    peak = float(pct.max())
+    top = 2.5 * math.ceil(round(peak, 6) / 2.5)
+    filled = ax.contourf(speed_rpm, torque_nm, pct, levels=np.arange(0.0, top + 1.0, 2.5), cmap="viridis")
+    lines = ax.contour(speed_rpm, torque_nm, pct, levels=[lv for lv in (10, 20, 25, 30, 32, 34) if lv < peak],
+                       colors="white", linewidths=0.7)
+    ax.clabel(lines, fmt="%g %%", fontsize=8)
+    fig.colorbar(filled, ax=ax, label="brake efficiency (%)")
+    wot = [eng.wot_torque_nm(p, s / RPM_PER_RAD_PER_S) for s in speed_rpm]
+    ax.plot(speed_rpm, wot, color="black", lw=2.0, label="WOT torque")
+    running = history["ECM.speed_rad_per_s"] > 0.0
+    rpm = decimate(history["ECM.speed_rad_per_s"][running] * RPM_PER_RAD_PER_S)
+    torque = decimate(history["ECM.torque_nm"][running])
+    ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
+               label=f"operating points ({len(rpm)} samples)")
+    ax.set(xlabel="engine speed (rpm)", ylabel="engine torque to driveline (N·m, accessory excluded)",
+           xlim=(0.0, p.redline_rpm * 1.03), ylim=(0.0, max(wot) * 1.22),
+           title=f"engine operating points, {p.model.replace('_', '-')} fuel model, calibration {p.calibration}")
+    ax.legend(loc="upper right", fontsize=8)
+
+
+def plot_conventional(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace, gear and engine operating map of a conventional run, as a PNG."""
+    plt = _pyplot()
+    h = result.history
+    fig = plt.figure(figsize=(10, 10))
+    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.55, 1.8))
+    ax_v = fig.add_subplot(grid[0])
+    ax_g = fig.add_subplot(grid[1], sharex=ax_v)
+    speed_trace(ax_v, h)
+    ax_g.step(h["t_s"], h["TCM.gear"], where="post", color="tab:purple", lw=1.0)
+    n_gears = len(params.gearbox.ratios)
+    ax_g.set(xlabel="time (s)", ylabel="gear", yticks=range(1, n_gears + 1), ylim=(0.5, n_gears + 0.5))
+    ax_g.grid(alpha=0.3)
+    operating_map(fig.add_subplot(grid[2]), params.engine, h)
+    m = result.metrics
+    extra = "".join(fmt.format(m[key]) for key, fmt in
+                    (("mpgge", ", {:.1f} mpgge"), ("avg_engine_eff_pct", ", mean engine efficiency {:.1f} %")) if key in m)
+    fig.suptitle(_title(result) + extra)
+    _save(fig, out)
