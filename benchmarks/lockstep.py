@@ -1,15 +1,18 @@
-"""Benchmark: a full UDDS glider run in lockstep vs a naive python-can + cantools frame stack.
+"""Benchmark: one vehicle over one cycle in lockstep vs a naive python-can + cantools frame stack.
 
-Bench: ``run_lockstep(glider, udds, network)`` (physics, E2E counter/CRC, history),
+Bench: ``run_lockstep(vehicle, cycle, network)`` (physics, E2E counter/CRC, history),
 timed with ``perf_counter`` around the whole call. Naive: the same frame schedule
-(same messages, same order per tick, same ticks; built from the DBC cycle times and
-the ECUs' ``tx`` order, checked against the bench's frame count) carried, with no
-physics, over python-can ``virtual`` buses: per message one channel, one sending
-bus and one receiving bus per glider node the DBC lists as a receiver; per frame
-``encode_message`` (strict) + ``can.Message`` + send, per receiver ``recv`` +
-``decode_message``. Medians of ``--runs`` runs each; the last line is one JSON object.
+(same messages, same order per tick, same ticks; built from the vehicle's ECUs, i.e.
+``vehicle.build_ecus(cycle)`` plus the BENCH node if the DBC has ``BENCH_Control``,
+their periods, their ``tx`` order and the DBC cycle times, and checked against the
+bench's frame count) carried, with no physics, over python-can ``virtual`` buses: per
+message one channel, one sending bus and one receiving bus per vehicle node the DBC
+lists as a receiver; per frame ``encode_message`` (strict) + ``can.Message`` + send,
+per receiver ``recv`` + ``decode_message``. Medians of ``--runs`` runs each; the last
+line is one JSON object.
 
-    /tmp/v/bin/python benchmarks/lockstep.py [--runs N] [--receivers dbc|ecu] [--check-order] [--profile]
+    /tmp/v/bin/python benchmarks/lockstep.py [--vehicle NAME] [--cycle C] [--runs N]
+        [--receivers dbc|ecu] [--check-order] [--profile]
 """
 
 from __future__ import annotations
@@ -32,14 +35,15 @@ import cantools
 from hil.bench_node import BenchEcu
 from hil.cycles import Cycle, load_cycle
 from hil.ecu import Ecu
+from hil.errors import HilError
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.runner import run_lockstep
 from hil.runtime.lockstep import LockstepRun
 from hil.schedule import every_ticks, tick_ns, to_ns
-from hil.vehicles import load_vehicle
+from hil.vehicles import Vehicle, load_vehicle
 
-VEHICLE, CYCLE = "glider", "udds"
+DEFAULT_VEHICLE, DEFAULT_CYCLE = "glider", "udds"
 
 #: how ``--profile`` groups functions by own time: (layer, test on (file, function))
 LAYERS: list[tuple[str, Callable[[str, str], bool]]] = [
@@ -58,9 +62,9 @@ LAYERS: list[tuple[str, Callable[[str, str], bool]]] = [
 Tick = tuple[str, ...]
 
 
-def bench_ecus(network: Network, cycle: Cycle) -> list[Ecu]:
+def bench_ecus(vehicle: Vehicle, network: Network, cycle: Cycle) -> list[Ecu]:
     """The ECUs ``run_lockstep`` builds, in its order (the vehicle's, then BENCH)."""
-    ecus = list(load_vehicle(VEHICLE).build_ecus(cycle))
+    ecus = list(vehicle.build_ecus(cycle))
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
     return ecus
@@ -73,7 +77,7 @@ def build_schedule(network: Network, ecus: Sequence[Ecu], duration_s: float) -> 
     plan = [(every_ticks(to_ns(e.period_s), tick),
              [(n, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]) for e in ecus]
     n_ticks = to_ns(duration_s) // tick + 1
-    patterns: dict[Tick, Tick] = {}  # share equal ticks: two patterns for UDDS, not 136,901 tuples
+    patterns: dict[Tick, Tick] = {}  # share equal ticks: a few patterns, not one tuple per tick
     out = []
     for k in range(n_ticks):
         row = tuple(n for ecu_every, slots in plan if k % ecu_every == 0 for n, every in slots if k % every == 0)
@@ -81,9 +85,9 @@ def build_schedule(network: Network, ecus: Sequence[Ecu], duration_s: float) -> 
     return out
 
 
-def recorded_schedule(network: Network, cycle: Cycle) -> list[str]:
+def recorded_schedule(vehicle: Vehicle, network: Network, cycle: Cycle) -> list[str]:
     """Message names of every frame of one real run, in bus order (for ``--check-order``)."""
-    run, names = LockstepRun(network, bench_ecus(network, cycle)), list[str]()
+    run, names = LockstepRun(network, bench_ecus(vehicle, network, cycle)), list[str]()
     run.add_listener(lambda msg: names.append(network.by_id[msg.arbitration_id].name))
     run.run(cycle.duration_s)
     run.close()
@@ -136,11 +140,11 @@ def timed(fn: Callable[[], Any], runs: int, label: str) -> tuple[float, list[Any
     return statistics.median(walls), results
 
 
-def profile_bench(network: Network, cycle: Cycle, top: int = 20) -> None:
+def profile_bench(vehicle: Vehicle, network: Network, cycle: Cycle, top: int = 20) -> None:
     """One bench run under cProfile; the top functions by own time."""
     profiler = cProfile.Profile()
-    profiler.runcall(run_lockstep, load_vehicle(VEHICLE), cycle, network)
-    print(f"cProfile of one {VEHICLE} {CYCLE} lockstep run, top {top} by tottime:")
+    profiler.runcall(run_lockstep, vehicle, cycle, network)
+    print(f"cProfile of one {vehicle.name} {cycle.name} lockstep run, top {top} by tottime:")
     stats = pstats.Stats(profiler, stream=sys.stdout).sort_stats("tottime")
     stats.print_stats(top)
     layers: dict[str, float] = {}
@@ -155,31 +159,39 @@ def profile_bench(network: Network, cycle: Cycle, top: int = 20) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vehicle", default=DEFAULT_VEHICLE, metavar="NAME",
+                        help=f"vehicle to run (see `hil list`; default {DEFAULT_VEHICLE})")
+    parser.add_argument("--cycle", default=DEFAULT_CYCLE, metavar="C",
+                        help=f"drive cycle (default {DEFAULT_CYCLE})")
     parser.add_argument("--runs", type=int, default=3, help="timed runs of each side (median is kept)")
     parser.add_argument("--profile", action="store_true", help="profile one bench run instead")
     parser.add_argument("--check-order", action="store_true",
                         help="also compare the schedule frame by frame with a recorded real run")
     parser.add_argument("--receivers", choices=("dbc", "ecu"), default="dbc",
-                        help="naive receivers of a frame: the glider nodes the DBC lists (default), "
+                        help="naive receivers of a frame: the vehicle's nodes the DBC lists (default), "
                              "or only the ECUs that decode it, as the bench does")
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error("--runs must be at least 1")
-    network, cycle = Network.from_file(DBC_DEFAULT), load_cycle(CYCLE)
+    try:
+        vehicle, cycle = load_vehicle(args.vehicle), load_cycle(args.cycle)
+    except HilError as exc:
+        parser.error(str(exc))
+    network = Network.from_file(DBC_DEFAULT)
     if args.profile:
-        profile_bench(network, cycle)
+        profile_bench(vehicle, network, cycle)
         return 0
-    ecus = bench_ecus(network, cycle)
+    ecus = bench_ecus(vehicle, network, cycle)
     schedule = build_schedule(network, ecus, cycle.duration_s)
     n_sched = sum(len(row) for row in schedule)
     if args.check_order:
-        same = recorded_schedule(network, cycle) == [n for row in schedule for n in row]
+        same = recorded_schedule(vehicle, network, cycle) == [n for row in schedule for n in row]
         print(f"schedule vs recorded run, frame by frame: {'identical' if same else 'DIFFERENT'}")
         if not same:
             return 1
 
-    print(f"bench: {VEHICLE} over {CYCLE} ({cycle.duration_s:g} s simulated), {args.runs} runs", flush=True)
-    vehicle = load_vehicle(VEHICLE)
+    print(f"bench: {vehicle.name} ({', '.join(e.node for e in ecus)}) over {cycle.name} "
+          f"({cycle.duration_s:g} s simulated), {args.runs} runs", flush=True)
     bench_wall, results = timed(lambda: run_lockstep(vehicle, cycle, network), args.runs, "bench")
     frames, loop_wall = {r.timing["frames"] for r in results}, statistics.median(r.timing["wall_s"] for r in results)
     nodes = frozenset(e.node for e in ecus)
@@ -204,7 +216,8 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"{bench_wall / bench_frames * 1e6:.2f} us/frame")
     print(f"naive median {naive_wall:.3f} s: {cycle.duration_s / naive_wall:.1f}x real time, "
           f"{naive_wall / sent * 1e6:.2f} us/frame; naive/bench = {naive_wall / bench_wall:.2f}")
-    print(json.dumps({"frames": bench_frames, "realtime_factor": round(rtf, 1),
+    print(json.dumps({"vehicle": vehicle.name, "cycle": cycle.name,
+                      "frames": bench_frames, "realtime_factor": round(rtf, 1),
                       "naive_ratio": round(naive_wall / bench_wall, 2),
                       "bench_wall_s": round(bench_wall, 3), "naive_wall_s": round(naive_wall, 3),
                       "runs": args.runs, "python": platform.python_version(), "machine": platform.machine()}))
