@@ -11,7 +11,7 @@ lists as a receiver; per frame ``encode_message`` (strict) + ``can.Message`` + s
 per receiver ``recv`` + ``decode_message``. Medians of ``--runs`` runs each; the last
 line is one JSON object.
 
-    /tmp/v/bin/python benchmarks/lockstep.py [--vehicle NAME] [--cycle C] [--runs N]
+    .venv/bin/python benchmarks/lockstep.py [--vehicle NAME] [--cycle C] [--runs N]
         [--receivers dbc|ecu] [--check-order] [--profile]
 """
 

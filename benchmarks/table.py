@@ -6,7 +6,7 @@ Does what ``hil/cli/table.py`` does, minus the printing: ``load_vehicle(name)``,
 acceleration run and the performance figures). ``perf_counter`` around the whole
 of it, vehicle loading included. The last line is one JSON object.
 
-    /tmp/v/bin/python benchmarks/table.py [--vehicle NAME] [--runs N]
+    .venv/bin/python benchmarks/table.py [--vehicle NAME] [--runs N]
 """
 
 from __future__ import annotations
