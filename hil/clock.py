@@ -29,8 +29,20 @@ class VirtualClock:
 class WallClock:
     """Monotonic wall time since construction (``time.perf_counter_ns``)."""
 
+    #: sleep until this close to a deadline, then spin (OS sleep overshoots by ~0.1 ms)
+    SPIN_NS = 300_000
+
     def __init__(self) -> None:
         self._t0_ns = time.perf_counter_ns()
 
     def now_ns(self) -> int:
         return time.perf_counter_ns() - self._t0_ns
+
+    def sleep_until(self, t_ns: int) -> int:
+        """Wait for the absolute time ``t_ns``; returns how late it woke (ns, >= 0)."""
+        remaining = t_ns - self.now_ns()
+        if remaining > self.SPIN_NS:
+            time.sleep((remaining - self.SPIN_NS) / 1e9)
+        while (now := self.now_ns()) < t_ns:
+            pass
+        return now - t_ns

@@ -97,3 +97,9 @@ def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
     name = path.stem if path.parent.resolve() == directory.resolve() else str(path)
     time_s = data[:, col["time_s"]]
     return Cycle(name, time_s - time_s[0], data[:, col["speed_mps"]], grade)
+
+
+def truncate(cycle: Cycle, duration_s: float) -> Cycle:
+    """The first ``duration_s`` seconds of a cycle (same name: same shift schedule)."""
+    keep = cycle.time_s <= duration_s
+    return Cycle(cycle.name, cycle.time_s[keep], cycle.speed_m_per_s[keep], cycle.grade[keep])

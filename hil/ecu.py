@@ -21,7 +21,7 @@ from hil.network import Network
 from hil.schedule import every_ticks, to_ns
 
 Signals = Mapping[str, float]
-Connect = Callable[[str, frozenset[int]], can.BusABC]
+Connect = Callable[[str, "frozenset[int] | None"], can.BusABC]  # rx_ids None: every frame
 
 
 @runtime_checkable
@@ -87,6 +87,11 @@ class EcuHost:
                                     m.codec.encode))
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
+
+    @property
+    def tx_schedule(self) -> list[tuple[str, int]]:
+        """``(message, every n ticks)`` of what this host sends."""
+        return [(slot.name, slot.every) for slot in self._tx]
 
     def receive(self, frames) -> None:
         """Check and decode frames; accepted values update ``rx_state``."""

@@ -6,6 +6,7 @@ from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 
+import can
 import numpy as np
 
 from hil.bench_node import BenchEcu
@@ -13,7 +14,9 @@ from hil.cycles import Cycle, load_cycle
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
+from hil.errors import HilError
 from hil.runtime.lockstep import LockstepRun
+from hil.runtime.realtime import RealtimeRun
 from hil.traces import open_writer
 from hil.vehicles import Vehicle
 
@@ -29,8 +32,57 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
             run.add_listener(stack.enter_context(open_writer(path)))
         history = run.run(cycle.duration_s, progress)
     arrays = history.arrays()
-    metrics, misses = vehicle.metrics(arrays, cycle)
+    metrics, misses = _metrics(vehicle, arrays, cycle)
     return RunResult(vehicle.name, cycle.name, "lockstep", metrics, misses, run.timing(), arrays)
+
+
+def _metrics(vehicle: Vehicle, arrays, cycle: Cycle):
+    try:
+        return vehicle.metrics(arrays, cycle)
+    except ValueError as exc:  # the catalog's way to say "these results do not exist"
+        raise HilError(f"{vehicle.name} on {cycle.name}: {exc}") from None
+
+
+#: interfaces whose acceptance filters run in the kernel or hardware. Elsewhere python-can filters in
+#: software, and ``recv(0)`` then returns None at the first rejected frame even with more waiting,
+#: so those buses are opened unfiltered and the host ignores what it does not receive.
+KERNEL_FILTERS = {"socketcan"}
+
+
+def python_can_connect(interface: str, channel: str):
+    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel)``, filtered where the kernel filters."""
+    if interface not in can.interfaces.VALID_INTERFACES:
+        raise HilError(f"unknown bus {interface!r}: expected a python-can interface "
+                       f"({', '.join(sorted(can.interfaces.VALID_INTERFACES))})")
+
+    def connect(node: str, rx_ids):
+        filters = None if rx_ids is None or interface not in KERNEL_FILTERS else [
+            {"can_id": i, "can_mask": 0x1FFFFFFF if i > 0x7FF else 0x7FF, "extended": i > 0x7FF} for i in sorted(rx_ids)]
+        try:
+            return can.Bus(interface=interface, channel=channel, can_filters=filters)
+        except (can.CanError, OSError, ValueError, ImportError) as exc:
+            raise HilError(f"cannot open bus {interface}:{channel} for {node}: {exc}") from None
+    return connect
+
+
+def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
+                 duration_s: float | None = None, logs: Sequence[str | Path] = (),
+                 progress: Callable[[float], None] | None = None) -> RunResult:
+    """All the vehicle's ECUs in this process, paced by the wall clock, over a python-can bus."""
+    ecus = list(vehicle.build_ecus(cycle))
+    if "BENCH_Control" in network.by_name:
+        ecus.append(BenchEcu(cycle.name))
+    duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
+    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=bool(logs)) as run, \
+            ExitStack() as stack:
+        for path in logs:
+            run.listeners.append(stack.enter_context(open_writer(path)).on_message_received)
+        history = run.run(duration, progress)
+    arrays = history.arrays()
+    metrics, misses = _metrics(vehicle, arrays, cycle)
+    timing = run.timing()
+    timing["bus"] = f"{interface}:{channel}"
+    return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays)
 
 
 class Bench:

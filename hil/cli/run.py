@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
-from hil.cycles import load_cycle
-from hil.runner import run_lockstep
+from hil.cycles import load_cycle, truncate
+from hil.errors import HilError
+from hil.runner import run_lockstep, run_realtime
+
+DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
 
 
 def add_subparser(sub) -> None:
@@ -13,14 +16,30 @@ def add_subparser(sub) -> None:
     p.add_argument("--cycle", required=True, metavar="C", help="udds, hwfet, us06 or a CSV path")
     p.add_argument("--log", action="append", default=[], metavar="FILE.log",
                    help="write every frame (candump format, virtual time); repeatable")
+    p.add_argument("--realtime", action="store_true", help="pace by the wall clock over a python-can bus")
+    p.add_argument("--bus", default="virtual", metavar="INTERFACE",
+                   help="python-can interface for --realtime: virtual, udp_multicast, socketcan, ...")
+    p.add_argument("--channel", default=None, metavar="CH",
+                   help="bus channel (default: vcan0 for socketcan, 239.74.163.2 for udp_multicast)")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of the cycle")
     p.set_defaults(func=_do_run)
 
 
 def _do_run(args) -> int:
     vehicle, network = load(args)
     cycle = load_cycle(args.cycle)
-    progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)
-    result = run_lockstep(vehicle, cycle, network, args.log, progress)
+    if args.duration is not None and args.duration <= 0:
+        raise HilError(f"--duration {args.duration:g}: expected a positive number of seconds")
+    if args.realtime:
+        duration = min(args.duration or cycle.duration_s, cycle.duration_s)
+        progress = progress_factory()(f"{vehicle.name} {cycle.name} (real time)", duration)
+        channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
+        result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress)
+    else:
+        if args.duration is not None:
+            cycle = truncate(cycle, args.duration)
+        progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)
+        result = run_lockstep(vehicle, cycle, network, args.log, progress)
     if args.json:
         print_json(result.to_json())
     else:

@@ -1,0 +1,124 @@
+"""Real-time runtime: ECUs paced by the wall clock against absolute deadlines, on any python-can bus.
+
+Tick k is due at ``t0 + k·tick``; the runtime sleeps until then (and spins the
+last fraction of a millisecond), so sleep overshoot never accumulates. Catch-up
+policy: a late activation runs at once and the schedule is not shifted; an
+activation that starts more than half a tick late counts as a deadline miss.
+ECUs always see their nominal ``t_s`` (k·tick), so the physics is the same as
+in lockstep; only the bus and the timing are real.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import can
+
+from hil.clock import WallClock
+from hil.ecu import Connect, Ecu, EcuHost
+from hil.errors import HilError, StepError
+from hil.network import Network
+from hil.results import History
+from hil.schedule import deadline_ns, tick_ns, to_ns
+from hil.timing import TimingRecorder
+
+
+def drain(bus: can.BusABC) -> list[can.Message]:
+    """Every frame waiting on a bus, without blocking."""
+    frames = []
+    while (msg := bus.recv(0.0)) is not None:
+        frames.append(msg)
+    return frames
+
+
+class RealtimeRun:
+    """ECU hosts stepped in real time, each on its own bus endpoint opened by ``connect``."""
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
+                 record: bool = False) -> None:
+        """``record=True`` opens one more endpoint that takes every frame for the listeners (logs)."""
+        for ecu in ecus:
+            network.require(ecu.node, ecu.tx, ecu.rx)
+        periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
+        self.tick_ns = tick_ns(periods)
+        self.clock = clock or WallClock()
+        self.network = network
+        self.hosts: list[EcuHost] = []
+        try:
+            for ecu in ecus:
+                self.hosts.append(EcuHost(ecu, network, connect, self.tick_ns))
+        except can.CanError as exc:
+            self.close()
+            raise HilError(f"cannot open the bus: {exc}") from None
+        except BaseException:
+            self.close()
+            raise
+        self.recorder_bus = connect("RECORDER", None) if record else None
+        self.history = History()
+        self.timing_recorder = TimingRecorder(self.tick_ns // 2)
+        self.listeners: list[Callable[[can.Message], None]] = []
+        self.wall_s = 0.0
+        self.duration_s = 0.0
+
+    def run(self, duration_s: float, progress: Callable[[float], None] | None = None) -> History:
+        n_ticks = to_ns(duration_s) // self.tick_ns + 1
+        clock, tick, recorder = self.clock, self.tick_ns, self.timing_recorder
+        snapshotters = [(h.node, h.ecu.snapshot) for h in self.hosts if hasattr(h.ecu, "snapshot")]
+        due = [(h, [(name, every, every * tick) for name, every in h.tx_schedule]) for h in self.hosts]
+        t0 = clock.now_ns()
+        report_every = max(1, n_ticks // 200)
+        for k in range(n_ticks):
+            late = clock.sleep_until(deadline_ns(t0, k, tick))
+            t_s = k * tick / 1e9
+            for host, schedule in due:
+                if k % host.every:
+                    continue
+                recorder.activation(host.node, late)
+                try:
+                    host.receive(drain(host.bus))
+                    host.step(k, t_s)
+                except can.CanError as exc:
+                    raise HilError(f"t={t_s:.3f} s, node {host.node}: bus failed: {exc}") from None
+                except Exception as exc:
+                    raise StepError(t_s, host.node, f"{type(exc).__name__}: {exc}") from exc
+                sent_ns = clock.now_ns() - t0
+                for name, every, period_ns in schedule:
+                    if k % every == 0:
+                        recorder.sent(name, period_ns, sent_ns)
+            if self.recorder_bus is not None:
+                self._record()
+            self.history.record(t_s, {node: snap() for node, snap in snapshotters})
+            if progress is not None and k % report_every == 0:
+                progress(t_s)
+        self.wall_s = (clock.now_ns() - t0) / 1e9
+        self.duration_s = duration_s
+        if self.recorder_bus is not None:
+            self._record()
+        return self.history
+
+    def _record(self) -> None:
+        frames = drain(self.recorder_bus)
+        for listener in self.listeners:
+            for msg in frames:
+                listener(msg)
+
+    def timing(self) -> dict:
+        lost = sum(h.stats.counter_gaps for h in self.hosts)
+        report = self.timing_recorder.report(lost)
+        report.update({"frames_rejected": sum(h.stats.rejected for h in self.hosts),
+                       "frames_received": sum(h.stats.accepted for h in self.hosts),
+                       "tick_ms": self.tick_ns / 1e6, "wall_s": round(self.wall_s, 3),
+                       "realtime_factor": round(self.duration_s / self.wall_s, 3) if self.wall_s else None})
+        return report
+
+    def close(self) -> None:
+        for h in self.hosts:
+            h.bus.shutdown()
+        if getattr(self, "recorder_bus", None) is not None:
+            self.recorder_bus.shutdown()
+
+    def __enter__(self) -> RealtimeRun:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,41 @@
+"""Timing measured in real-time runs: activation jitter, deadline misses, lost frames, bus load."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+
+class TimingRecorder:
+    """Send times per message (to get periods and jitter) and lateness per ECU activation."""
+
+    def __init__(self, miss_threshold_ns: int) -> None:
+        self.miss_threshold_ns = miss_threshold_ns
+        self._sent: dict[str, list[int]] = defaultdict(list)
+        self._nominal_ns: dict[str, int] = {}
+        self._late: dict[str, list[int]] = defaultdict(list)
+
+    def sent(self, message: str, period_ns: int, t_ns: int) -> None:
+        self._nominal_ns[message] = period_ns
+        self._sent[message].append(t_ns)
+
+    def activation(self, node: str, late_ns: int) -> None:
+        self._late[node].append(late_ns)
+
+    def report(self, frames_lost: int) -> dict:
+        """The ``timing`` block: per message count, mean period and jitter percentiles (ms)."""
+        messages = {}
+        for name, stamps in sorted(self._sent.items()):
+            periods = np.diff(np.asarray(stamps, dtype=np.int64)) / 1e6
+            nominal = self._nominal_ns[name] / 1e6
+            jitter = np.abs(periods - nominal) if len(periods) else np.zeros(1)
+            messages[name] = {"count": len(stamps), "mean_period_ms": float(np.mean(periods)) if len(periods) else None,
+                              "jitter_p50_ms": float(np.percentile(jitter, 50)),
+                              "jitter_p99_ms": float(np.percentile(jitter, 99)),
+                              "jitter_max_ms": float(np.max(jitter))}
+        late = {node: np.asarray(v) for node, v in self._late.items()}
+        return {"messages": messages,
+                "deadline_misses": int(sum(np.count_nonzero(v > self.miss_threshold_ns) for v in late.values())),
+                "activation_late_p99_ms": {n: float(np.percentile(v, 99)) / 1e6 for n, v in late.items()},
+                "frames_lost": frames_lost}

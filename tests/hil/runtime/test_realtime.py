@@ -1,0 +1,69 @@
+"""Real-time runs: wall-clock pacing over python-can buses, the same physics as lockstep, clear bus errors."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from hil.clock import WallClock
+
+NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
+
+
+def netns_available() -> bool:
+    if shutil.which("unshare") is None:
+        return False
+    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "true"], capture_output=True).returncode == 0
+
+
+def hil_json(*args, netns=False):
+    cmd = [sys.executable, "-m", "hil.cli", *map(str, args)]
+    if netns:  # a private network namespace: udp_multicast stays on its own loopback
+        cmd = ["unshare", "-n", "sh", "-c", NETNS, "sh", *cmd]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_sleep_until_never_wakes_early():
+    clock = WallClock()
+    for k in range(1, 20):
+        late = clock.sleep_until(k * 2_000_000)
+        assert late >= 0 and clock.now_ns() >= k * 2_000_000
+
+
+@pytest.fixture(scope="module")
+def lockstep_segment():
+    return hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json")
+
+
+@pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
+def test_udp_multicast_in_a_netns_matches_lockstep(lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json",
+                  "--realtime", "--bus", "udp_multicast", netns=True)
+    assert rt["mode"] == "realtime" and rt["timing"]["bus"] == "udp_multicast:239.74.163.2"
+    assert rt["trace_misses"] == 0 and rt["timing"]["frames_lost"] == 0 and rt["timing"]["frames_rejected"] == 0
+    for key in ("fuel_wh_per_km", "distance_km"):
+        assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
+    pedals = rt["timing"]["messages"]["DRIVER_Pedals"]
+    assert pedals["count"] == 4001 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
+
+
+def test_virtual_bus_realtime_run_reports_timing(lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json", "--realtime", "--bus", "virtual")
+    timing = rt["timing"]
+    assert {"messages", "deadline_misses", "frames_lost", "wall_s", "realtime_factor"} <= set(timing)
+    assert timing["wall_s"] == pytest.approx(40.0, rel=0.05)
+    assert rt["metrics"]["distance_km"] == pytest.approx(lockstep_segment["metrics"]["distance_km"], rel=0.01)
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--bus", "nosuch"], "unknown bus 'nosuch'"),
+    (["--bus", "socketcan", "--channel", "vcan9"], "cannot open bus socketcan:vcan9"),
+    (["--duration", "-3"], "--duration -3: expected a positive number"),
+])
+def test_bad_bus_options(hil, args, fragment):
+    result = hil("run", "glider", "--cycle", "udds", "--realtime", *args)
+    assert result.code == 2 and fragment in result.err and "Traceback" not in result.err, result.err
