@@ -29,8 +29,9 @@ class VirtualClock:
 class WallClock:
     """Monotonic wall time since construction (``time.perf_counter_ns``)."""
 
-    #: sleep until this close to a deadline, then spin (OS sleep overshoots by ~0.1 ms)
-    SPIN_NS = 300_000
+    #: sleep until this close to a deadline, then spin. 0: sleep only, which measured better with
+    #: several ECU processes sharing two cores (spinning steals their CPU)
+    SPIN_NS = 0
 
     def __init__(self) -> None:
         self._t0_ns = time.perf_counter_ns()

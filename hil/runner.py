@@ -9,6 +9,7 @@ from pathlib import Path
 import can
 import numpy as np
 
+from hil import processes
 from hil.bench_node import BenchEcu
 from hil.cycles import Cycle, load_cycle
 from hil.network import Network
@@ -82,6 +83,36 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     metrics, misses = _metrics(vehicle, arrays, cycle)
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
+    return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays)
+
+
+def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
+                  duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
+                  logs: Sequence[str | Path] = ()) -> RunResult:
+    """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs)."""
+    if interface == "virtual":
+        raise HilError("--processes needs a bus that crosses processes (udp_multicast, socketcan, hardware)")
+    nodes = [e.node for e in vehicle.build_ecus(cycle)]
+    unknown = [n for n in without if n not in nodes]
+    if unknown:
+        raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(nodes)})")
+    common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s)]
+    connect = python_can_connect(interface, channel)
+    with processes.workdir() as tmp:
+        children = processes.spawn([n for n in nodes if n not in without], common, Path(tmp))
+        try:
+            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=bool(logs)) as run, \
+                    ExitStack() as stack:
+                for path in logs:
+                    run.listeners.append(stack.enter_context(open_writer(path)).on_message_received)
+                run.run(duration_s)
+                parent = processes.child_report(run)
+            reports = processes.collect(children, timeout_s=duration_s + 60.0)
+        finally:
+            processes.stop(children)
+    arrays, timing = processes.merge(parent, reports)
+    metrics, misses = _metrics(vehicle, arrays, cycle)
+    timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays)
 
 

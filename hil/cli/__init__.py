@@ -10,7 +10,7 @@ from importlib import import_module
 from hil import __version__
 from hil.errors import HilError
 
-SUBCOMMANDS = ("run", "table", "list", "validate", "plot")
+SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu")
 EXIT_BAD_INPUT = 2
 
 

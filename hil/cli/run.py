@@ -5,9 +5,9 @@ from __future__ import annotations
 from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
-from hil.runner import run_lockstep, run_realtime
+from hil.cli.ecu import DEFAULT_CHANNELS
+from hil.runner import run_lockstep, run_processes, run_realtime
 
-DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
 
 
 def add_subparser(sub) -> None:
@@ -22,6 +22,9 @@ def add_subparser(sub) -> None:
     p.add_argument("--channel", default=None, metavar="CH",
                    help="bus channel (default: vcan0 for socketcan, 239.74.163.2 for udp_multicast)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of the cycle")
+    p.add_argument("--processes", action="store_true", help="with --realtime: every ECU its own process")
+    p.add_argument("--without", action="append", default=[], metavar="NODE",
+                   help="with --processes: leave NODE to an outside process (e.g. HVSC)")
     p.set_defaults(func=_do_run)
 
 
@@ -30,11 +33,19 @@ def _do_run(args) -> int:
     cycle = load_cycle(args.cycle)
     if args.duration is not None and args.duration <= 0:
         raise HilError(f"--duration {args.duration:g}: expected a positive number of seconds")
+    if (args.processes or args.without) and not args.realtime:
+        raise HilError("--processes and --without need --realtime")
     if args.realtime:
         duration = min(args.duration or cycle.duration_s, cycle.duration_s)
         progress = progress_factory()(f"{vehicle.name} {cycle.name} (real time)", duration)
         channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
-        result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress)
+        if args.processes:
+            child_args = ["--vehicle", args.name, "--cycle", args.cycle, "--dbc", args.dbc,
+                          *(f"--set={s}" for s in args.overrides or [])]
+            result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
+                                   args.without, args.log)
+        else:
+            result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress)
     else:
         if args.duration is not None:
             cycle = truncate(cycle, args.duration)

@@ -60,12 +60,14 @@ class RealtimeRun:
         self.wall_s = 0.0
         self.duration_s = 0.0
 
-    def run(self, duration_s: float, progress: Callable[[float], None] | None = None) -> History:
+    def run(self, duration_s: float, progress: Callable[[float], None] | None = None,
+            t0_ns: int | None = None) -> History:
+        """Run ticks 0..N of ``[0, duration_s]``; tick 0 is at ``t0_ns`` on the clock (default: now)."""
         n_ticks = to_ns(duration_s) // self.tick_ns + 1
         clock, tick, recorder = self.clock, self.tick_ns, self.timing_recorder
         snapshotters = [(h.node, h.ecu.snapshot) for h in self.hosts if hasattr(h.ecu, "snapshot")]
         due = [(h, [(name, every, every * tick) for name, every in h.tx_schedule]) for h in self.hosts]
-        t0 = clock.now_ns()
+        t0 = clock.now_ns() if t0_ns is None else t0_ns
         report_every = max(1, n_ticks // 200)
         for k in range(n_ticks):
             late = clock.sleep_until(deadline_ns(t0, k, tick))

@@ -67,3 +67,33 @@ def test_virtual_bus_realtime_run_reports_timing(lockstep_segment):
 def test_bad_bus_options(hil, args, fragment):
     result = hil("run", "glider", "--cycle", "udds", "--realtime", *args)
     assert result.code == 2 and fragment in result.err and "Traceback" not in result.err, result.err
+
+
+@pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
+def test_every_ecu_its_own_process_over_udp_multicast(lockstep_segment, tmp_path):
+    log = tmp_path / "rt.log"
+    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json", "--realtime",
+                  "--processes", "--bus", "udp_multicast", "--log", log, netns=True)
+    timing = rt["timing"]
+    assert timing["processes"] == 6  # DRIVER HVSC ECM TCM VDS + this BENCH process
+    assert rt["trace_misses"] == 0 and timing["frames_lost"] == 0 and timing["frames_rejected"] == 0
+    for key in ("fuel_wh_per_km", "distance_km"):
+        assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
+    assert {"DRIVER_Pedals", "HVSC_EngineCmd", "ECM_Status", "TCM_Status", "VDS_Status"} <= set(timing["messages"])
+    lines = log.read_text().splitlines()
+    assert len(lines) > 40 * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--processes"], "--processes and --without need --realtime"),
+    (["--realtime", "--processes", "--bus", "virtual"], "--processes needs a bus that crosses processes"),
+    (["--realtime", "--processes", "--bus", "udp_multicast", "--without", "ABS"], "--without ABS: not a node"),
+])
+def test_bad_process_options(hil, args, fragment):
+    result = hil("run", "conv-100kw", "--cycle", "udds", *args)
+    assert result.code == 2 and fragment in result.err, result.err
+
+
+def test_ecu_command_rejects_a_node_the_vehicle_lacks(hil):
+    result = hil("ecu", "GCU", "--vehicle", "conv-100kw", "--bus", "virtual")
+    assert result.code == 2 and "has no ECU 'GCU'" in result.err
