@@ -23,12 +23,12 @@ from hil.vehicles import Vehicle
 
 
 def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
-                 progress: Callable[[float], None] | None = None) -> RunResult:
-    """One lockstep run; every frame goes over the bus and into each log."""
+                 progress: Callable[[float], None] | None = None, bitrate_bps: int | None = None) -> RunResult:
+    """One lockstep run; every frame goes over the bus and into each log (and a modelled wire)."""
     ecus = list(vehicle.build_ecus(cycle))
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
-    with LockstepRun(network, ecus) as run, ExitStack() as stack:
+    with LockstepRun(network, ecus, bitrate_bps=bitrate_bps) as run, ExitStack() as stack:
         for path in logs:
             run.add_listener(stack.enter_context(open_writer(path)))
         history = run.run(cycle.duration_s, progress)

@@ -30,6 +30,8 @@ class LockstepChannel:
         self._promiscuous: list[tuple[LockstepBus, deque]] = []
         self._taps: list[Listener] = []
         self.frames = 0
+        self.timing_model = None  # a hil.bus_timing.BusTimingModel, when the run models the wire
+        self.frames_late = 0      # frames the modelled bus could not finish within their tick
 
     def connect(self, name: str, rx_ids: Iterable[int] | None = None) -> LockstepBus:
         """A new endpoint; ``rx_ids=None`` receives every frame."""
@@ -59,6 +61,8 @@ class LockstepChannel:
     def deliver(self) -> int:
         """Hand the frames sent since the last call to their receivers; returns their number."""
         pending, self._pending = self._pending, []
+        if self.timing_model is not None:
+            self._model_wire(pending, self.clock.now_ns())
         routes, promiscuous, taps = self._routes, self._promiscuous, self._taps
         for sender, msg in pending:
             for receiver, queue in routes.get(msg.arbitration_id, promiscuous):
@@ -68,6 +72,25 @@ class LockstepChannel:
                 tap(msg)
         self.frames += len(pending)
         return len(pending)
+
+
+    def model_wire(self, model, tick_ns: int) -> None:
+        """Time every frame on a modelled wire (``hil.bus_timing.BusTimingModel``).
+
+        Delivery stays at the next tick; a frame the modelled bus does not finish
+        within one tick of being sent is counted in ``frames_late`` (an overloaded bus).
+        """
+        self.timing_model, self._tick_ns = model, tick_ns
+
+    def _model_wire(self, pending: list[tuple[LockstepBus, can.Message]], until_ns: int | None) -> None:
+        model = self.timing_model
+        model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for _, m in pending)
+        self.frames_late += sum(tx.end_ns > tx.ready_ns + self._tick_ns for tx in model.advance(until_ns))
+
+    def finish_model(self) -> None:
+        """Run the modelled backlog to the end (after the last tick)."""
+        if self.timing_model is not None:
+            self._model_wire([], None)
 
 
 class LockstepBus(can.BusABC):

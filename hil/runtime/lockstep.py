@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 
 import can
 
+from hil.bus_timing import BusTimingModel
 from hil.buses.lockstep import LockstepChannel
 from hil.clock import VirtualClock
 from hil.ecu import Ecu, EcuHost
@@ -27,7 +28,9 @@ Progress = Callable[[float], None]
 class LockstepRun:
     """A set of ECUs on one lockstep channel, ready to run for a duration."""
 
-    def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1) -> None:
+    def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1,
+                 bitrate_bps: int | None = None) -> None:
+        """``bitrate_bps`` times every frame on a modelled CAN wire (load, latency, late frames)."""
         self.network = network
         self.clock = VirtualClock()
         self.channel = LockstepChannel(self.clock)
@@ -43,6 +46,9 @@ class LockstepRun:
         except BaseException:
             self.close()
             raise
+        self.bus_model = BusTimingModel(bitrate_bps) if bitrate_bps else None
+        if self.bus_model is not None:
+            self.channel.model_wire(self.bus_model, self.tick_ns)
         self.history = History(save_interval)
         self.wall_s = 0.0
 
@@ -78,6 +84,7 @@ class LockstepRun:
                 progress(t_s)
         set_ns(n_ticks * tick)
         deliver()  # the last tick's frames reach the bus (and the logs)
+        self.channel.finish_model()
         self.wall_s = time.perf_counter() - start
         self.duration_s = duration_s
         return history
@@ -85,7 +92,8 @@ class LockstepRun:
     def timing(self) -> dict:
         """Frame counts and speed of the last run (the ``timing`` block of the results)."""
         rejected = sum(h.stats.rejected for h in self.hosts)
-        return {
+        bus = {} if self.bus_model is None else {"bus_model": self._bus_report()}
+        return bus | {
             "frames": self.channel.frames,
             "frames_rejected": rejected,
             "counter_gaps": sum(h.stats.counter_gaps for h in self.hosts),
@@ -93,6 +101,14 @@ class LockstepRun:
             "wall_s": round(self.wall_s, 3),
             "realtime_factor": round(self.duration_s / self.wall_s, 1) if self.wall_s > 0 else None,
         }
+
+    def _bus_report(self) -> dict:
+        model = self.bus_model
+        names = {m.frame_id: m.name for m in self.network.by_name.values()}
+        latency = {names.get(fid, hex(fid)): {"mean_ms": round(st.mean_ns / 1e6, 4), "max_ms": round(st.max_ns / 1e6, 4)}
+                   for (fid, _), st in sorted(model.latencies.items())}
+        return {"bitrate_bps": model.bitrate_bps, "bus_load_pct": round(model.load_pct(round(self.duration_s * 1e9)), 2),
+                "frames_late": self.channel.frames_late, "latency": latency}
 
     def close(self) -> None:
         for h in self.hosts:

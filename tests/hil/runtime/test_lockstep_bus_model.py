@@ -1,0 +1,36 @@
+"""Lockstep with a modelled CAN wire: the load and latency a real bus would have, and overload."""
+
+import pytest
+
+from hil.bus_timing import frame_bits
+
+
+@pytest.fixture
+def short_cycle(tmp_path):
+    path = tmp_path / "short.csv"
+    rows = ["time_s,speed_mps,grade"] + [f"{t},{min(t, 10) if t < 50 else 0.0},0" for t in range(61)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_load_and_latency_at_500_kbit(hil, short_cycle):
+    run = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 500000, "--json").json()
+    bus = run["timing"]["bus_model"]
+    # glider: 6 frames every 10 ms and 4 every 100 ms (BENCH, DRIVER, HVSC, VDS status), 8 bytes, 11-bit ids
+    expected = (6 * 100 + 4 * 10) * frame_bits(8, False) / 500000 * 100
+    assert bus["bus_load_pct"] == pytest.approx(expected, rel=0.01)
+    assert bus["frames_late"] == 0
+    assert max(v["max_ms"] for v in bus["latency"].values()) <= 10 * frame_bits(8, False) / 500
+    # lower identifiers win arbitration: the pedals (0x080) wait less than the VDS status (0x0C8)
+    assert bus["latency"]["DRIVER_Pedals"]["mean_ms"] < bus["latency"]["VDS_Status"]["mean_ms"]
+
+
+def test_an_overloaded_bus_shows_it(hil, short_cycle):
+    bus = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 50000, "--json").json()["timing"]["bus_model"]
+    assert bus["bus_load_pct"] > 100 and bus["frames_late"] > 0
+    assert bus["latency"]["VDS_Status"]["max_ms"] > 1000  # the lowest priority starves
+
+
+def test_bad_bitrate(hil, short_cycle):
+    result = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 0)
+    assert result.code == 2 and "--bitrate 0" in result.err

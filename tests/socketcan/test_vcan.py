@@ -1,0 +1,224 @@
+"""python-can's socketcan interface and our codec on a real kernel vcan0.
+
+These tests need a Linux kernel with CAN (AF_CAN, can-raw, can-bcm) and an up
+``vcan0``. Where the kernel has none (the development and CI machines), run
+them inside the QEMU guest: ``tools/vcan-guest python -m pytest tests/socketcan
+-q --color=no`` (``tests/test_vcan_guest.py`` does that). Elsewhere the whole
+module is skipped with the reason.
+"""
+
+from __future__ import annotations
+
+import socket
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+CHANNEL = "vcan0"
+ARPHRD_CAN = 280
+IFF_UP = 0x1
+
+
+def _why_no_vcan() -> str | None:
+    if not hasattr(socket, "AF_CAN"):
+        return "socket.AF_CAN is missing: this Python has no SocketCAN support"
+    try:
+        socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()
+    except OSError as exc:
+        return (f"the kernel has no CAN_RAW sockets ({exc.strerror}); "
+                "run these tests with tools/vcan-guest")
+    net = Path("/sys/class/net") / CHANNEL
+    try:
+        kind = int((net / "type").read_text())
+        flags = int((net / "flags").read_text(), 16)
+    except (OSError, ValueError):
+        return f"no {CHANNEL} interface (ip link add dev {CHANNEL} type vcan; ip link set {CHANNEL} up)"
+    if kind != ARPHRD_CAN:
+        return f"{CHANNEL} is not a CAN interface (link type {kind})"
+    if not flags & IFF_UP:
+        return f"{CHANNEL} is down (ip link set {CHANNEL} up)"
+    return None
+
+
+_reason = _why_no_vcan()
+if _reason:
+    pytest.skip(_reason, allow_module_level=True)
+
+import can  # noqa: E402
+
+from hil import paths  # noqa: E402
+from hil.codec import CRC_MISMATCH  # noqa: E402
+from hil.network import Network  # noqa: E402
+
+RX_TIMEOUT = 2.0
+
+
+def _ip(*args: str) -> str:
+    done = subprocess.run(["ip", *args], capture_output=True, text=True, timeout=10)
+    assert done.returncode == 0, f"ip {' '.join(args)}: {done.stderr.strip()}"
+    return done.stdout
+
+
+def _ensure_vcan0() -> None:
+    if not (Path("/sys/class/net") / CHANNEL).exists():
+        _ip("link", "add", "dev", CHANNEL, "type", "vcan")
+    _ip("link", "set", CHANNEL, "up")
+
+
+@pytest.fixture
+def open_bus():
+    """``open_bus(**kwargs)`` opens a socketcan bus on vcan0, shut down after the test."""
+    _ensure_vcan0()
+    buses = []
+
+    def make(**kwargs):
+        bus = can.Bus(interface="socketcan", channel=CHANNEL, **kwargs)
+        buses.append(bus)
+        return bus
+
+    yield make
+    for bus in buses:
+        bus.shutdown()
+
+
+def _recv_data(bus, timeout=RX_TIMEOUT):
+    """The next frame that is not an error frame, or None."""
+    deadline = time.monotonic() + timeout
+    while (left := deadline - time.monotonic()) > 0:
+        msg = bus.recv(timeout=left)
+        if msg is None or not msg.is_error_frame:
+            return msg
+    return None
+
+
+def test_vcan0_is_a_kernel_vcan_interface():
+    out = _ip("-details", "link", "show", CHANNEL)
+    print(f"\n$ ip -details link show {CHANNEL}\n{out.rstrip()}")
+    assert f"{CHANNEL}:" in out
+    assert "link/can" in out
+    assert "vcan" in out.split("link/can", 1)[1]
+
+
+@pytest.mark.parametrize(("arbitration_id", "extended"), [(0x123, False), (0x1ABCDE42, True)],
+                         ids=["standard", "extended"])
+def test_raw_frames_between_two_buses(open_bus, arbitration_id, extended):
+    tx, rx = open_bus(), open_bus()
+    sent = can.Message(arbitration_id=arbitration_id, is_extended_id=extended,
+                       data=bytes([0xDE, 0xAD, 0xBE, 0xEF, 0, 1, 2, 3]))
+    tx.send(sent)
+    got = _recv_data(rx)
+    assert got is not None, "the other bus received nothing"
+    assert got.arbitration_id == arbitration_id
+    assert got.is_extended_id is extended
+    assert bytes(got.data) == bytes(sent.data) and got.dlc == 8
+    assert got.channel == CHANNEL
+    assert _recv_data(tx, timeout=0.2) is None, "receive_own_messages=False still showed our own frame"
+
+
+def test_receive_own_messages_true_shows_own_frame(open_bus):
+    bus = open_bus(receive_own_messages=True)
+    bus.send(can.Message(arbitration_id=0x55, is_extended_id=False, data=b"\x01\x02"))
+    got = _recv_data(bus)
+    assert got is not None and got.arbitration_id == 0x55 and bytes(got.data) == b"\x01\x02"
+    assert got.is_rx is False
+
+
+def test_codec_on_the_wire(open_bus):
+    pedals = Network.from_file(paths.DBC_DEFAULT).message("DRIVER_Pedals")
+    codec = pedals.codec
+    tx, rx = open_bus(), open_bus()
+    values = {"AccelPedalPos": 42.5, "BrakePedalPos": 7.25, "PedalValid": 1}
+    payload = codec.encode(values, 5)
+    assert len(payload) == pedals.length
+
+    tx.send(can.Message(arbitration_id=pedals.frame_id, is_extended_id=pedals.is_extended_id, data=payload))
+    got = _recv_data(rx)
+    assert got is not None and got.arbitration_id == pedals.frame_id
+    out: dict = {}
+    assert codec.decode(bytes(got.data), out) == 5  # CRC ok, alive counter back
+    assert out["AccelPedalPos"] == pytest.approx(42.5)
+    assert out["BrakePedalPos"] == pytest.approx(7.25)
+    assert out["PedalValid"] == 1
+
+    corrupted = bytearray(payload)
+    corrupted[0] ^= 0x04  # one bit of AccelPedalPos
+    tx.send(can.Message(arbitration_id=pedals.frame_id, is_extended_id=pedals.is_extended_id,
+                        data=bytes(corrupted)))
+    got = _recv_data(rx)
+    assert got is not None and bytes(got.data) == bytes(corrupted)
+    assert codec.decode(bytes(got.data), {}) == CRC_MISMATCH
+
+
+def test_kernel_bcm_cyclic_sender_period(open_bus):
+    """python-can's send_periodic on socketcan is the kernel's BCM; loose bounds under emulation."""
+    period = 0.010
+    tx, rx = open_bus(), open_bus()
+    task = tx.send_periodic(can.Message(arbitration_id=0x200, is_extended_id=False, data=b"\x11" * 8), period)
+    try:
+        assert type(task).__module__.startswith("can.interfaces.socketcan"), type(task)
+        stamps = []
+        first = _recv_data(rx)
+        assert first is not None, "no cyclic frame arrived"
+        end = first.timestamp + 1.0
+        while True:
+            msg = _recv_data(rx, timeout=0.5)
+            assert msg is not None, f"cyclic frames stopped after {len(stamps)}"
+            if msg.arbitration_id != 0x200:
+                continue
+            stamps.append(msg.timestamp)
+            if msg.timestamp >= end:
+                break
+    finally:
+        task.stop()
+    intervals = [b - a for a, b in zip([first.timestamp, *stamps], stamps)]
+    mean = statistics.fmean(intervals)
+    p99 = sorted(intervals)[min(len(intervals) - 1, round(0.99 * (len(intervals) - 1)))]
+    jitter_p99 = sorted(abs(i - period) for i in intervals)[round(0.99 * (len(intervals) - 1))]
+    print(f"\nBCM cyclic 10 ms on {CHANNEL}: {len(intervals)} intervals, mean {mean * 1e3:.3f} ms, "
+          f"p99 {p99 * 1e3:.3f} ms, |error| p99 {jitter_p99 * 1e3:.3f} ms, "
+          f"min {min(intervals) * 1e3:.3f} ms, max {max(intervals) * 1e3:.3f} ms")
+    assert abs(mean - period) <= 0.10 * period, f"mean period {mean * 1e3:.3f} ms is not within 10 % of 10 ms"
+    time.sleep(0.05)
+    while rx.recv(timeout=0) is not None:  # drain what was queued before the stop
+        pass
+    assert _recv_data(rx, timeout=0.1) is None, "the BCM task still sends after stop()"
+
+
+def test_error_frame_sent_by_one_bus_reaches_error_filtered_bus(open_bus):
+    tx = open_bus()
+    rx = open_bus()  # python-can sets CAN_RAW_ERR_FILTER to all error classes by default
+    rx_ignoring = open_bus(ignore_rx_error_frames=True)
+    err = can.Message(arbitration_id=0x004, is_extended_id=False, is_error_frame=True,
+                      data=bytes([0, 0x10, 0, 0, 0, 0, 0, 0]))  # CAN_ERR_CRTL, CAN_ERR_CRTL_RX_PASSIVE
+    try:
+        tx.send(err)
+    except can.CanOperationError as exc:
+        pytest.skip(f"this kernel refuses error frames from user space on vcan: {exc}")
+    got = rx.recv(timeout=1.0)
+    if got is None:
+        pytest.skip("vcan did not deliver a user-space error frame to a socket with CAN_RAW_ERR_FILTER set")
+    assert got.is_error_frame
+    assert got.arbitration_id == 0x004 and bytes(got.data) == bytes(err.data)
+    assert rx_ignoring.recv(timeout=0.2) is None, "ignore_rx_error_frames=True still received the error frame"
+
+
+def test_send_on_a_vanished_interface_raises(open_bus):
+    bus = open_bus()
+    bus.send(can.Message(arbitration_id=0x10, is_extended_id=False, data=b"\x00"))
+    try:
+        _ip("link", "del", CHANNEL)
+        assert not (Path("/sys/class/net") / CHANNEL).exists()
+        with pytest.raises((can.CanOperationError, OSError)) as raised:
+            bus.send(can.Message(arbitration_id=0x10, is_extended_id=False, data=b"\x01"), timeout=0.5)
+        print(f"\nsend after 'ip link del {CHANNEL}': {type(raised.value).__name__}: {raised.value}")
+        assert isinstance(raised.value, (can.CanOperationError, OSError))
+    finally:
+        _ensure_vcan0()
+    # the recreated interface works for new buses
+    tx, rx = open_bus(), open_bus()
+    tx.send(can.Message(arbitration_id=0x11, is_extended_id=False, data=b"\x02"))
+    got = _recv_data(rx)
+    assert got is not None and got.arbitration_id == 0x11
