@@ -18,7 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "vcan-guest"
-TIMEOUT_S = 300
+TIMEOUT_S = 600  # the guest runs the bench in emulation (TCG): several minutes under load
 
 
 def _check() -> tuple[bool, str]:
@@ -48,5 +48,6 @@ def test_vcan_guest_runs_the_socketcan_tests():
         pytest.fail(f"tools/vcan-guest did not finish in {TIMEOUT_S} s:\n{out}")
     print(out)
     assert proc.returncode == 0, f"exit {proc.returncode}:\n{out}"
+    assert "6 processes on socketcan:vcan0" in out  # our ECUs ran on the kernel's vcan0
     assert "vcan0" in out
     assert "passed" in out

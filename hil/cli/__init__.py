@@ -28,6 +28,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s: %(message)s")
+    if not args.debug:  # python-can logs its own errors before raising them; we print one message
+        logging.getLogger("can").setLevel(logging.CRITICAL)
     try:
         return args.func(args) or 0
     except HilError as exc:

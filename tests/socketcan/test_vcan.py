@@ -222,3 +222,53 @@ def test_send_on_a_vanished_interface_raises(open_bus):
     tx.send(can.Message(arbitration_id=0x11, is_extended_id=False, data=b"\x02"))
     got = _recv_data(rx)
     assert got is not None and got.arbitration_id == 0x11
+
+
+def _hil(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess:
+    import sys
+    return subprocess.run([sys.executable, "-m", "hil.cli", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_our_ecus_as_processes_on_vcan0(tmp_path):
+    """The bench on the kernel's CAN stack: one process per ECU, kernel acceptance filters, a log."""
+    _ensure_vcan0()
+    log = tmp_path / "vcan.log"
+    done = _hil("run", "conv-100kw", "--cycle", "hwfet", "--duration", "12", "--json", "--realtime",
+                "--processes", "--bus", "socketcan", "--channel", CHANNEL, "--log", str(log))
+    assert done.returncode == 0, done.stderr
+    import json
+    result = json.loads(done.stdout)
+    timing = result["timing"]
+    print(f"\nconv-100kw, 6 processes on {timing['bus']}: trace misses {result['trace_misses']}, "
+          f"frames lost {timing['frames_lost']}, deadline misses {timing['deadline_misses']}, "
+          f"DRIVER_Pedals jitter p99 {timing['messages']['DRIVER_Pedals']['jitter_p99_ms']:.3f} ms")
+    assert timing["bus"] == f"socketcan:{CHANNEL}" and timing["processes"] == 6
+    assert timing["frames_rejected"] == 0
+    assert result["metrics"]["distance_km"] > 0.01
+    assert len(log.read_text().splitlines()) > 12 * 100 * 5
+
+
+def test_a_vanishing_interface_stops_the_run_with_a_clear_error_and_keeps_the_log(tmp_path):
+    import sys
+    _ensure_vcan0()
+    log = tmp_path / "cut.log"
+    proc = subprocess.Popen([sys.executable, "-m", "hil.cli", "run", "glider", "--cycle", "udds", "--realtime",
+                             "--bus", "socketcan", "--channel", CHANNEL, "--duration", "60", "--log", str(log)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120.0  # python starts slowly under emulation: wait for frames
+        while time.monotonic() < deadline and proc.poll() is None and (
+                not log.exists() or log.stat().st_size < 200_000):
+            time.sleep(0.5)
+        assert proc.poll() is None, proc.communicate()[1]
+        _ip("link", "del", CHANNEL)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        _ensure_vcan0()
+    print(f"\nafter 'ip link del {CHANNEL}' mid-run: exit {proc.returncode}: {err.strip()}")
+    assert proc.returncode == 2 and err.startswith("hil: error: ") and "Traceback" not in err
+    assert "bus failed" in err or "No such device" in err
+    lines = log.read_text().splitlines()
+    assert lines and all(line.startswith("(") and "#" in line for line in lines)

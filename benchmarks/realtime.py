@@ -1,0 +1,106 @@
+"""Real-time benchmarks over udp_multicast in a private network namespace.
+
+1. conv-100kw over the first 120 s of the UDDS, every ECU its own process
+   (``hil run --realtime --processes``): jitter p99 of the 10 ms messages,
+   deadline misses, lost frames, and fuel/distance against lockstep.
+2. Recorder load test: a sender process offers 40 eight-byte frames every
+   10 ms (4,000 frames/s, ~100 % of a 500 kbit/s bus at worst-case stuffing)
+   for 30 s; the bench's recorder logs them in candump format; lost = sent − logged.
+
+Usage: .venv/bin/python benchmarks/realtime.py [--seconds 120] [--load-seconds 30]
+Re-executes itself inside ``unshare -n`` (root needed); prints a JSON line last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+NETNS = 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec "$@"'
+GROUP = "239.74.163.2"
+SENDER = r"""
+import sys, time, can
+n_per_tick, seconds = int(sys.argv[1]), float(sys.argv[2])
+bus = can.Bus(interface="udp_multicast", channel=sys.argv[3])
+time.sleep(1.0)
+t0 = time.perf_counter_ns(); sent = 0
+for k in range(int(seconds * 100)):
+    while time.perf_counter_ns() < t0 + k * 10_000_000:
+        time.sleep(0.0002)
+    for i in range(n_per_tick):
+        bus.send(can.Message(arbitration_id=0x600 + i, data=sent.to_bytes(8, "little"), is_extended_id=False))
+        sent += 1
+print(sent); bus.shutdown()
+"""
+
+
+def cycle_processes(seconds: float) -> dict:
+    from hil.cycles import load_cycle, truncate
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.runner import run_lockstep, run_processes
+    from hil.vehicles import load_vehicle
+
+    vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
+    cycle = load_cycle("udds")
+    rt = run_processes(vehicle, cycle, network, "udp_multicast", GROUP, seconds,
+                       ["--vehicle", "conv-100kw", "--cycle", "udds"])
+    ls = run_lockstep(vehicle, truncate(cycle, seconds), network)
+    ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
+    return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,
+            "jitter_p99_ms_worst": max(m["jitter_p99_ms"] for m in ten_ms.values()),
+            "jitter_p50_ms_worst": max(m["jitter_p50_ms"] for m in ten_ms.values()),
+            "jitter_max_ms_worst": max(m["jitter_max_ms"] for m in ten_ms.values()),
+            "deadline_misses": rt.timing["deadline_misses"], "frames_lost": rt.timing["frames_lost"],
+            "fuel_error_pct": 100 * (rt.metrics["fuel_wh_per_km"] / ls.metrics["fuel_wh_per_km"] - 1),
+            "distance_error_pct": 100 * (rt.metrics["distance_km"] / ls.metrics["distance_km"] - 1)}
+
+
+def recorder_load(seconds: float, per_tick: int = 40) -> dict:
+    from hil.bench_node import BenchEcu
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.runner import python_can_connect
+    from hil.runtime.realtime import RealtimeRun
+    from hil.traces.candump import CandumpWriter
+
+    network = Network.from_file(DBC_DEFAULT)
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "load.log"
+        sender = subprocess.Popen([sys.executable, "-c", SENDER, str(per_tick), str(seconds), GROUP],
+                                  stdout=subprocess.PIPE, text=True)
+        with RealtimeRun(network, [BenchEcu("load")], python_can_connect("udp_multicast", GROUP), record=True) as run, \
+                CandumpWriter(log) as writer:
+            run.listeners.append(writer.on_message_received)
+            run.run(seconds + 3.0)
+        sent = int(sender.communicate(timeout=30)[0])
+        payloads = [int.from_bytes(bytes.fromhex(line.split("#")[1]), "little")
+                    for line in log.read_text().splitlines() if line.split()[2].startswith("6")]
+    return {"offered_frames_per_s": per_tick * 100, "seconds": seconds, "sent": sent, "logged": len(payloads),
+            "lost": sent - len(set(payloads)), "in_order": payloads == sorted(payloads)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=120.0)
+    parser.add_argument("--load-seconds", type=float, default=30.0)
+    args = parser.parse_args()
+    if os.environ.get("HIL_BENCH_NETNS") != "1":
+        env = {**os.environ, "HIL_BENCH_NETNS": "1"}
+        sys.exit(subprocess.call(["unshare", "-n", "sh", "-c", NETNS, "sh", sys.executable, *sys.argv], env=env))
+    started = time.strftime("%Y-%m-%d")
+    cycle = cycle_processes(args.seconds)
+    print("processes:", cycle, flush=True)
+    load = recorder_load(args.load_seconds)
+    print("recorder load:", load, flush=True)
+    print(json.dumps({"date": started, "cycle": cycle, "recorder_load": load}))
+
+
+if __name__ == "__main__":
+    main()
