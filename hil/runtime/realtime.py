@@ -10,6 +10,8 @@ in lockstep; only the bus and the timing are real.
 
 from __future__ import annotations
 
+import gc
+import os
 from collections.abc import Callable, Sequence
 
 import can
@@ -21,6 +23,21 @@ from hil.network import Network
 from hil.results import History
 from hil.schedule import deadline_ns, tick_ns, to_ns
 from hil.timing import TimingRecorder
+
+
+RECORD_PERIOD_NS = 1_000_000
+
+
+RT_PRIORITY = 10
+
+
+def realtime_priority() -> str:
+    """Ask for SCHED_FIFO (as HIL benches run); without the privilege, stay on the normal scheduler."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(RT_PRIORITY))
+        return f"SCHED_FIFO {RT_PRIORITY}"
+    except (AttributeError, OSError):
+        return "SCHED_OTHER"
 
 
 def drain(bus: can.BusABC) -> list[can.Message]:
@@ -40,6 +57,8 @@ class RealtimeRun:
         for ecu in ecus:
             network.require(ecu.node, ecu.tx, ecu.rx)
         periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
+        if record:  # the recorder drains every RECORD_PERIOD_NS so socket buffers never overflow
+            periods.append(RECORD_PERIOD_NS)
         self.tick_ns = tick_ns(periods)
         self.clock = clock or WallClock()
         self.network = network
@@ -63,7 +82,17 @@ class RealtimeRun:
     def run(self, duration_s: float, progress: Callable[[float], None] | None = None,
             t0_ns: int | None = None) -> History:
         """Run ticks 0..N of ``[0, duration_s]``; tick 0 is at ``t0_ns`` on the clock (default: now)."""
-        n_ticks = to_ns(duration_s) // self.tick_ns + 1
+        self.scheduler = realtime_priority()
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # a collection in the loop is a deadline miss; collect between runs instead
+        try:
+            return self._loop(to_ns(duration_s) // self.tick_ns + 1, t0_ns, progress)
+        finally:
+            self.duration_s = duration_s
+            if gc_was_enabled:
+                gc.enable()
+
+    def _loop(self, n_ticks: int, t0_ns: int | None, progress) -> History:
         clock, tick, recorder = self.clock, self.tick_ns, self.timing_recorder
         snapshotters = [(h.node, h.ecu.snapshot) for h in self.hosts if hasattr(h.ecu, "snapshot")]
         due = [(h, [(name, every, every * tick) for name, every in h.tx_schedule]) for h in self.hosts]
@@ -93,7 +122,6 @@ class RealtimeRun:
             if progress is not None and k % report_every == 0:
                 progress(t_s)
         self.wall_s = (clock.now_ns() - t0) / 1e9
-        self.duration_s = duration_s
         if self.recorder_bus is not None:
             self._record()
         return self.history
@@ -107,7 +135,7 @@ class RealtimeRun:
     def timing(self) -> dict:
         lost = sum(h.stats.counter_gaps for h in self.hosts)
         report = self.timing_recorder.report(lost)
-        report.update({"frames_rejected": sum(h.stats.rejected for h in self.hosts),
+        report.update({"scheduler": getattr(self, "scheduler", None), "frames_rejected": sum(h.stats.rejected for h in self.hosts),
                        "frames_received": sum(h.stats.accepted for h in self.hosts),
                        "tick_ms": self.tick_ns / 1e6, "wall_s": round(self.wall_s, 3),
                        "realtime_factor": round(self.duration_s / self.wall_s, 3) if self.wall_s else None})
