@@ -91,14 +91,13 @@ def merge(parent: dict, reports: list[dict]) -> tuple[dict[str, np.ndarray], dic
         columns.update(r["history"])
     n = min(len(v) for v in columns.values())
     arrays = {k: np.asarray(v[:n], dtype=float) for k, v in columns.items()}
-    timing = {"messages": {}, "deadline_misses": 0, "frames_lost": 0, "frames_rejected": 0, "frames_received": 0,
-              "activation_late_p99_ms": {}}
+    timing = {"messages": {}, "activation_late_p99_ms": {}}
     for r in [parent, *reports]:
         t = r["timing"]
         timing["messages"].update(t["messages"])
         timing["activation_late_p99_ms"].update(t["activation_late_p99_ms"])
-        for key in ("deadline_misses", "frames_lost", "frames_rejected", "frames_received"):
-            timing[key] += t[key]
+        for key in ("deadline_misses", "frames_lost", "frames_rejected", "frames_received", "bus_load_pct"):
+            timing[key] = timing.get(key, 0) + t.get(key, 0)
     timing["processes"] = 1 + len(reports)
     return arrays, timing
 

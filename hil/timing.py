@@ -23,6 +23,10 @@ class TimingRecorder:
     def activation(self, node: str, late_ns: int) -> None:
         self._late[node].append(late_ns)
 
+    def bits_sent(self, frame_bits_of) -> int:
+        """Wire bits of everything sent, with ``frame_bits_of(message) -> bits`` per frame."""
+        return sum(len(stamps) * frame_bits_of(name) for name, stamps in self._sent.items())
+
     def report(self, frames_lost: int) -> dict:
         """The ``timing`` block: per message count, mean period and jitter percentiles (ms)."""
         messages = {}

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 
 import can
 
+from hil.bus_timing import frame_bits
 from hil.clock import WallClock
 from hil.ecu import Connect, Ecu, EcuHost
 from hil.errors import HilError, StepError
@@ -29,6 +30,8 @@ RECORD_PERIOD_NS = 1_000_000
 
 
 RT_PRIORITY = 10
+#: ``bus_load_pct`` is the load these frames would put on a classical CAN bus of this rate
+BUS_LOAD_BITRATE_BPS = 500_000
 
 
 def realtime_priority() -> str:
@@ -135,6 +138,10 @@ class RealtimeRun:
     def timing(self) -> dict:
         lost = sum(h.stats.counter_gaps for h in self.hosts)
         report = self.timing_recorder.report(lost)
+        bits = self.timing_recorder.bits_sent(
+            lambda name: frame_bits(self.network.message(name).length, self.network.message(name).is_extended_id))
+        if self.wall_s:
+            report["bus_load_pct"] = round(100.0 * bits / (BUS_LOAD_BITRATE_BPS * self.wall_s), 2)
         report.update({"scheduler": getattr(self, "scheduler", None), "frames_rejected": sum(h.stats.rejected for h in self.hosts),
                        "frames_received": sum(h.stats.accepted for h in self.hosts),
                        "tick_ms": self.tick_ns / 1e6, "wall_s": round(self.wall_s, 3),

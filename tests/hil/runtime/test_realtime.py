@@ -56,6 +56,8 @@ def test_virtual_bus_realtime_run_reports_timing(lockstep_segment):
     timing = rt["timing"]
     assert {"messages", "deadline_misses", "frames_lost", "wall_s", "realtime_factor"} <= set(timing)
     assert timing["wall_s"] == pytest.approx(40.0, rel=0.05)
+    # conv-100kw: 7 eight-byte frames per 10 ms + 5 per 100 ms, 135 bits each at worst case, over 500 kbit/s
+    assert timing["bus_load_pct"] == pytest.approx((700 + 50) * 135 / 500000 * 100, rel=0.02)
     assert rt["metrics"]["distance_km"] == pytest.approx(lockstep_segment["metrics"]["distance_km"], rel=0.01)
 
 
