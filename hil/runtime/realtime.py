@@ -130,7 +130,10 @@ class RealtimeRun:
         return self.history
 
     def _record(self) -> None:
-        frames = drain(self.recorder_bus)
+        try:
+            frames = drain(self.recorder_bus)
+        except can.CanError as exc:
+            raise HilError(f"recorder: bus failed: {exc}") from None
         for listener in self.listeners:
             for msg in frames:
                 listener(msg)
