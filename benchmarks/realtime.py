@@ -39,6 +39,43 @@ for k in range(int(seconds * 100)):
 print(sent); bus.shutdown()
 """
 
+#: a do-nothing FIFO process above the ECUs' priority, waking every 1 ms from the bench's start frame:
+#: its late wake-ups are stalls of the machine itself (kernel, hypervisor), not of any ECU
+CANARY = r"""
+import json, os, sys, can
+from hil.clock import WallClock
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from hil.processes import wait_for_start
+seconds, clock = float(sys.argv[1]), WallClock()
+bus = can.Bus(interface="udp_multicast", channel=sys.argv[2])
+print("READY", flush=True)
+t0 = wait_for_start(bus, Network.from_file(DBC_DEFAULT), clock)
+bus.shutdown()
+os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(50))
+stalls = []
+for k in range(int(seconds * 1000) + 1):
+    late = clock.sleep_until(t0 + k * 1_000_000)
+    if late > 1_000_000:
+        stalls.append({"t_s": k / 1000, "late_ms": round(late / 1e6, 2)})
+print(json.dumps(stalls))
+"""
+
+
+def steal_ms() -> float:
+    """CPU time the hypervisor took from this machine's vCPUs so far (``/proc/stat``, all CPUs), ms."""
+    with open("/proc/stat") as f:
+        fields = f.readline().split()
+    return int(fields[8]) * 1000.0 / os.sysconf("SC_CLK_TCK")
+
+
+def miss_instants(misses: list[dict]) -> list[dict]:
+    """Deadline misses grouped by due time: many nodes late at once is a machine stall, one is a slow ECU."""
+    grouped: dict[float, list[str]] = {}
+    for m in misses:
+        grouped.setdefault(round(m["t_s"], 3), []).append(f'{m["node"]} {m["late_ms"]:.1f} ms')
+    return [{"t_s": t, "late": nodes} for t, nodes in sorted(grouped.items())]
+
 
 def cycle_processes(seconds: float) -> dict:
     from hil.cycles import load_cycle, truncate
@@ -49,8 +86,13 @@ def cycle_processes(seconds: float) -> dict:
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
     cycle = load_cycle("udds")
+    canary = subprocess.Popen([sys.executable, "-c", CANARY, str(seconds), GROUP], stdout=subprocess.PIPE, text=True)
+    assert canary.stdout.readline().strip() == "READY"
+    steal0 = steal_ms()
     rt = run_processes(vehicle, cycle, network, "udp_multicast", GROUP, seconds,
                        ["--vehicle", "conv-100kw", "--cycle", "udds"])
+    steal = steal_ms() - steal0
+    machine_stalls = json.loads(canary.communicate(timeout=60)[0])
     ls = run_lockstep(vehicle, truncate(cycle, seconds), network)
     ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
     return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,
@@ -58,6 +100,9 @@ def cycle_processes(seconds: float) -> dict:
             "jitter_p50_ms_worst": max(m["jitter_p50_ms"] for m in ten_ms.values()),
             "jitter_max_ms_worst": max(m["jitter_max_ms"] for m in ten_ms.values()),
             "deadline_misses": rt.timing["deadline_misses"], "frames_lost": rt.timing["frames_lost"],
+            "reaction_latency": rt.timing["reaction_latency"],
+            "miss_instants": miss_instants(rt.timing["deadline_miss_list"]), "steal_ms": steal,
+            "machine_stalls": machine_stalls,
             "fuel_error_pct": 100 * (rt.metrics["fuel_wh_per_km"] / ls.metrics["fuel_wh_per_km"] - 1),
             "distance_error_pct": 100 * (rt.metrics["distance_km"] / ls.metrics["distance_km"] - 1)}
 

@@ -7,21 +7,29 @@ from collections import defaultdict
 import numpy as np
 
 
+#: the first misses are listed (time, node, lateness) so coinciding stalls can be told from one slow ECU
+MISSES_LISTED = 100
+
+
 class TimingRecorder:
     """Send times per message (to get periods and jitter) and lateness per ECU activation."""
 
-    def __init__(self, miss_threshold_ns: int) -> None:
-        self.miss_threshold_ns = miss_threshold_ns
+    def __init__(self) -> None:
         self._sent: dict[str, list[int]] = defaultdict(list)
         self._nominal_ns: dict[str, int] = {}
         self._late: dict[str, list[int]] = defaultdict(list)
+        self._misses: list[tuple[int, str, int]] = []
 
     def sent(self, message: str, period_ns: int, t_ns: int) -> None:
         self._nominal_ns[message] = period_ns
         self._sent[message].append(t_ns)
 
-    def activation(self, node: str, late_ns: int) -> None:
+    def activation(self, node: str, late_ns: int, due_ns: int, allowed_ns: int) -> None:
+        """One activation of ``node``, due at ``due_ns`` after t0, that started ``late_ns`` late;
+        later than ``allowed_ns`` is a deadline miss."""
         self._late[node].append(late_ns)
+        if late_ns > allowed_ns:
+            self._misses.append((due_ns, node, late_ns))
 
     def bits_sent(self, frame_bits_of) -> int:
         """Wire bits of everything sent, with ``frame_bits_of(message) -> bits`` per frame."""
@@ -40,6 +48,8 @@ class TimingRecorder:
                               "jitter_max_ms": float(np.max(jitter))}
         late = {node: np.asarray(v) for node, v in self._late.items()}
         return {"messages": messages,
-                "deadline_misses": int(sum(np.count_nonzero(v > self.miss_threshold_ns) for v in late.values())),
+                "deadline_misses": len(self._misses),
+                "deadline_miss_list": [{"t_s": due / 1e9, "node": node, "late_ms": late / 1e6}
+                                       for due, node, late in self._misses[:MISSES_LISTED]],
                 "activation_late_p99_ms": {n: float(np.percentile(v, 99)) / 1e6 for n, v in late.items()},
                 "frames_lost": frames_lost}

@@ -3,7 +3,7 @@
 Tick k is due at ``t0 + k·tick``; the runtime sleeps until then (and spins the
 last fraction of a millisecond), so sleep overshoot never accumulates. Catch-up
 policy: a late activation runs at once and the schedule is not shifted; an
-activation that starts more than half a tick late counts as a deadline miss.
+activation that starts more than half its ECU's period late counts as a deadline miss.
 ECUs always see their nominal ``t_s`` (k·tick), so the physics is the same as
 in lockstep; only the bus and the timing are real.
 """
@@ -20,6 +20,7 @@ from hil.bus_timing import frame_bits
 from hil.clock import WallClock
 from hil.ecu import Connect, Ecu, EcuHost
 from hil.errors import HilError, StepError
+from hil.latency import ReactionMeter
 from hil.network import Network
 from hil.results import History
 from hil.schedule import deadline_ns, tick_ns, to_ns
@@ -43,6 +44,14 @@ def realtime_priority() -> str:
         return "SCHED_OTHER"
 
 
+def normal_priority() -> None:
+    """Back to SCHED_OTHER: what follows a run (reports, JSON) must not starve ECUs still running."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except (AttributeError, OSError):
+        pass
+
+
 def drain(bus: can.BusABC) -> list[can.Message]:
     """Every frame waiting on a bus, without blocking."""
     frames = []
@@ -56,7 +65,8 @@ class RealtimeRun:
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
                  record: bool = False) -> None:
-        """``record=True`` opens one more endpoint that takes every frame for the listeners (logs)."""
+        """``record=True`` opens one more endpoint that takes every frame: for the listeners (logs) and
+        to measure the command → reaction latency of the pairs the DBC declares (``hil.latency``)."""
         for ecu in ecus:
             network.require(ecu.node, ecu.tx, ecu.rx)
         periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
@@ -77,8 +87,9 @@ class RealtimeRun:
             raise
         self.recorder_bus = connect("RECORDER", None) if record else None
         self.history = History()
-        self.timing_recorder = TimingRecorder(self.tick_ns // 2)
-        self.listeners: list[Callable[[can.Message], None]] = []
+        self.timing_recorder = TimingRecorder()
+        self.reaction_meter = ReactionMeter(network) if record else None
+        self.listeners: list[Callable[[can.Message], None]] = [self.reaction_meter] if record else []
         self.wall_s = 0.0
         self.duration_s = 0.0
 
@@ -92,6 +103,7 @@ class RealtimeRun:
             return self._loop(to_ns(duration_s) // self.tick_ns + 1, t0_ns, progress)
         finally:
             self.duration_s = duration_s
+            normal_priority()
             if gc_was_enabled:
                 gc.enable()
 
@@ -107,7 +119,7 @@ class RealtimeRun:
             for host, schedule in due:
                 if k % host.every:
                     continue
-                recorder.activation(host.node, late)
+                recorder.activation(host.node, late, k * tick, host.every * tick // 2)
                 try:
                     host.receive(drain(host.bus))
                     host.step(k, t_s)
@@ -143,6 +155,8 @@ class RealtimeRun:
         report = self.timing_recorder.report(lost)
         bits = self.timing_recorder.bits_sent(
             lambda name: frame_bits(self.network.message(name).length, self.network.message(name).is_extended_id))
+        if self.reaction_meter is not None:
+            report["reaction_latency"] = self.reaction_meter.report()
         if self.wall_s:
             report["bus_load_pct"] = round(100.0 * bits / (BUS_LOAD_BITRATE_BPS * self.wall_s), 2)
         report.update({"scheduler": getattr(self, "scheduler", None), "frames_rejected": sum(h.stats.rejected for h in self.hosts),

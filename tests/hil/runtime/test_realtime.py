@@ -82,6 +82,12 @@ def test_every_ecu_its_own_process_over_udp_multicast(lockstep_segment, tmp_path
     for key in ("fuel_wh_per_km", "distance_km"):
         assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
     assert {"DRIVER_Pedals", "HVSC_EngineCmd", "ECM_Status", "TCM_Status", "VDS_Status"} <= set(timing["messages"])
+    # the bench (the recorder) timed HVSC command → plant frame across the processes; no pair left unanswered
+    engine = timing["reaction_latency"]["HVSC_EngineCmd.EngineTorqueReq -> ECM_Status.EngineTorque"]
+    brake = timing["reaction_latency"]["HVSC_BrakeCmd.FrictionBrakeReq -> VDS_Status.BrakeForce"]
+    assert engine["events"] > 500 and brake["events"] > 100
+    assert 0 < engine["p50_ms"] <= engine["p99_ms"] <= engine["max_ms"]
+    assert engine["unanswered"] <= 1 and brake["unanswered"] <= 1  # a change in the last tick has no answer yet
     lines = log.read_text().splitlines()
     assert len(lines) > 40 * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
 
