@@ -50,4 +50,5 @@ def test_vcan_guest_runs_the_socketcan_tests():
     assert proc.returncode == 0, f"exit {proc.returncode}:\n{out}"
     assert "6 processes on socketcan:vcan0" in out  # our ECUs ran on the kernel's vcan0
     assert "vcan0" in out
+    assert "ours (RealtimeRun)" in out and "kernel BCM" in out  # the side-by-side scheduler comparison ran
     assert "passed" in out

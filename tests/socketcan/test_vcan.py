@@ -187,6 +187,57 @@ def test_kernel_bcm_cyclic_sender_period(open_bus):
     assert _recv_data(rx, timeout=0.1) is None, "the BCM task still sends after stop()"
 
 
+class _PedalSender:
+    """The smallest ECU: DRIVER sending DRIVER_Pedals every 10 ms, paced by our real-time runtime."""
+
+    node, period_s, rx = "DRIVER", 0.01, {}
+    tx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos", "PedalValid")}
+
+    def step(self, t_s, rx):
+        return {"DRIVER_Pedals": {"AccelPedalPos": 10.0, "BrakePedalPos": 0.0, "PedalValid": 1}}
+
+
+def _period_stats(stamps: list[float], period: float) -> dict:
+    intervals = [b - a for a, b in zip(stamps, stamps[1:])]
+    errors = sorted(abs(i - period) for i in intervals)
+    return {"n": len(intervals), "mean_ms": statistics.fmean(intervals) * 1e3,
+            "err_p50_ms": errors[len(errors) // 2] * 1e3,
+            "err_p99_ms": errors[round(0.99 * (len(errors) - 1))] * 1e3, "err_max_ms": errors[-1] * 1e3}
+
+
+def test_our_scheduler_against_the_kernel_bcm_side_by_side(open_bus):
+    """Both 10 ms senders at once on vcan0, timed by one receiver's kernel timestamps."""
+    from hil.runner import python_can_connect
+    from hil.runtime.realtime import RealtimeRun
+
+    network = Network.from_file(paths.DBC_DEFAULT)
+    pedals = network.message("DRIVER_Pedals").frame_id
+    stamps: dict[int, list[float]] = {pedals: [], 0x200: []}
+
+    def on_frame(msg):
+        if msg.arbitration_id in stamps:
+            stamps[msg.arbitration_id].append(msg.timestamp)
+
+    notifier = can.Notifier(open_bus(), [on_frame])  # a reader thread: a 3 s backlog would overflow the socket
+    task = open_bus().send_periodic(can.Message(arbitration_id=0x200, is_extended_id=False, data=b"\x11" * 8), 0.010)
+    try:
+        with RealtimeRun(network, [_PedalSender()], python_can_connect("socketcan", CHANNEL)) as run:
+            run.run(3.0)
+        time.sleep(0.1)
+    finally:
+        task.stop()
+        notifier.stop()
+    t_end = stamps[pedals][-1]  # compare over the same window
+    ours = _period_stats(stamps[pedals], 0.010)
+    bcm = _period_stats([t for t in stamps[0x200] if stamps[pedals][0] <= t <= t_end], 0.010)
+    for name, st in (("ours (RealtimeRun)", ours), ("kernel BCM", bcm)):
+        print(f"\n10 ms sender on {CHANNEL}, {name}: {st['n']} intervals, mean {st['mean_ms']:.3f} ms, "
+              f"|error| p50 {st['err_p50_ms']:.3f} p99 {st['err_p99_ms']:.3f} max {st['err_max_ms']:.3f} ms")
+    assert ours["n"] == 300  # 301 frames of 3 s at 10 ms: none lost by our sender
+    assert abs(ours["mean_ms"] - 10.0) <= 1.0 and abs(bcm["mean_ms"] - 10.0) <= 1.0
+    assert run.timing()["messages"]["DRIVER_Pedals"]["count"] == 301
+
+
 def test_error_frame_sent_by_one_bus_reaches_error_filtered_bus(open_bus):
     tx = open_bus()
     rx = open_bus()  # python-can sets CAN_RAW_ERR_FILTER to all error classes by default
