@@ -1,4 +1,5 @@
-"""Figures of a finished run: speed trace, wheel power, engine operating points over the efficiency map.
+"""Figures of a finished run: speed trace, wheel power, SOC, engine or motor operating points over
+their efficiency maps.
 
 matplotlib is imported inside the functions (Agg backend), so ``import ecus``
 stays light and works without it. A run is anything shaped like the bench's
@@ -16,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from ecus.plant import engine as eng
+from ecus.plant import motor as mot
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
 if TYPE_CHECKING:
@@ -162,5 +164,75 @@ def plot_conventional(params: VehicleParams, result: RunLike, out: str | os.Path
     m = result.metrics
     extra = "".join(fmt.format(m[key]) for key, fmt in
                     (("mpgge", ", {:.1f} mpgge"), ("avg_engine_eff_pct", ", mean engine efficiency {:.1f} %")) if key in m)
+    fig.suptitle(_title(result) + extra)
+    _save(fig, out)
+
+
+def motor_efficiency_map(p: mot.MotorParams, n_speed: int = 120, n_torque: int = 121
+                         ) -> tuple[np.ndarray, np.ndarray, np.ma.MaskedArray]:
+    """``(speed_rpm, torque_nm, eff)``: machine efficiency (0–1, propel above zero torque, regen
+    below), rows torque (−T_max..T_max), columns speed (0..ω_max); masked outside the envelope, at
+    zero torque or speed, and in the regen corner (where the machine draws power while braking)."""
+    omegas = np.linspace(0.0, p.speed_max_rad_per_s, n_speed)
+    torque_nm = np.linspace(-p.torque_max_nm, p.torque_max_nm, n_torque)
+    eff = mot.efficiency(p, torque_nm[:, None], omegas[None, :])
+    outside = np.abs(torque_nm)[:, None] > mot.torque_max_curve_nm(p, omegas)[None, :] + 1e-9
+    return omegas * RPM_PER_RAD_PER_S, torque_nm, np.ma.masked_where(outside | ~(eff > 0.0), eff)
+
+
+def motor_operating_map(ax: Axes, p: mot.MotorParams, history: Mapping[str, np.ndarray]) -> None:
+    """Motor operating points (decimated) over efficiency contours and the torque envelope."""
+    fig = ax.get_figure()
+    speed_rpm, torque_nm, eff = motor_efficiency_map(p)
+    pct = 100.0 * eff
+    peak = float(pct.max())
+    levels = [lv for lv in (50, 60, 70, 75, 80, 85, 88, 90, 92, 94, 96) if lv < peak]
+    top = 2.5 * math.ceil(round(peak, 6) / 2.5)
+    filled = ax.contourf(speed_rpm, torque_nm, pct, levels=np.arange(40.0, top + 0.1, 2.5), cmap="viridis",
+                         extend="min")
+    lines = ax.contour(speed_rpm, torque_nm, pct, levels=levels, colors="white", linewidths=0.7)
+    ax.clabel(lines, fmt="%g %%", fontsize=8)
+    fig.colorbar(filled, ax=ax, label="machine + inverter efficiency (%)")
+    envelope = mot.torque_max_curve_nm(p, speed_rpm / RPM_PER_RAD_PER_S)
+    ax.plot(speed_rpm, envelope, color="black", lw=2.0, label="torque limit")
+    ax.plot(speed_rpm, -envelope, color="black", lw=2.0)
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    rpm = decimate(history["MCU.speed_rad_per_s"] * RPM_PER_RAD_PER_S)
+    torque = decimate(history["MCU.torque_nm"])
+    ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
+               label=f"operating points ({len(rpm)} samples)")
+    ax.set(xlabel="motor speed (rpm)", ylabel="motor torque (N·m, − = regenerating)",
+           xlim=(0.0, speed_rpm[-1] * 1.02), ylim=(-p.torque_max_nm * 1.15, p.torque_max_nm * 1.15),
+           title=f"motor operating points: {p.torque_max_nm:g} N·m, {p.power_max_kw:g} kW, loss map scaled "
+                 f"×{p.loss_scale:.3f} from {p.loss_torque_ref_nm:g} N·m")
+    ax.legend(loc="upper right", fontsize=8)
+
+
+def plot_electric(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace, SOC and the motor's operating map of an electric run, as a PNG."""
+    plt = _pyplot()
+    h = result.history
+    fig = plt.figure(figsize=(10, 11))
+    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.7, 1.9))
+    ax_v = fig.add_subplot(grid[0])
+    ax_s = fig.add_subplot(grid[1], sharex=ax_v)
+    speed_trace(ax_v, h)
+    _hide_time_labels(ax_v)
+    b = params.battery
+    ax_s.plot(h["t_s"], 100.0 * h["BMS.soc"], color="tab:orange", lw=1.2, label="SOC")
+    for level, name in ((b.soc_max, "window top"), (b.soc_min, "window bottom")):
+        ax_s.axhline(100.0 * level, color="0.4", lw=0.8, ls="--")
+        ax_s.annotate(f"{name} {100 * level:g} %", (h["t_s"][0], 100.0 * level), fontsize=8, color="0.3",
+                      xytext=(2, 2), textcoords="offset points")
+    soc = 100.0 * h["BMS.soc"]
+    span = max(float(soc.max() - soc.min()), 1.0)
+    ax_s.set(xlabel="time (s)", ylabel="state of charge (%)",
+             ylim=(max(0.0, float(soc.min()) - 0.3 * span), min(100.0, float(soc.max()) + 0.3 * span)))
+    ax_s.grid(alpha=0.3)
+    motor_operating_map(fig.add_subplot(grid[2]), params.motor, h)
+    m = result.metrics
+    extra = "".join(fmt.format(m[key]) for key, fmt in
+                    (("battery_dc_wh_per_km", ", {:.1f} Wh/km DC"), ("soc_end", ", final SOC {:.1%}"))
+                    if m.get(key) is not None)
     fig.suptitle(_title(result) + extra)
     _save(fig, out)

@@ -17,7 +17,8 @@ DIRECTORY = Path(__file__).resolve().parent
 
 #: architecture → "module:Class" composing the ECUs, imported on first use
 COMPOSERS = {"glider": "ecus.vehicles.glider:GliderVehicle",
-             "conventional": "ecus.vehicles.conventional:ConventionalVehicle"}
+             "conventional": "ecus.vehicles.conventional:ConventionalVehicle",
+             "electric": "ecus.vehicles.bev:ElectricVehicle"}
 
 
 def _composer(architecture: str):

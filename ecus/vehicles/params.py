@@ -6,14 +6,20 @@ from dataclasses import dataclass, field
 
 from ecus.driver.follower import DriverParams
 from ecus.hvsc.brakes import BrakeParams
+from ecus.hvsc.electric import ElectricHvscParams
 from ecus.params import check_range
+from ecus.plant.battery import BatteryParams
 from ecus.plant.engine import EngineParams
+from ecus.plant.fuels import CHARGER_EFF
 from ecus.plant.gearbox import GearboxParams
 from ecus.plant.glider import GliderParams
 from ecus.plant.ideal_drive import IdealDriveParams
+from ecus.plant.motor import MotorParams
+from ecus.plant.reducer import ReducerParams
 
 #: architecture → the sections it needs besides ``glider``
-ARCHITECTURES = {"glider": ("ideal_drive",), "conventional": ("engine", "gearbox")}
+ARCHITECTURES = {"glider": ("ideal_drive",), "conventional": ("engine", "gearbox"),
+                 "electric": ("motor", "battery", "reducer", "hvsc")}
 
 
 @dataclass(frozen=True)
@@ -30,6 +36,11 @@ class VehicleParams:
     ideal_drive: IdealDriveParams | None = None
     engine: EngineParams | None = None
     gearbox: GearboxParams | None = None
+    motor: MotorParams | None = None
+    battery: BatteryParams | None = None
+    reducer: ReducerParams | None = None
+    hvsc: ElectricHvscParams | None = None
+    charger_eff: float = CHARGER_EFF     # grid AC → battery DC (plug-in vehicles)
 
     def __post_init__(self) -> None:
         if self.architecture not in ARCHITECTURES:
@@ -38,3 +49,4 @@ class VehicleParams:
             if getattr(self, section) is None:
                 raise ValueError(f"{section}: missing section, needed by architecture {self.architecture!r}")
         check_range("accessory_w", self.accessory_w, lo=0.0)
+        check_range("charger_eff", self.charger_eff, lo=0.0, hi=1.0, lo_open=True)

@@ -37,3 +37,18 @@ def test_decimate_keeps_at_most_max_points() -> None:
 def test_import_does_not_load_matplotlib() -> None:
     code = "import sys, ecus.plots; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_motor_map_is_efficiency_inside_the_envelope_both_ways() -> None:
+    from ecus.plant.motor import torque_max_curve_nm
+    from ecus.plots import motor_efficiency_map
+
+    p = catalog.params("bev").motor
+    speed_rpm, torque_nm, eff = motor_efficiency_map(p, n_speed=40, n_torque=31)
+    assert eff.shape == (31, 40) and torque_nm[0] == -p.torque_max_nm and torque_nm[-1] == p.torque_max_nm
+    envelope = torque_max_curve_nm(p, speed_rpm / RPM_PER_RAD_PER_S)
+    outside = np.abs(torque_nm)[:, None] > envelope[None, :] + 1e-9
+    assert outside.any() and eff.mask[outside].all()
+    assert eff.mask[15].all() and eff.mask[:, 0].all()  # zero torque, zero speed
+    values = eff.compressed()
+    assert np.all((values > 0.0) & (values < 1.0)) and values.max() > 0.93

@@ -1,0 +1,109 @@
+"""HVSC of a battery-electric car: pedals → motor torque and friction brake, within the limits on the bus.
+
+Propelling: APP × the torque available now, the smaller of the MCU's
+``MotorTorqueMaxPropel`` and the torque whose DC power fits the BMS's
+``DischargePowerLimit`` less the DC/DC accessory load. Braking: the brake
+pedal asks BPP × the maximum brake force (MODELS.md §7); the motor takes
+``regen_fraction`` of it first, within ``MotorTorqueMaxRegen`` and the torque
+whose returned power fits ``ChargePowerLimit`` plus the accessory load, and
+the friction brakes take the rest. Regeneration fades out linearly from
+``regen_full_kph`` to nothing at ``regen_cutoff_kph`` (where the machine's
+losses would exceed what it recovers; friction holds the car at rest).
+
+Power → torque uses the HVSC's copy of the machine's loss map (its
+calibration, ``ecus.plant.motor``) at the speed the MCU reports. When the
+battery allows no propulsion (discharge limit at or below the accessory
+load: the bottom of the SOC window) the HVSC reports ``HvscState`` Degraded
+with ``DiagCode`` ``DIAG_NO_PROPULSION_POWER``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
+from ecus.hvsc.wheel_torque import READY
+from ecus.params import check_range
+from ecus.plant.motor import MotorParams, torque_limits_for_dc_nm
+from ecus.units import RPM_PER_RAD_PER_S
+
+DEGRADED = 2
+DIAG_NO_PROPULSION_POWER = 0x0101
+
+
+@dataclass(frozen=True)
+class ElectricHvscParams:
+    """Regenerative braking: share of the brake demand, and the low-speed cut-off with a fade band."""
+
+    regen_fraction: float = 0.85
+    regen_cutoff_kph: float = 3.0   # no regeneration at or below this speed ...
+    regen_full_kph: float = 8.0     # ... the full share above this one, linear in between
+
+    def __post_init__(self) -> None:
+        check_range("regen_fraction", self.regen_fraction, lo=0.0, hi=1.0)
+        check_range("regen_cutoff_kph", self.regen_cutoff_kph, lo=0.0)
+        check_range("regen_full_kph", self.regen_full_kph, lo=self.regen_cutoff_kph)
+
+
+def regen_share(p: ElectricHvscParams, speed_kph: float) -> float:
+    """Share of the brake demand given to the motor at a speed (0 at or below the cut-off)."""
+    if speed_kph <= p.regen_cutoff_kph:
+        return 0.0
+    if speed_kph >= p.regen_full_kph:
+        return p.regen_fraction
+    return p.regen_fraction * (speed_kph - p.regen_cutoff_kph) / (p.regen_full_kph - p.regen_cutoff_kph)
+
+
+class ElectricHvsc:
+    node = "HVSC"
+    period_s = 0.01
+    tx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"),
+          "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
+          "HVSC_Status": ("HvscState", "DiagCode")}
+    rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
+          "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen"),
+          "MCU_Status": ("MotorSpeed",),
+          "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit"),
+          "VDS_Status": ("VehicleSpeed",)}
+
+    def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: MotorParams,
+                 ratio: float, wheel_radius_m: float, accessory_w: float) -> None:
+        self.p = params
+        self.motor = motor
+        self.brake_max_n = max_brake_force_n(brakes, mass_kg)
+        self.n_per_nm = ratio / wheel_radius_m  # wheel force per motor torque
+        self.accessory_w = accessory_w
+        self.torque_limits_nm = (0.0, 0.0)
+        self._out = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
+                     "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
+
+    def limits_nm(self, rx) -> tuple[float, float]:
+        """``(propel, regen)`` motor torque allowed now by the MCU's and the BMS's frames."""
+        mcu, bms = rx["MCU_Limits"], rx["BMS_Limits"]
+        omega = rx["MCU_Status"]["MotorSpeed"] / RPM_PER_RAD_PER_S
+        propel, regen = torque_limits_for_dc_nm(self.motor, omega,
+                                                1000.0 * bms["DischargePowerLimit"] - self.accessory_w,
+                                                1000.0 * bms["ChargePowerLimit"] + self.accessory_w)
+        return min(propel, mcu["MotorTorqueMaxPropel"]), min(regen, mcu["MotorTorqueMaxRegen"])
+
+    def step(self, t_s: float, rx) -> dict:
+        pedals = rx["DRIVER_Pedals"]
+        propel, regen = self.torque_limits_nm = self.limits_nm(rx)
+        app, bpp = pedals["AccelPedalPos"], pedals["BrakePedalPos"]
+        demand_n = bpp / 100.0 * self.brake_max_n
+        regen_nm = min(regen, regen_share(self.p, rx["VDS_Status"]["VehicleSpeed"]) * demand_n / self.n_per_nm)
+        torque = app / 100.0 * propel - regen_nm
+        self._out["HVSC_MotorCmd"]["MotorTorqueReq"] = torque
+        set_brake_command(self._out["HVSC_BrakeCmd"], bpp, self.brake_max_n)
+        brake = self._out["HVSC_BrakeCmd"]
+        brake["FrictionBrakeReq"] = max(0.0, demand_n - regen_nm * self.n_per_nm)
+        no_power = 1000.0 * rx["BMS_Limits"]["DischargePowerLimit"] <= self.accessory_w
+        status = self._out["HVSC_Status"]
+        status["HvscState"] = DEGRADED if no_power else READY
+        status["DiagCode"] = DIAG_NO_PROPULSION_POWER if no_power else 0
+        return self._out
+
+    def snapshot(self) -> dict[str, float]:
+        return {"torque_max_propel_nm": self.torque_limits_nm[0], "torque_max_regen_nm": self.torque_limits_nm[1],
+                "torque_req_nm": self._out["HVSC_MotorCmd"]["MotorTorqueReq"],
+                "friction_req_n": self._out["HVSC_BrakeCmd"]["FrictionBrakeReq"]}

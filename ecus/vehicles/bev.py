@@ -1,0 +1,138 @@
+"""A battery-electric car: DRIVER + HVSC + MCU (motor) + BMS (battery, DC/DC) + TCM (single speed) + VDS.
+
+Results (MODELS.md §9): ``battery_dc_wh_per_km`` is the battery's internal
+(V_oc·I) energy drawn per km, ``net_battery_wh_per_km`` the same ΔE_internal
+(+ = discharged; equal for a car with no other source), ``grid_ac_wh_per_km``
+that energy through the charger (87 %), ``range_km`` the usable energy of the
+SOC window over the DC consumption, the powertrain efficiencies wheel energy
+over internal battery energy. Energy balance: internal battery energy = Σ
+``losses_kj`` + net tractive energy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ecus.driver.follower import CycleFollower
+from ecus.hvsc.electric import ElectricHvsc
+from ecus.plant import battery as bat
+from ecus.plant import motor as mot
+from ecus.plant.fuels import ENERGIES, wtw_ghg_g_per_km
+from ecus.plant.glider import GliderEcu
+from ecus.plant.reducer import ReducerEcu, wheel_torque_nm
+from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.vehicles.params import VehicleParams
+from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+
+ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
+ACCEL_DURATION_S = 30.0
+GRADE_HOLD_S = 20.0 * 60.0                      # gradeability: 20 minutes on the grade (MODELS.md §10)
+COMBINED_KEYS = ("battery_dc_wh_per_km", "net_battery_wh_per_km", "grid_ac_wh_per_km", "wtw_ghg_g_per_km",
+                 "net_tractive_wh_per_km", "regen_recovered_wh_per_km")
+
+
+class ElectricVehicle:
+    def __init__(self, params: VehicleParams) -> None:
+        self.params = params
+        self.name = params.name
+
+    def build_ecus(self, cycle) -> list:
+        p = self.params
+        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
+        return [CycleFollower(p.driver, cycle),
+                ElectricHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w),
+                mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
+                bat.BmsEcu(p.battery, p.accessory_w),
+                ReducerEcu(p.reducer, p.motor.torque_max_nm, r),
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+
+    def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
+        misses, max_error = trace_misses(history)
+        m = wheel_metrics(history)
+        km = m["distance_km"]
+        internal_j = final(history, "BMS.internal_j")
+        losses_kj = {"motor": final(history, "MCU.loss_j") / 1000.0,
+                     "battery": final(history, "BMS.loss_j") / 1000.0,
+                     "driveline": (final(history, "TCM.input_j") - final(history, "TCM.output_j")) / 1000.0,
+                     "friction_brake": final(history, "VDS.brake_j") / 1000.0,
+                     "accessory": final(history, "BMS.accessory_j") / 1000.0}
+        net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
+        dc = internal_j / J_PER_WH / km
+        ac = dc / self.params.charger_eff
+        mech_pos, mech_neg = final(history, "MCU.mech_pos_j"), final(history, "MCU.mech_neg_j")
+        dc_pos, dc_neg = final(history, "MCU.dc_pos_j"), final(history, "MCU.dc_neg_j")
+        soc = history["BMS.soc"]
+        m.update({
+            "battery_dc_wh_per_km": dc,
+            "net_battery_wh_per_km": dc,
+            "battery_terminal_wh_per_km": final(history, "BMS.terminal_j") / J_PER_WH / km,
+            "grid_ac_wh_per_km": ac,
+            "wtw_ghg_g_per_km": wtw_ghg_g_per_km(ac, ENERGIES["grid"]),
+            "range_km": bat.usable_energy_wh(self.params.battery) / dc if dc > 0.0 else None,
+            "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / dc if dc > 0.0 else None,
+            "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / dc if dc > 0.0 else None,
+            "regen_recovered_wh_per_km": -dc_neg / J_PER_WH / km,
+            "avg_motor_propel_eff_pct": 100.0 * mech_pos / dc_pos if dc_pos > 0.0 else None,
+            "avg_motor_regen_eff_pct": 100.0 * dc_neg / mech_neg if mech_neg < 0.0 else None,
+            "soc_start": float(soc[0]), "soc_end": float(soc[-1]), "soc_lowest": float(soc.min()),
+            "bms_over_limit_wh": final(history, "BMS.over_limit_j") / J_PER_WH,
+            "max_speed_error_mph": max_error,
+            "losses_kj": losses_kj,
+            "energy_balance_error_pct": (100.0 * (internal_j - 1000.0 * sum(losses_kj.values()) - net_j)
+                                         / abs(internal_j) if internal_j else None),
+        })
+        return m, misses
+
+    def plot(self, result, out_path) -> None:
+        from ecus.plots import plot_electric
+        plot_electric(self.params, result, out_path)
+
+    def validation_variants(self) -> dict[str, dict]:
+        """No calibration: the motor and battery equations are used as published (MODELS.md §5, §6)."""
+        return {}
+
+    def _wheel_force_n(self, speed_m_per_s: float, power_w: float) -> float:
+        """Steady wheel force at a speed with the motor's envelope, ``power_w`` of shaft power at most,
+        and the battery's discharge limit (less the accessory load) on its DC power."""
+        p = self.params
+        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
+        omega = speed_m_per_s / r * ratio
+        discharge_w, _ = bat.power_limits_w(p.battery, p.battery.soc_max)
+        t_env, _ = mot.torque_limits_for_dc_nm(p.motor, omega, discharge_w - p.accessory_w, 0.0)
+        torque = min(t_env, power_w / omega) if omega > 0.0 else t_env
+        drag = p.reducer.loss_torque_fraction * p.motor.torque_max_nm
+        return wheel_torque_nm(torque, drag, ratio) / r
+
+    def wheel_force_available_n(self, speed_m_per_s: float) -> float:
+        """Largest steady wheel force at a speed (peak machine curve, battery limit)."""
+        return self._wheel_force_n(speed_m_per_s, self.params.motor.power_max_kw * 1000.0)
+
+    def wheel_force_continuous_n(self, speed_m_per_s: float) -> float:
+        """Wheel force held for 20 minutes: the continuous rating (the peak curve if none), and no more
+        DC power than the usable battery energy can give for that time."""
+        p = self.params
+        mech_w = 1000.0 * (p.motor.continuous_power_kw or p.motor.power_max_kw)
+        omega = speed_m_per_s / p.glider.wheel_radius_m * p.reducer.ratio
+        budget_w = bat.usable_energy_wh(p.battery) * J_PER_WH / GRADE_HOLD_S - p.accessory_w
+        t_energy = mot.propel_torque_for_dc_nm(p.motor, omega, budget_w)
+        return self._wheel_force_n(speed_m_per_s, min(mech_w, t_energy * omega))
+
+    def performance(self, bench) -> dict:
+        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
+        result = bench.run(launch)
+        g = self.params.glider
+        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
+                "top_speed_kph": KPH_PER_M_PER_S * top_speed_m_per_s(g, self.wheel_force_available_n),
+                "gradeability_pct": gradeability_pct(g, self.wheel_force_continuous_n, mph_to_m_per_s(60.0))}
+
+    def table(self, bench) -> dict:
+        rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}
+        combined = combine(rows, COMBINED_KEYS)
+        dc = combined["battery_dc_wh_per_km"]
+        combined["range_km"] = bat.usable_energy_wh(self.params.battery) / dc
+        combined["road_load_powertrain_eff_pct"] = 100.0 * combined["net_tractive_wh_per_km"] / dc
+        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"],
+                "performance": self.performance(bench)}
