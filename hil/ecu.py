@@ -9,7 +9,7 @@ sends the due messages, and receives, checks and decodes.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -18,7 +18,7 @@ import can
 from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
 from hil.errors import DbcError
 from hil.network import Network
-from hil.schedule import every_ticks, to_ns
+from hil.schedule import every_ticks, tick_ns, to_ns
 
 Signals = Mapping[str, float]
 Connect = Callable[[str, "frozenset[int] | None"], can.BusABC]  # rx_ids None: every frame
@@ -132,3 +132,12 @@ class EcuHost:
                 slot.counter = (slot.counter + 1) & 15
                 send(can.Message(arbitration_id=slot.frame_id, is_extended_id=slot.extended,
                                  data=data, check=False))
+
+
+def common_tick_ns(network: Network, ecus: Sequence[Ecu], extra_periods_ns: Sequence[int] = ()) -> int:
+    """Check every ECU against the DBC and return the tick both runtimes step by: the GCD of the
+    ECU periods, the cycle times of the messages they send and ``extra_periods_ns``."""
+    for ecu in ecus:
+        network.require(ecu.node, ecu.tx, ecu.rx)
+    periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
+    return tick_ns(periods + list(extra_periods_ns))

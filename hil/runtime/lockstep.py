@@ -16,11 +16,11 @@ import can
 from hil.bus_timing import BusTimingModel
 from hil.buses.lockstep import LockstepChannel
 from hil.clock import VirtualClock
-from hil.ecu import Ecu, EcuHost
+from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.errors import StepError
 from hil.network import Network
 from hil.results import History
-from hil.schedule import tick_ns, to_ns
+from hil.schedule import to_ns
 
 Progress = Callable[[float], None]
 
@@ -34,11 +34,7 @@ class LockstepRun:
         self.network = network
         self.clock = VirtualClock()
         self.channel = LockstepChannel(self.clock)
-        for ecu in ecus:
-            network.require(ecu.node, ecu.tx, ecu.rx)
-        periods = [to_ns(e.period_s) for e in ecus]
-        periods += [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
-        self.tick_ns = tick_ns(periods)
+        self.tick_ns = common_tick_ns(network, ecus)
         self.hosts: list[EcuHost] = []
         try:
             for ecu in ecus:

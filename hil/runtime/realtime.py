@@ -18,12 +18,12 @@ import can
 
 from hil.bus_timing import frame_bits
 from hil.clock import WallClock
-from hil.ecu import Connect, Ecu, EcuHost
+from hil.ecu import Connect, Ecu, EcuHost, common_tick_ns
 from hil.errors import HilError, StepError
 from hil.latency import ReactionMeter
 from hil.network import Network
 from hil.results import History
-from hil.schedule import deadline_ns, tick_ns, to_ns
+from hil.schedule import deadline_ns, to_ns
 from hil.timing import TimingRecorder
 
 
@@ -67,12 +67,8 @@ class RealtimeRun:
                  record: bool = False) -> None:
         """``record=True`` opens one more endpoint that takes every frame: for the listeners (logs) and
         to measure the command → reaction latency of the pairs the DBC declares (``hil.latency``)."""
-        for ecu in ecus:
-            network.require(ecu.node, ecu.tx, ecu.rx)
-        periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
-        if record:  # the recorder drains every RECORD_PERIOD_NS so socket buffers never overflow
-            periods.append(RECORD_PERIOD_NS)
-        self.tick_ns = tick_ns(periods)
+        # the recorder drains every RECORD_PERIOD_NS so socket buffers never overflow
+        self.tick_ns = common_tick_ns(network, ecus, [RECORD_PERIOD_NS] if record else [])
         self.clock = clock or WallClock()
         self.network = network
         self.hosts: list[EcuHost] = []
