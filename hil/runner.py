@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from contextlib import ExitStack
 from pathlib import Path
 
 import can
@@ -18,8 +17,14 @@ from hil.results import RunResult
 from hil.errors import HilError
 from hil.runtime.lockstep import LockstepRun
 from hil.runtime.realtime import RealtimeRun
-from hil.traces import open_writer
+from hil.traces import TraceHeader
+from hil.traces.logset import open_logs
 from hil.vehicles import Vehicle
+
+
+def _logs(paths: Sequence[str | Path], vehicle: Vehicle, cycle: Cycle, network: Network, time_base: str):
+    """The run's logs (a listener, or None without ``paths``), closed when the ``with`` ends."""
+    return open_logs(paths, TraceHeader(vehicle.name, cycle.name, str(network.path), time_base))
 
 
 def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
@@ -28,9 +33,10 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
     ecus = list(vehicle.build_ecus(cycle))
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
-    with LockstepRun(network, ecus, bitrate_bps=bitrate_bps) as run, ExitStack() as stack:
-        for path in logs:
-            run.add_listener(stack.enter_context(open_writer(path)))
+    with LockstepRun(network, ecus, bitrate_bps=bitrate_bps) as run, \
+            _logs(logs, vehicle, cycle, network, "virtual") as listener:
+        if listener is not None:
+            run.add_listener(listener)
         history = run.run(cycle.duration_s, progress)
     arrays = history.arrays()
     metrics, misses = _metrics(vehicle, arrays, cycle)
@@ -74,10 +80,10 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
-    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=True) as run, \
-            ExitStack() as stack:
-        for path in logs:
-            run.listeners.append(stack.enter_context(open_writer(path)).on_message_received)
+    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=bool(logs)) as run, \
+            _logs(logs, vehicle, cycle, network, "wall") as listener:
+        if listener is not None:
+            run.listeners.append(listener)
         history = run.run(duration, progress)
     arrays = history.arrays()
     metrics, misses = _metrics(vehicle, arrays, cycle)
@@ -101,10 +107,10 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     with processes.workdir() as tmp:
         children = processes.spawn([n for n in nodes if n not in without], common, Path(tmp))
         try:
-            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True) as run, \
-                    ExitStack() as stack:
-                for path in logs:
-                    run.listeners.append(stack.enter_context(open_writer(path)).on_message_received)
+            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=bool(logs)) as run, \
+                    _logs(logs, vehicle, cycle, network, "wall") as listener:
+                if listener is not None:
+                    run.listeners.append(listener)
                 run.run(duration_s)
                 parent = processes.child_report(run)
             reports = processes.collect(children, timeout_s=duration_s + 60.0)

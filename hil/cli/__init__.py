@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 from importlib import import_module
 
 from hil import __version__
 from hil.errors import HilError
 
-SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu")
+SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay")
 EXIT_BAD_INPUT = 2
 
 
@@ -37,8 +38,10 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"hil: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("hil: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)  # RunInterrupted: the logs were closed first
+        print("hil: interrupted" if signum == signal.SIGINT else f"hil: stopped by {signal.Signals(signum).name}",
+              file=sys.stderr)
+        return 128 + signum
     except BrokenPipeError:
         return 0

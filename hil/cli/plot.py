@@ -1,20 +1,27 @@
-"""``hil plot NAME --cycle C --out FILE.png``: one lockstep run, drawn by the vehicle's ``plot``."""
+"""``hil plot NAME --cycle C --out FILE.png``: one lockstep run, drawn by the vehicle's ``plot``;
+``hil plot TRACE --signals A,B --out FILE.png``: signals of a recorded trace over time."""
 
 from __future__ import annotations
 
+import sys
 from importlib.util import find_spec
 from pathlib import Path
 
 from hil.cli.common import add_vehicle_options, load, print_json, progress_factory
 from hil.cycles import load_cycle
 from hil.errors import HilError
+from hil.network import Network
 from hil.runner import run_lockstep
+from hil.traces import open_reader
+from hil.traces.plot import collect, plot_series, resolve
 
 
 def add_subparser(sub) -> None:
-    p = sub.add_parser("plot", help="run a vehicle over a drive cycle and plot the run (needs matplotlib)")
+    p = sub.add_parser("plot", help="plot a run of a vehicle over a cycle, or signals of a trace (needs matplotlib)")
     add_vehicle_options(p)
-    p.add_argument("--cycle", required=True, metavar="C", help="udds, hwfet, us06 or a CSV path")
+    p.add_argument("--cycle", default=None, metavar="C", help="udds, hwfet, us06 or a CSV path (a vehicle run)")
+    p.add_argument("--signals", default=None, metavar="A,B,...",
+                   help="NAME is a trace: plot these signals (Signal or Message.Signal) over time")
     p.add_argument("--out", required=True, metavar="FILE.png", help="PNG to write (its directory must exist)")
     p.set_defaults(func=_do_plot)
 
@@ -34,6 +41,12 @@ def _do_plot(args) -> int:
     out = check_out(args.out)
     if find_spec("matplotlib") is None:
         raise HilError("hil plot needs matplotlib: pip install matplotlib (or powertrain-hil[all])")
+    if args.signals is not None and args.cycle is not None:
+        raise HilError("give --cycle (plot a run of vehicle NAME) or --signals (plot trace NAME), not both")
+    if args.signals is not None:
+        return _plot_trace(args, out)
+    if args.cycle is None:
+        raise HilError("hil plot NAME needs --cycle C (a vehicle run) or --signals A,B (NAME is a trace)")
     vehicle, network = load(args)
     plot = getattr(vehicle, "plot", None)
     if not callable(plot):
@@ -49,4 +62,26 @@ def _do_plot(args) -> int:
         print_json(result.to_json())
     else:
         print(f"{result.vehicle} on {result.cycle}: trace misses {result.trace_misses}; wrote {out}")
+    return 0
+
+
+def _plot_trace(args, out: Path) -> int:
+    network = Network.from_file(args.dbc)
+    names = [n.strip() for n in args.signals.split(",") if n.strip()]
+    if not names:
+        raise HilError("--signals: expected one or more signal names, comma-separated")
+    wanted = resolve(network, names)
+    reader = open_reader(args.name)
+    series, decoder = collect(reader, network, wanted)
+    empty = [f"{m}.{s}" for (m, s), (t, _) in series.items() if not t]
+    if empty:
+        raise HilError(f"{args.name}: no frames of {', '.join(empty)} in the trace")
+    try:
+        plot_series(series, network, f"{Path(args.name).name}: {', '.join(names)}", out)
+    except OSError as exc:
+        raise HilError(f"--out {out}: cannot write: {exc}") from None
+    warning = decoder.stats.unknown_warning()
+    if warning:
+        print(f"hil: warning: {warning}", file=sys.stderr)
+    print(f"{args.name}: {len(series)} signals, {decoder.stats.frames} frames; wrote {out}")
     return 0

@@ -7,6 +7,7 @@ from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.cli.ecu import DEFAULT_CHANNELS
 from hil.runner import run_lockstep, run_processes, run_realtime
+from hil.traces import check_log_path
 
 
 
@@ -14,8 +15,9 @@ def add_subparser(sub) -> None:
     p = sub.add_parser("run", help="run a vehicle over a drive cycle")
     add_vehicle_options(p)
     p.add_argument("--cycle", required=True, metavar="C", help="udds, hwfet, us06 or a CSV path")
-    p.add_argument("--log", action="append", default=[], metavar="FILE.log",
-                   help="write every frame (candump format, virtual time); repeatable")
+    p.add_argument("--log", action="append", default=[], metavar="FILE",
+                   help="write every frame; the format by suffix: .asc .blf .log (candump) .trc .mf4 .csv; "
+                        "virtual time in lockstep, wall time in real time; repeatable")
     p.add_argument("--realtime", action="store_true", help="pace by the wall clock over a python-can bus")
     p.add_argument("--bus", default="virtual", metavar="INTERFACE",
                    help="python-can interface for --realtime: virtual, udp_multicast, socketcan, ...")
@@ -31,6 +33,8 @@ def add_subparser(sub) -> None:
 
 
 def _do_run(args) -> int:
+    for path in args.log:
+        check_log_path(path)
     vehicle, network = load(args)
     cycle = load_cycle(args.cycle)
     if args.duration is not None and args.duration <= 0:

@@ -1,0 +1,131 @@
+"""``hil replay TRACE --dut hvsc``: play a recording into our HVSC and report what changed.
+
+The vehicle (``--vehicle``, else the trace's header) gives the HVSC, built as
+in a run, with ``--set`` overrides; the recorded frames of every other node
+are played into it and what it sends is compared, frame by frame, with what
+the HVSC sent in the recording. Exit 0 when every signal is within
+``--tolerance`` and no frame is missing or extra, 1 otherwise, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+from hil.cli.common import print_json
+from hil.cycles import load_cycle
+from hil.errors import HilError
+from hil.network import Network
+from hil.overrides import parse_overrides
+from hil.paths import DBC_DEFAULT
+from hil.traces import open_reader
+from hil.traces.compare import compare, first_divergence, percentiles_ms
+from hil.traces.replay import replay, split_trace
+from hil.vehicles import load_vehicle
+
+DUTS = {"hvsc": "HVSC"}
+EXIT_DIFFERENT = 1
+
+
+def add_subparser(sub) -> None:
+    p = sub.add_parser("replay", help="replay a trace into the HVSC and compare its outputs with the recording")
+    p.add_argument("trace", metavar="TRACE", help="a trace of a run (.asc .blf .log .trc .mf4 .csv)")
+    p.add_argument("--dut", default="hvsc", choices=sorted(DUTS), help="the device under test")
+    p.add_argument("--vehicle", default=None, metavar="NAME", help="whose HVSC (default: the trace's header)")
+    p.add_argument("--cycle", default=None, metavar="C", help="the cycle the ECUs are built for (default: header)")
+    p.add_argument("--set", dest="overrides", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a vehicle-file value, e.g. a calibration (repeatable)")
+    p.add_argument("--speed", default="max", metavar="1.0|max", help="real-time factor, or max (no pacing)")
+    p.add_argument("--tolerance", type=float, default=0.0, metavar="ABS",
+                   help="largest absolute difference per signal that still counts as equal")
+    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_do_replay)
+
+
+def _speed(text: str) -> float | None:
+    if text == "max":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0:
+        raise HilError(f"--speed {text}: expected a positive real-time factor (1.0) or max")
+    return value
+
+
+def _do_replay(args) -> int:
+    speed = _speed(args.speed)
+    if args.tolerance < 0:
+        raise HilError(f"--tolerance {args.tolerance:g}: expected >= 0")
+    network = Network.from_file(args.dbc)
+    reader = open_reader(args.trace)
+    frames = list(reader)
+    header = reader.header
+    name = args.vehicle or (header.vehicle if header else None)
+    if not name:
+        raise HilError(f"{args.trace}: the trace does not name its vehicle; give --vehicle NAME")
+    vehicle = load_vehicle(name, parse_overrides(args.overrides))
+    cycle = load_cycle(args.cycle or (header.cycle if header and header.cycle else "udds"))
+    node = DUTS[args.dut]
+    ecu = next((e for e in vehicle.build_ecus(cycle) if e.node == node), None)
+    if ecu is None:
+        raise HilError(f"vehicle {vehicle.name} has no {node} ECU")
+    split = split_trace(frames, network, node)
+    if not split.reference:
+        raise HilError(f"{args.trace}: no {node} frames in the trace, nothing to compare with")
+    run = replay(ecu, network, split, speed)
+    report = compare(network, split.reference, run.outputs, args.tolerance)
+    first = first_divergence(report)
+    bad_counts = [m for m in report if m.missing or m.extra]
+    result = {
+        "trace": args.trace, "dut": node, "vehicle": vehicle.name, "overrides": args.overrides or [],
+        "speed": args.speed, "duration_s": round(run.duration_s, 3),
+        "frames_played": len(split.stimulus), "unknown_ids": split.unknown,
+        "messages": {m.message: {"recorded": m.recorded, "replayed": m.replayed, "missing": m.missing,
+                                 "extra": m.extra,
+                                 "signals": {s.signal: {"max_abs_error": s.max_abs_error,
+                                                        "first_divergence_s": s.first_divergence_s}
+                                             for s in m.signals}} for m in report},
+        "first_divergence": None if first is None else {
+            "signal": first.name, "t_s": first.first_divergence_s, "recorded": first.recorded,
+            "replayed": first.replayed},
+        "differences": sum(s.first_divergence_s is not None for m in report for s in m.signals) + len(bad_counts),
+    }
+    if speed is not None:
+        result["timing"] = {"wall_s": round(run.wall_s, 3), "frame_error": percentiles_ms(run.frame_errors_ns),
+                            "scheduler": run.scheduler}
+    if args.json:
+        print_json(result)
+    else:
+        _print(result, report)
+    return EXIT_DIFFERENT if result["differences"] else 0
+
+
+def _print(result: dict, report) -> None:
+    print(f"replay of {result['trace']} into the {result['dut']} of {result['vehicle']}"
+          f"{' (' + ', '.join(result['overrides']) + ')' if result['overrides'] else ''}: "
+          f"{result['duration_s']:g} s, {result['frames_played']} frames played, speed {result['speed']}")
+    if result["unknown_ids"]:
+        print(f"hil: warning: {result['unknown_ids']} frames with ids not in the DBC, not played")
+    width = max(len(s.name) for m in report for s in m.signals)
+    print(f"  {'signal':<{width}}  {'max abs error':>13}  {'first divergence':>16}")
+    for m in report:
+        for s in m.signals:
+            first = "-" if s.first_divergence_s is None else f"{s.first_divergence_s:.3f} s"
+            print(f"  {s.name:<{width}}  {s.max_abs_error:>13.6g}  {first:>16}")
+        if m.missing or m.extra:
+            print(f"  {m.message}: {m.recorded} frames recorded, {m.replayed} replayed "
+                  f"({m.missing} missing, {m.extra} extra)")
+    if "timing" in result:
+        t = result["timing"]
+        e = t["frame_error"]
+        print(f"  timing: wall {t['wall_s']:g} s; frame error p50 {e.get('p50_ms', 0):g} ms, "
+              f"p99 {e.get('p99_ms', 0):g} ms, max {e.get('max_ms', 0):g} ms ({t['scheduler']})")
+    first = result["first_divergence"]
+    if first is None and not result["differences"]:
+        print("no differences")
+    elif first is not None:
+        print(f"first divergence: {first['signal']} at t = {first['t_s']:.3f} s "
+              f"(recorded {first['recorded']:.6g}, replayed {first['replayed']:.6g}); "
+              f"{result['differences']} differences")
+    else:
+        print(f"{result['differences']} messages with missing or extra frames")

@@ -1,0 +1,118 @@
+"""What every trace writer shares: the header it records and writing in blocks that stay valid.
+
+A writer takes frames as a ``can.Listener`` and makes them durable in blocks:
+every ``BLOCK_FRAMES`` frames, or ``BLOCK_S`` of wall time, whichever comes
+first, the block goes to the operating system (a BLF container and its
+header, a batch of MF4 records, the lines of a text file). ``stop()`` writes
+the rest and closes; runs call it in a ``finally``, so an exception, a
+vanished bus or SIGTERM leaves a file every reader opens.
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from dataclasses import dataclass, field
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import can
+
+from hil.errors import HilError
+
+#: a block is at most this many frames ...
+BLOCK_FRAMES = 2048
+#: ... or this much wall time (checked every ``_CHECK_EVERY`` frames)
+BLOCK_S = 0.1
+_CHECK_EVERY = 64
+
+
+class TraceError(HilError):
+    """A trace that cannot be read (truncated, garbage, wrong format, time going backwards)."""
+
+
+def _version(dist: str) -> str:
+    try:
+        return version(dist)
+    except PackageNotFoundError:
+        return "?"
+
+
+@dataclass(frozen=True)
+class TraceHeader:
+    """What a trace records about the run that made it, where its format has room."""
+
+    vehicle: str | None = None
+    cycle: str | None = None
+    dbc: str | None = None
+    time_base: str = "virtual"  # "virtual" (lockstep, s since start) or "wall" (real time, Unix s)
+    versions: dict[str, str] = field(default_factory=lambda: {
+        "powertrain-hil": _version("powertrain-hil"), "python-can": _version("python-can"),
+        "cantools": _version("cantools"), "python": platform.python_version()})
+
+    def lines(self) -> list[str]:
+        """``key: value`` lines, the same in every format's comment syntax."""
+        out = [f"{k}: {v}" for k, v in (("vehicle", self.vehicle), ("cycle", self.cycle), ("dbc", self.dbc))
+               if v is not None]
+        out.append(f"time: {self.time_base}")
+        out.append("versions: " + ", ".join(f"{k} {v}" for k, v in self.versions.items()))
+        return out
+
+    @classmethod
+    def parse(cls, lines) -> TraceHeader | None:
+        """The header back from its ``key: value`` lines (None if there is none)."""
+        found = {}
+        for line in lines:
+            key, sep, value = line.strip().partition(": ")
+            if sep and key in ("vehicle", "cycle", "dbc", "time"):
+                found["time_base" if key == "time" else key] = value.strip()
+        return cls(**found) if found else None
+
+
+class BlockWriter(can.Listener):
+    """Counts frames and calls ``flush_block()`` once a block is full; subclasses write."""
+
+    suffix = ""
+
+    def __init__(self, path: str | Path, header: TraceHeader | None = None) -> None:
+        self.path = Path(path)
+        self.header = header or TraceHeader()
+        self.frames = 0
+        self._since_flush = 0
+        self._flushed_at = time.monotonic()
+
+    def write(self, msg: can.Message) -> None:
+        raise NotImplementedError
+
+    def flush_block(self) -> None:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.write(msg)
+        self.frames += 1
+        n = self._since_flush = self._since_flush + 1
+        if n % _CHECK_EVERY == 0 and (n >= BLOCK_FRAMES or time.monotonic() - self._flushed_at >= BLOCK_S):
+            self.flush()
+
+    __call__ = on_message_received
+
+    def flush(self) -> None:
+        self.flush_block()
+        self._since_flush = 0
+        self._flushed_at = time.monotonic()
+
+    def stop(self) -> None:
+        """Write what is left and close (idempotent)."""
+        if getattr(self, "_stopped", False):
+            return
+        self._stopped = True
+        self.close()
+
+    def __enter__(self) -> BlockWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

@@ -1,0 +1,113 @@
+"""Frames → physical signal values with the network's codecs, flagging end-to-end faults.
+
+Per message the alive counter is followed: a repeated counter is ``stale``,
+a jump ``gap N`` (N frames missing); a payload whose CRC-8 does not match is
+``crc`` (its values are still shown, decoded without the check; like a
+receiver, the decoder drops its counter, so the next frame shows ``gap 1``),
+a wrong length ``length``. Frames whose id the DBC does not define are counted, not
+decoded.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from fnmatch import fnmatchcase
+
+import can
+
+from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
+from hil.network import CompiledMessage, Network
+
+
+@dataclass
+class Decoded:
+    t_s: float
+    frame_id: int
+    message: str
+    values: dict[str, float]
+    counter: int | None
+    fault: str | None
+
+
+@dataclass
+class DecodeStats:
+    frames: int = 0
+    decoded: int = 0
+    faults: Counter = field(default_factory=Counter)      # (message, kind) -> frames
+    unknown_ids: Counter = field(default_factory=Counter)  # frame id -> frames
+
+    def summary(self) -> str:
+        parts = [f"{self.frames} frames", f"{self.decoded} decoded"]
+        n_faults = sum(self.faults.values())
+        parts.append(f"{n_faults} counter/CRC faults" + (
+            " (" + ", ".join(f"{m} {k} ×{n}" for (m, k), n in sorted(self.faults.items())) + ")" if n_faults else ""))
+        return "; ".join(parts)
+
+    def unknown_warning(self) -> str | None:
+        if not self.unknown_ids:
+            return None
+        shown = ", ".join(f"0x{i:X} ×{n}" for i, n in sorted(self.unknown_ids.items())[:8])
+        more = ", ..." if len(self.unknown_ids) > 8 else ""
+        return (f"{sum(self.unknown_ids.values())} frames with ids not in the DBC, not decoded "
+                f"({shown}{more})")
+
+
+class FrameDecoder:
+    """Decodes frame after frame, remembering each message's last counter."""
+
+    def __init__(self, network: Network) -> None:
+        self.network = network
+        self.stats = DecodeStats()
+        self._last_counter: dict[int, int] = {}
+
+    def decode(self, msg: can.Message) -> Decoded | None:
+        """The frame's values and fault, or None for an id not in the DBC."""
+        self.stats.frames += 1
+        compiled = self.network.by_id.get(msg.arbitration_id)
+        if compiled is None:
+            self.stats.unknown_ids[msg.arbitration_id] += 1
+            return None
+        data = bytes(msg.data)
+        values: dict[str, float] = {}
+        result = compiled.codec.decode(data, values)
+        fault, counter = None, None
+        if result == BAD_LENGTH:
+            fault = "length"
+        elif result == CRC_MISMATCH:
+            fault = "crc"
+            values = self._unchecked(compiled, data)
+        elif result != NO_COUNTER:
+            counter = result
+            last = self._last_counter.get(compiled.frame_id)
+            if last is not None:
+                if counter == last:
+                    fault = "stale"
+                elif (counter - last) % 16 != 1:
+                    fault = f"gap {(counter - last - 1) % 16}"
+            self._last_counter[compiled.frame_id] = counter
+        if fault is not None:
+            self.stats.faults[(compiled.name, fault.split()[0])] += 1
+        self.stats.decoded += 1
+        return Decoded(msg.timestamp, compiled.frame_id, compiled.name, values, counter, fault)
+
+    def _unchecked(self, compiled: CompiledMessage, data: bytes) -> dict[str, float]:
+        try:
+            decoded = self.network.db.get_message_by_frame_id(compiled.frame_id).decode(
+                data, decode_choices=False, scaling=True)
+        except Exception:  # a payload cantools cannot decode at all: no values
+            return {}
+        return {k: v for k, v in decoded.items() if k in compiled.signals}
+
+
+def signal_filter(pattern: str | None):
+    """``match(message, signal) -> bool`` for comma-separated globs on ``Signal`` or ``Message.Signal``."""
+    if not pattern:
+        return lambda message, signal: True
+    globs = [p.strip() for p in pattern.split(",") if p.strip()]
+    return lambda message, signal: any(fnmatchcase(signal, g) or fnmatchcase(f"{message}.{signal}", g)
+                                       for g in globs)
+
+
+def units(network: Network) -> dict[tuple[str, str], str]:
+    return {(m.name, s.name): s.unit or "" for m in network.db.messages for s in m.signals}

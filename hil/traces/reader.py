@@ -1,0 +1,179 @@
+"""Read any supported trace, checked: one clear :class:`TraceError` for a file that cannot be trusted.
+
+The format is chosen by suffix and confirmed by the content (a BLF file named
+``.asc`` is reported as such). Text formats must end with a complete line, an
+ASC file with ``End TriggerBlock``, a BLF file must be as long as its header
+says; time must not go backwards. Parsing is python-can's (ASC, BLF, TRC,
+CSV, MF4) or ours (candump, also from standard input as ``-``).
+"""
+
+from __future__ import annotations
+
+import gc
+import io
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import can
+
+from hil.traces.base import TraceError, TraceHeader
+from hil.traces.blf import read_app_text
+from hil.traces.candump import parse_line, read_candump
+
+FORMATS = {".asc": "ASC (Vector ASCII)", ".blf": "BLF (Vector binary)", ".log": "candump",
+           ".trc": "TRC (PEAK)", ".mf4": "MF4 (ASAM MDF 4)", ".csv": "CSV (python-can)"}
+TEXT = {".asc", ".log", ".trc", ".csv"}
+#: time may step back by this much (float rounding of the formats), no more
+BACKWARDS_TOLERANCE_S = 1e-6
+
+
+def sniff(head: bytes) -> str | None:
+    """The suffix of the format ``head`` (the file's first bytes) looks like, if any."""
+    if head.startswith(b"LOGG"):
+        return ".blf"
+    if head.startswith((b"MDF     ", b"UnFinMF ")):
+        return ".mf4"
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        if exc.start < len(head) - 4:  # not just a character cut at the end of the sample
+            return None
+        text = head[:exc.start].decode("utf-8")
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    if not lines:
+        return None
+    first = lines[0]
+    if first.startswith(("date ", "base ", "//")):
+        return ".asc"
+    if first.startswith(";"):
+        return ".trc"
+    if first.startswith("timestamp,arbitration_id"):
+        return ".csv"
+    if parse_line(first) is not None:
+        return ".log"
+    return None
+
+
+def _header_lines(path: Path, suffix: str, reader) -> list[str]:
+    if suffix in (".asc", ".trc"):
+        with open(path, encoding="utf-8", errors="replace") as f:
+            head = [next(f, "") for _ in range(40)]
+        return [ln.lstrip("/; ") for ln in head if ln.startswith(("//", ";"))]
+    if suffix == ".blf":
+        return (read_app_text(path) or "").splitlines()
+    if suffix == ".mf4":
+        return str(getattr(reader._mdf.header, "comment", "") or "").splitlines()
+    return []
+
+
+class TraceReader:
+    """The frames of one trace, in order; ``header`` is the run header where the format keeps one."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.name = str(path)
+        self.header: TraceHeader | None = None
+        if self.name == "-":
+            self.path, self.suffix = None, ".log"
+            return
+        self.path = Path(path)
+        self.suffix = self.path.suffix.lower()
+        if self.suffix not in FORMATS:
+            got = f"suffix {self.path.suffix!r}" if self.path.suffix else "no suffix"
+            raise TraceError(f"{self.name}: unsupported trace format ({got}; supported: {', '.join(FORMATS)})")
+        if not self.path.is_file():
+            raise TraceError(f"{self.name}: trace file not found")
+        with open(self.path, "rb") as f:
+            head = f.read(4096)
+            f.seek(0, io.SEEK_END)
+            self.size = f.tell()
+            if self.size:
+                f.seek(-1, io.SEEK_END)
+            self._last_byte = f.read(1)
+        if not head:
+            raise TraceError(f"{self.name}: empty file, not a {FORMATS[self.suffix]} trace")
+        looks = sniff(head)
+        if looks is None:
+            raise TraceError(f"{self.name}: not a {FORMATS[self.suffix]} trace (unrecognised content "
+                             f"starting {head[:16]!r})")
+        if looks != self.suffix:
+            raise TraceError(f"{self.name}: the content is {FORMATS[looks]}, not {FORMATS[self.suffix]}: "
+                             f"rename it to {self.path.stem}{looks}")
+        if self.suffix in TEXT and self._last_byte not in (b"\n", b"\r"):
+            raise TraceError(f"{self.name}: truncated (the file ends inside a line)")
+
+    def _frames(self) -> Iterator[can.Message]:
+        if self.path is None:
+            yield from (m for _, m in read_candump("<stdin>", sys.stdin))
+            return
+        if self.suffix == ".log":
+            with open(self.path, encoding="ascii", errors="replace") as f:
+                yield from (m for _, m in read_candump(self.name, f))
+            return
+        if self.suffix == ".asc":
+            self._check_asc_end()
+        if self.suffix == ".blf":
+            self._check_blf_size()
+        reader, detail = _open_quietly(self.path)
+        if reader is None:
+            raise TraceError(f"{self.name}: not a readable {FORMATS[self.suffix]} trace: {detail}")
+        try:
+            self.header = TraceHeader.parse(_header_lines(self.path, self.suffix, reader))
+            yield from reader
+        except TraceError:
+            raise
+        except Exception as exc:
+            raise TraceError(f"{self.name}: not a readable {FORMATS[self.suffix]} trace: {_detail(exc)}") from None
+        finally:
+            reader.stop()
+
+    def _check_asc_end(self) -> None:
+        with open(self.path, "rb") as f:
+            f.seek(max(0, self.size - 256))
+            tail = f.read().decode("utf-8", "replace").strip().splitlines()
+        if not tail or tail[-1].strip().lower() != "end triggerblock":
+            raise TraceError(f"{self.name}: truncated (no 'End TriggerBlock' at the end)")
+
+    def _check_blf_size(self) -> None:
+        from can.io.blf import FILE_HEADER_STRUCT
+        with open(self.path, "rb") as f:
+            data = f.read(FILE_HEADER_STRUCT.size)
+        if len(data) < FILE_HEADER_STRUCT.size:
+            raise TraceError(f"{self.name}: truncated (the BLF header is incomplete)")
+        file_size = FILE_HEADER_STRUCT.unpack(data)[10]
+        if file_size > 144 and self.size < file_size:
+            raise TraceError(f"{self.name}: truncated ({self.size} bytes, the BLF header says {file_size})")
+
+    def __iter__(self) -> Iterator[can.Message]:
+        previous, n = None, 0
+        for n, msg in enumerate(self._frames(), 1):
+            t = msg.timestamp
+            if previous is not None and t < previous - BACKWARDS_TOLERANCE_S:
+                raise TraceError(f"{self.name}: frame {n}: time goes backwards ({t:.6f} s after {previous:.6f} s)")
+            previous = t
+            yield msg
+        if n == 0 and self.path is not None:
+            raise TraceError(f"{self.name}: no CAN frames in this {FORMATS[self.suffix]} trace")
+
+
+def _open_quietly(path: Path):
+    """``(python-can reader, None)`` or ``(None, why)``; asammdf's half-built MDF4 complains in ``__del__``."""
+    hook, sys.unraisablehook = sys.unraisablehook, lambda unraisable: None
+    try:
+        try:
+            return can.LogReader(path), None
+        except Exception as exc:  # the readers raise many kinds for a bad file
+            detail = _detail(exc)
+        gc.collect()
+        return None, detail
+    finally:
+        sys.unraisablehook = hook
+
+
+def _detail(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def open_reader(path: str | Path) -> TraceReader:
+    return TraceReader(path)
