@@ -16,8 +16,9 @@ driver:                  # MODELS.md §7 reference gains, per m/s of speed error
   ki: 10.0
   kd: 0.05
   # Feed-forward on the cycle's next-second acceleration (allowed by MODELS.md §7): at 2000 kg the
-  # US06 launches at 2 and 50 s ask more than 310 N·m can give (backward: 36 and 56 N·m short), so
-  # the pedal must be full before the error builds; without it the car falls 2.08 mph behind.
+  # US06 asks more than the motor can give for 4 s (at 10, 49, 299 and 577 s; up to 56 N·m short,
+  # backward), so the pedal must be full before the error builds; without it the car falls
+  # 2.08 mph behind at 50 s (12 trace misses), with it at most 1.28 mph.
   feedforward_pct_per_m_per_s2: 25.0
   preview_s: 1.0
 brakes:
