@@ -39,15 +39,16 @@ for k in range(int(seconds * 100)):
 print(sent); bus.shutdown()
 """
 
-#: a do-nothing FIFO process above the ECUs' priority, waking every 1 ms from the bench's start frame:
-#: its late wake-ups are stalls of the machine itself (kernel, hypervisor), not of any ECU
+#: a do-nothing FIFO process above the ECUs' priority, pinned to one CPU, waking every 1 ms from the
+#: bench's start frame: its late wake-ups are stalls of that (virtual) CPU itself, not of any ECU
 CANARY = r"""
 import json, os, sys, can
 from hil.clock import WallClock
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.processes import wait_for_start
-seconds, clock = float(sys.argv[1]), WallClock()
+seconds, cpu, clock = float(sys.argv[1]), int(sys.argv[3]), WallClock()
+os.sched_setaffinity(0, {cpu})
 bus = can.Bus(interface="udp_multicast", channel=sys.argv[2])
 print("READY", flush=True)
 t0 = wait_for_start(bus, Network.from_file(DBC_DEFAULT), clock)
@@ -62,19 +63,46 @@ print(json.dumps(stalls))
 """
 
 
-def steal_ms() -> float:
-    """CPU time the hypervisor took from this machine's vCPUs so far (``/proc/stat``, all CPUs), ms."""
+def steal_ms() -> dict[int, float]:
+    """CPU time the hypervisor has taken from each vCPU so far (``/proc/stat`` steal column), ms."""
+    out = {}
     with open("/proc/stat") as f:
-        fields = f.readline().split()
-    return int(fields[8]) * 1000.0 / os.sysconf("SC_CLK_TCK")
+        for line in f:
+            name, *fields = line.split()
+            if name.startswith("cpu") and name[3:].isdigit():
+                out[int(name[3:])] = int(fields[7]) * 1000.0 / os.sysconf("SC_CLK_TCK")
+    return out
+
+
+def stall_spans(late_wakeups: list[dict]) -> list[dict]:
+    """A canary's late 1 ms wake-ups merged into stalls: start time and how long the CPU was gone (ms)."""
+    spans: list[dict] = []
+    for w in late_wakeups:
+        start, end = w["t_s"], w["t_s"] + w["late_ms"] / 1e3
+        if spans and start <= spans[-1]["end"] + 0.0015:
+            spans[-1]["end"] = max(spans[-1]["end"], end)
+        else:
+            spans.append({"t_s": start, "end": end})
+    return [{"t_s": round(s["t_s"], 3), "ms": round((s["end"] - s["t_s"]) * 1e3, 1)} for s in spans
+            if s["end"] - s["t_s"] >= 0.002]
 
 
 def miss_instants(misses: list[dict]) -> list[dict]:
-    """Deadline misses grouped by due time: many nodes late at once is a machine stall, one is a slow ECU."""
-    grouped: dict[float, list[str]] = {}
-    for m in misses:
-        grouped.setdefault(round(m["t_s"], 3), []).append(f'{m["node"]} {m["late_ms"]:.1f} ms')
-    return [{"t_s": t, "late": nodes} for t, nodes in sorted(grouped.items())]
+    """Deadline misses merged into episodes (dues within 15 ms of each other): when, which nodes, how late.
+    Many nodes late at once is a machine stall; one node alone would be a slow ECU."""
+    episodes: list[dict] = []
+    for m in sorted(misses, key=lambda m: m["t_s"]):
+        if episodes and m["t_s"] - episodes[-1]["until_s"] <= 0.015:
+            e = episodes[-1]
+        else:
+            e = {"t_s": m["t_s"], "until_s": m["t_s"], "nodes": set(), "max_late_ms": 0.0, "misses": 0}
+            episodes.append(e)
+        e["until_s"] = m["t_s"]
+        e["nodes"].add(m["node"])
+        e["max_late_ms"] = max(e["max_late_ms"], round(m["late_ms"], 1))
+        e["misses"] += 1
+    return [{**e, "t_s": round(e["t_s"], 3), "until_s": round(e["until_s"], 3), "nodes": sorted(e["nodes"])}
+            for e in episodes]
 
 
 def cycle_processes(seconds: float) -> dict:
@@ -86,13 +114,16 @@ def cycle_processes(seconds: float) -> dict:
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
     cycle = load_cycle("udds")
-    canary = subprocess.Popen([sys.executable, "-c", CANARY, str(seconds), GROUP], stdout=subprocess.PIPE, text=True)
-    assert canary.stdout.readline().strip() == "READY"
+    canaries = [subprocess.Popen([sys.executable, "-c", CANARY, str(seconds), GROUP, str(cpu)],
+                                 stdout=subprocess.PIPE, text=True) for cpu in sorted(os.sched_getaffinity(0))]
+    for canary in canaries:
+        assert canary.stdout.readline().strip() == "READY"
     steal0 = steal_ms()
     rt = run_processes(vehicle, cycle, network, "udp_multicast", GROUP, seconds,
                        ["--vehicle", "conv-100kw", "--cycle", "udds"])
-    steal = steal_ms() - steal0
-    machine_stalls = json.loads(canary.communicate(timeout=60)[0])
+    steal = {cpu: round(after - steal0[cpu]) for cpu, after in steal_ms().items()}
+    machine_stalls = {f"cpu{cpu}": stall_spans(json.loads(c.communicate(timeout=60)[0]))
+                      for cpu, c in zip(sorted(os.sched_getaffinity(0)), canaries)}
     ls = run_lockstep(vehicle, truncate(cycle, seconds), network)
     ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
     return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,

@@ -80,7 +80,7 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
-    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=bool(logs)) as run, \
+    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=True) as run, \
             _logs(logs, vehicle, cycle, network, "wall") as listener:
         if listener is not None:
             run.listeners.append(listener)
@@ -107,7 +107,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     with processes.workdir() as tmp:
         children = processes.spawn([n for n in nodes if n not in without], common, Path(tmp))
         try:
-            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=bool(logs)) as run, \
+            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
                 if listener is not None:
                     run.listeners.append(listener)
