@@ -15,6 +15,7 @@ from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
 from hil.errors import HilError
+from hil.runtime.direct import DirectRun
 from hil.runtime.lockstep import LockstepRun
 from hil.runtime.realtime import RealtimeRun
 from hil.traces import TraceHeader
@@ -28,11 +29,23 @@ def _logs(paths: Sequence[str | Path], vehicle: Vehicle, cycle: Cycle, network: 
 
 
 def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
-                 progress: Callable[[float], None] | None = None, bitrate_bps: int | None = None) -> RunResult:
-    """One lockstep run; every frame goes over the bus and into each log (and a modelled wire)."""
+                 progress: Callable[[float], None] | None = None, bitrate_bps: int | None = None,
+                 bus: bool = True) -> RunResult:
+    """One lockstep run; every frame goes over the bus and into each log (and a modelled wire).
+
+    ``bus=False`` is the direct path (``--no-bus``): the same ECUs and schedule, values handed over
+    without frames, so there is nothing to log or time on a wire."""
     ecus = list(vehicle.build_ecus(cycle))
     if "BENCH_Control" in network.by_name:
         ecus.append(BenchEcu(cycle.name))
+    if not bus:
+        if logs or bitrate_bps:
+            raise HilError("--no-bus sends no frames: it cannot --log or model a --bitrate")
+        with DirectRun(network, ecus) as direct:
+            history = direct.run(cycle.duration_s, progress)
+        arrays = history.arrays()
+        metrics, misses = _metrics(vehicle, arrays, cycle)
+        return RunResult(vehicle.name, cycle.name, "direct", metrics, misses, direct.timing(), arrays)
     with LockstepRun(network, ecus, bitrate_bps=bitrate_bps) as run, \
             _logs(logs, vehicle, cycle, network, "virtual") as listener:
         if listener is not None:
@@ -126,8 +139,11 @@ class Bench:
     """What a vehicle's table procedure may ask of the bench: cycles and runs."""
 
     def __init__(self, vehicle: Vehicle, network: Network | None = None,
-                 progress_factory: Callable[[str, float], Callable[[float], None] | None] | None = None) -> None:
+                 progress_factory: Callable[[str, float], Callable[[float], None] | None] | None = None,
+                 bus: bool = True) -> None:
+        """``bus=False``: every run takes the direct path (``--no-bus``)."""
         self.vehicle = vehicle
+        self.bus = bus
         self.network = network or Network.from_file(DBC_DEFAULT)
         self._progress = progress_factory or (lambda label, total: None)
         self._runs: dict[str, RunResult] = {}
@@ -147,7 +163,7 @@ class Bench:
             return self._runs[cycle]
         loaded = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)
         progress = self._progress(f"{self.vehicle.name} {loaded.name}", loaded.duration_s)
-        result = run_lockstep(self.vehicle, loaded, self.network, progress=progress)
+        result = run_lockstep(self.vehicle, loaded, self.network, progress=progress, bus=self.bus)
         if isinstance(cycle, str):
             self._runs[cycle] = result
         return result

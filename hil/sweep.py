@@ -49,6 +49,7 @@ class Job:
     cycle: str | None = None
     dbc: str = ""
     fixed: tuple[tuple[str, Any], ...] = field(default=())  # overrides common to every point
+    bus: bool = True  # False: the direct path (--no-bus)
 
 
 def parse_vary(items: Sequence[str]) -> dict[str, list]:
@@ -91,8 +92,8 @@ def expand(vary: Mapping[str, Sequence[Any]]) -> list[Point]:
 class _CountingBench(Bench):
     """The bench of one point, remembering the trace misses of each named cycle it ran."""
 
-    def __init__(self, vehicle, network) -> None:
-        super().__init__(vehicle, network)
+    def __init__(self, vehicle, network, bus: bool) -> None:
+        super().__init__(vehicle, network, bus=bus)
         self.misses: dict[str, tuple[int, int]] = {}
 
     def run(self, cycle):
@@ -113,10 +114,10 @@ def run_point(job: Job, point: Point) -> dict[str, Any]:
         vehicle = load_vehicle(job.vehicle, {**dict(job.fixed), **dict(point.overrides)})
         network = Network.from_file(job.dbc)
         if job.cycle is None:
-            bench = _CountingBench(vehicle, network)
+            bench = _CountingBench(vehicle, network, job.bus)
             results, misses = vehicle.table(bench), bench.misses
         else:
-            run = run_lockstep(vehicle, Bench(vehicle, network).cycle(job.cycle), network)
+            run = run_lockstep(vehicle, Bench(vehicle, network).cycle(job.cycle), network, bus=job.bus)
             results = dict(run.metrics)
             misses = {job.cycle: (run.trace_misses, len(next(iter(run.history.values()), ())))}
         record["trace_misses"] = {c: m for c, (m, _) in misses.items()}

@@ -24,6 +24,8 @@ def add_subparser(sub) -> None:
     p.add_argument("--channel", default=None, metavar="CH",
                    help="bus channel (default: vcan0 for socketcan, 239.74.163.2 for udp_multicast)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of the cycle")
+    p.add_argument("--no-bus", action="store_true",
+                   help="lockstep without frames: the same ECUs, values handed over directly (fast, for sweeps)")
     p.add_argument("--bitrate", type=int, default=None, metavar="BPS",
                    help="lockstep: time every frame on a modelled CAN bus of this bitrate (load, latency)")
     p.add_argument("--processes", action="store_true", help="with --realtime: every ECU its own process")
@@ -41,6 +43,8 @@ def _do_run(args) -> int:
         raise HilError(f"--duration {args.duration:g}: expected a positive number of seconds")
     if args.bitrate is not None and (args.bitrate <= 0 or args.realtime):
         raise HilError(f"--bitrate {args.bitrate}: expected a positive bit rate, for lockstep runs")
+    if args.no_bus and args.realtime:
+        raise HilError("--no-bus is a lockstep option: real-time runs go over a bus")
     if (args.processes or args.without) and not args.realtime:
         raise HilError("--processes and --without need --realtime")
     if args.realtime:
@@ -58,7 +62,7 @@ def _do_run(args) -> int:
         if args.duration is not None:
             cycle = truncate(cycle, args.duration)
         progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)
-        result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate)
+        result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate, bus=not args.no_bus)
     if args.json:
         print_json(result.to_json())
     else:

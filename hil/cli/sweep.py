@@ -35,6 +35,7 @@ def add_subparser(sub) -> None:
                    help="where points run (default: a local process pool)")
     p.add_argument("--out", metavar="DIR", help="results directory (default: sweep-NAME)")
     p.add_argument("--resume", action="store_true", help="skip the points already in DIR")
+    p.add_argument("--no-bus", action="store_true", help="every point on the direct path (no frames; fast)")
     p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
     p.add_argument("--json", action="store_true", help="print every point's record as JSON")
     p.set_defaults(func=_do_sweep)
@@ -53,7 +54,7 @@ def _spec(args) -> dict:
     fixed = {**spec.get("set", {}), **parse_overrides(args.overrides)}
     cycle = args.cycle or (None if args.table or spec.get("table") else spec.get("cycle"))
     load_vehicle(name, fixed)  # the vehicle and the common overrides are checked before any point runs
-    return {"vehicle": name, "cycle": cycle, "vary": vary, "set": fixed, "dbc": str(args.dbc)}
+    return {"vehicle": name, "cycle": cycle, "vary": vary, "set": fixed, "dbc": str(args.dbc), "bus": not args.no_bus}
 
 
 @contextmanager
@@ -78,7 +79,7 @@ def _progress(total: int, done: int, label: str):
 def _do_sweep(args) -> int:
     spec = _spec(args)
     points = expand(spec["vary"])
-    job = Job(spec["vehicle"], spec["cycle"], spec["dbc"], tuple(spec["set"].items()))
+    job = Job(spec["vehicle"], spec["cycle"], spec["dbc"], tuple(spec["set"].items()), spec["bus"])
     run = executor(args.scheduler)
     store = SweepStore(args.out or f"sweep-{spec['vehicle']}", spec, args.resume)
     todo = [p for p in points if p.key not in store.done]

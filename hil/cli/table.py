@@ -13,12 +13,13 @@ CYCLE_SECTIONS = ("udds", "hwfet", "combined", "us06")
 def add_subparser(sub) -> None:
     p = sub.add_parser("table", help="the study's results table for a vehicle")
     add_vehicle_options(p)
+    p.add_argument("--no-bus", action="store_true", help="every run on the direct path (no frames; fast)")
     p.set_defaults(func=_do_table)
 
 
 def _do_table(args) -> int:
     vehicle, network = load(args)
-    table = vehicle.table(Bench(vehicle, network, progress_factory()))
+    table = vehicle.table(Bench(vehicle, network, progress_factory(), bus=not args.no_bus))
     if args.json:
         print_json(table)
         return 0

@@ -109,3 +109,23 @@ def test_a_dask_cluster_on_loopback_gives_the_local_results(hil, tmp_path):
     strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in records(tmp_path / "dask")]
     assert len(strip) == 4 and strip == [{k: v for k, v in r.items() if k != "wall_s"}
                                          for r in records(tmp_path / "local")]
+
+
+def test_a_no_bus_sweep_is_the_bus_result_within_half_a_percent(hil, tmp_path, short_udds):
+    done = hil("sweep", "conv-100kw", "--vary", "engine.scale=1.0", "--cycle", short_udds, "--no-bus",
+               "--out", tmp_path, "--scheduler", "local")
+    assert done.code == 0, done.err
+    direct = records(tmp_path)[0]["results"]
+    on_bus = hil("run", "conv-100kw", "--cycle", short_udds, "--json").json()["metrics"]
+    assert direct["fuel_wh_per_km"] == pytest.approx(on_bus["fuel_wh_per_km"], rel=0.005)
+    assert json.loads((tmp_path / "sweep.json").read_text())["bus"] is False
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--realtime"], "--no-bus is a lockstep option"),
+    (["--log", "x.log"], "--no-bus sends no frames"),
+])
+def test_no_bus_refuses_what_needs_frames(hil, tmp_path, args, fragment):
+    done = hil("run", "glider", "--cycle", "udds", "--no-bus", *[str(tmp_path / a) if a.endswith(".log") else a
+                                                                  for a in args])
+    assert done.code == 2 and fragment in done.err
