@@ -1,0 +1,77 @@
+"""``hil report [NAME...] [--sweep DIR ...] --out report/``: the study report, Markdown with PNG figures."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor
+from datetime import date
+from pathlib import Path
+
+from hil import __version__, report
+from hil.cli.validate import evaluate
+from hil.errors import HilError
+from hil.validation import load_targets
+from hil.vehicles import load_vehicle, vehicle_names
+
+
+def add_subparser(sub) -> None:
+    p = sub.add_parser("report", help="the study report: validation, sweep Pareto fronts, trends (Markdown + PNG)")
+    p.add_argument("vehicles", nargs="*", metavar="NAME",
+                   help="vehicles to evaluate (default: every shipped vehicle the study has results for)")
+    p.add_argument("--sweep", action="append", default=[], metavar="DIR", help="a `hil sweep --out` directory")
+    p.add_argument("--out", default="report", metavar="DIR", help="output directory (default: report/)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")
+    p.set_defaults(func=_do_report)
+
+
+def _do_report(args) -> int:
+    targets = load_targets()
+    names = args.vehicles or [n for n in vehicle_names() if n in targets]
+    for name in names:
+        load_vehicle(name)  # a bad name fails before any work
+    sweeps = {Path(d).name: report.sweep_rows(report.load_sweep(d)) for d in args.sweep}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        tables = {n: r["table"] for n, r in zip(names, pool.map(evaluate, names))}
+    lines = [f"# powertrain-hil study report", "",
+             f"powertrain-hil {__version__}, {date.today().isoformat()}: every figure is a lockstep run over CAN.", ""]
+    lines += _validation_section(targets, tables, out)
+    for label, rows in sweeps.items():
+        lines += _sweep_section(label, rows, out)
+    shares = {n: s for n, t in tables.items() if (s := report.regen_share(t))}
+    if shares:
+        report.plot_regen(shares, out / "regen_share.png")
+        lines += ["## Regenerative braking", "", "Share of the wheels' braking energy recovered by regen, per cycle.",
+                  "", "![regen share](regen_share.png)", ""]
+    (out / "report.md").write_text("\n".join(lines))
+    print(f"wrote {out / 'report.md'}: {len(tables)} vehicle(s), {len(sweeps)} sweep(s)")
+    return 0
+
+
+def _validation_section(targets, tables, out: Path) -> list[str]:
+    rows = report.comparisons(targets, tables)
+    lines = ["## Validation against the study", "",
+             "| vehicle | within tolerance | outside |", "|---|---|---|"]
+    for name, comps in rows.items():
+        outside = ", ".join(f"{c.section}.{c.metric} ({c.error})" for c in comps if not c.ok) or "—"
+        lines.append(f"| {name} | {sum(c.ok for c in comps)} of {len(comps)} | {outside} |")
+    if rows:
+        report.plot_validation(rows, out / "validation.png")
+        lines += ["", "![validation](validation.png)", ""]
+    lines += ["Every value and its reference: `docs/validation.md` (`hil validate`).", ""]
+    return lines
+
+
+def _sweep_section(label: str, rows: list[dict], out: Path) -> list[str]:
+    if not rows:
+        raise HilError(f"--sweep {label}: no successful point to report")
+    lines = [f"## Sweep {label}", "", f"{len(rows)} points."]
+    if report.plot_pareto(label, rows, out / f"pareto_{label}.png"):
+        lines += ["", f"![Pareto front of {label}](pareto_{label}.png)"]
+    varied = [k[len("set."):] for k in rows[0] if k.startswith("set.")]
+    for key in varied:
+        name = f"trend_{label}_{key.replace('.', '_')}.png"
+        if report.plot_trend(label, key, rows, out / name):
+            lines += ["", f"![{key} trend]({name})"]
+    return lines + [""]

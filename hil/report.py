@@ -1,0 +1,160 @@
+"""The study report: validation against the study, sweep Pareto fronts, engine-size trends, regen share.
+
+Inputs are the vehicles' tables (``hil.cli.validate.evaluate``) and sweep
+directories (``hil sweep --out DIR``); output is ``report.md`` with PNG
+figures beside it. Figures need matplotlib.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from hil.errors import HilError
+from hil.sweep import flatten
+from hil.validation import Comparison, compare
+
+#: the first of these a table has is its energy axis (plug-ins: UF-weighted total; cars: fuel; BEV: AC)
+ENERGY_KEYS = ("combined.total_wh_per_km", "combined.fuel_wh_per_km", "combined.grid_ac_wh_per_km")
+ACCEL_KEY, GHG_KEY, RANGE_KEY = "performance.zero_to_60_s", "combined.wtw_ghg_g_per_km", "combined.range_km"
+
+
+def pareto_front(points: Sequence[tuple[float, float]], maximise_x: bool = False) -> list[int]:
+    """Indices of the points no other point beats on both axes (y minimised; x minimised unless told)."""
+    sign = -1.0 if maximise_x else 1.0
+    front = []
+    for i, (x, y) in enumerate(points):
+        beaten = any(sign * x2 <= sign * x and y2 <= y and (x2, y2) != (x, y) for x2, y2 in points)
+        if not beaten:
+            front.append(i)
+    return front
+
+
+def load_sweep(directory: str | Path) -> list[dict[str, Any]]:
+    path = Path(directory) / "results.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise HilError(f"--sweep {directory}: no readable sweep results ({path}: {exc})") from None
+
+
+def _energy_key(row: Mapping[str, Any]) -> str | None:
+    return next((k for k in ENERGY_KEYS if isinstance(row.get(k), (int, float))), None)
+
+
+def _figure():
+    try:
+        import matplotlib
+    except ImportError:
+        raise HilError("hil report needs matplotlib (pip install 'powertrain-hil[all]')") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_validation(rows: Mapping[str, list[Comparison]], out: Path) -> None:
+    """Ours / study for every compared value, one row of dots per vehicle, the tolerance band shaded."""
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(8, 0.5 * len(rows) + 1.5))
+    for y, (name, comparisons) in enumerate(rows.items()):
+        ratios = [100.0 * (c.ours / c.study - 1) for c in comparisons if c.ours is not None and c.study]
+        ok = [c.ok for c in comparisons if c.ours is not None and c.study]
+        ax.scatter(ratios, [y] * len(ratios), c=["tab:green" if k else "tab:red" for k in ok], s=18)
+    ax.axvspan(-5, 5, color="0.9", zorder=0)
+    ax.set_yticks(range(len(rows)), list(rows))
+    ax.set_xlabel("ours vs study (%); shaded: ±5 %")
+    ax.set_title("Validation against the study")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def plot_pareto(label: str, rows: list[dict[str, Any]], out: Path) -> bool:
+    """Energy vs 0–60 and GHG vs range of a sweep's points, the non-dominated ones joined."""
+    energy = _energy_key(rows[0]) if rows else None
+    panels = [(ACCEL_KEY, energy, False, "0–60 mph (s)"), (RANGE_KEY, GHG_KEY, True, "range (km)")]
+    panels = [p for p in panels if p[1] and all(isinstance(r.get(p[0]), (int, float)) and
+                                                isinstance(r.get(p[1]), (int, float)) for r in rows)]
+    if not panels:
+        return False
+    plt = _figure()
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.2), squeeze=False)
+    for ax, (xk, yk, maximise_x, xlabel) in zip(axes[0], panels):
+        pts = [(r[xk], r[yk]) for r in rows]
+        front = sorted(pareto_front(pts, maximise_x), key=lambda i: pts[i][0])
+        ax.scatter(*zip(*pts), color="0.6", label="points")
+        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "o-", color="tab:red", label="Pareto front")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(yk)
+        ax.legend()
+    fig.suptitle(f"sweep {label}")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def plot_trend(label: str, key: str, rows: list[dict[str, Any]], out: Path) -> bool:
+    """Per-cycle energy and 0–60 against one varied key (the study's engine-sizing figure)."""
+    xs = [r.get(f"set.{key}") for r in rows]
+    energy = _energy_key(rows[0]) if rows else None
+    if not energy or not all(isinstance(x, (int, float)) for x in xs):
+        return False
+    metric = energy.split(".", 1)[1]
+    series = {c: [r.get(f"{c}.{metric}") for r in rows] for c in ("udds", "hwfet", "us06", "combined")}
+    series = {c: v for c, v in series.items() if all(isinstance(y, (int, float)) for y in v)}
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    order = sorted(range(len(xs)), key=lambda i: xs[i])
+    for cycle, ys in series.items():
+        ax.plot([xs[i] for i in order], [ys[i] for i in order], "o-", label=cycle)
+    ax.set_xlabel(key)
+    ax.set_ylabel(metric)
+    if all(isinstance(r.get(ACCEL_KEY), (int, float)) for r in rows):
+        ax2 = ax.twinx()
+        ax2.plot([xs[i] for i in order], [rows[i][ACCEL_KEY] for i in order], "k--", label="0–60 mph")
+        ax2.set_ylabel("0–60 mph (s), dashed")
+    ax.legend()
+    ax.set_title(f"sweep {label}: {key}")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def regen_share(table: Mapping[str, Any]) -> dict[str, float]:
+    """Per cycle: regenerated energy over the braking energy at the wheels (%), where the table has both."""
+    out = {}
+    for cycle, row in table.items():
+        if isinstance(row, Mapping) and row.get("regen_recovered_wh_per_km") and row.get("braking_wh_per_km"):
+            out[cycle] = 100.0 * row["regen_recovered_wh_per_km"] / abs(row["braking_wh_per_km"])
+    return out
+
+
+def plot_regen(shares: Mapping[str, Mapping[str, float]], out: Path) -> None:
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    names = list(shares)
+    cycles = sorted({c for s in shares.values() for c in s})
+    width = 0.8 / max(len(cycles), 1)
+    for j, cycle in enumerate(cycles):
+        ax.bar([i + j * width for i in range(len(names))], [shares[n].get(cycle, 0.0) for n in names],
+               width, label=cycle)
+    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))], names)
+    ax.set_ylabel("regen recovered / braking energy (%)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def comparisons(targets: Mapping[str, Any], tables: Mapping[str, Mapping[str, Any]]) -> dict[str, list[Comparison]]:
+    return {name: compare(targets[name], table) for name, table in tables.items() if name in targets}
+
+
+def sweep_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The successful points of a sweep as flat rows (``set.KEY`` for the overrides)."""
+    return [{**{f"set.{k}": v for k, v in r["overrides"].items()}, **flatten(r["results"])}
+            for r in records if r.get("status") == "ok"]
