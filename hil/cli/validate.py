@@ -17,7 +17,8 @@ from hil.vehicles import load_vehicle, vehicle_names
 
 RUN_CYCLES = ("udds", "hwfet", "us06")
 SUMMARY = (("udds", "fuel_wh_per_km"), ("hwfet", "fuel_wh_per_km"), ("us06", "fuel_wh_per_km"),
-           ("combined", "fuel_wh_per_km"), ("combined", "wtw_ghg_g_per_km"), ("performance", "zero_to_60_s"),
+           ("combined", "fuel_wh_per_km"), ("combined", "battery_dc_wh_per_km"), ("combined", "wtw_ghg_g_per_km"),
+           ("performance", "zero_to_60_s"),
            ("performance", "top_speed_kph"), ("performance", "gradeability_pct"))
 
 
