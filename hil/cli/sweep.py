@@ -77,6 +77,11 @@ def _progress(total: int, done: int, label: str):
 
 
 def _do_sweep(args) -> int:
+    with _sigterm_stops():
+        return _sweep(args)
+
+
+def _sweep(args) -> int:
     spec = _spec(args)
     points = expand(spec["vary"])
     job = Job(spec["vehicle"], spec["cycle"], spec["dbc"], tuple(spec["set"].items()), spec["bus"])
@@ -85,11 +90,10 @@ def _do_sweep(args) -> int:
     todo = [p for p in points if p.key not in store.done]
     bar = _progress(len(points), len(points) - len(todo), f"sweep {spec['vehicle']}")
     try:
-        with _sigterm_stops():
-            for record in run(job, todo, min(args.workers, max(len(todo), 1))):
-                store.add(record)
-                if bar is not None:
-                    bar.update(1)
+        for record in run(job, todo, min(args.workers, max(len(todo), 1))):
+            store.add(record)
+            if bar is not None:
+                bar.update(1)
     except KeyboardInterrupt:
         print(f"hil: sweep stopped: {len(store.done)} of {len(points)} points in {store.dir}; "
               f"--resume finishes it", file=sys.stderr)

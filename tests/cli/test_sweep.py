@@ -75,7 +75,7 @@ def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
     out = tmp_path / "s"
     masses = ",".join(str(m) for m in range(1100, 1900, 100))  # 8 points
     cmd = [sys.executable, "-m", "hil.cli", "sweep", "glider", "--vary", f"glider.mass_kg={masses}",
-           "--out", str(out), "--workers", "1"]
+           "--cycle", "udds", "--no-bus", "--out", str(out), "--workers", "1"]  # about 1.5 s a point
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     points = out / "points.jsonl"
     deadline = time.monotonic() + 120
