@@ -54,6 +54,12 @@ def _figure():
     return plt
 
 
+def _save(plt, fig, out: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def plot_validation(rows: Mapping[str, list[Comparison]], out: Path) -> None:
     """Ours / study for every compared value, one row of dots per vehicle, the tolerance band shaded."""
     plt = _figure()
@@ -66,9 +72,7 @@ def plot_validation(rows: Mapping[str, list[Comparison]], out: Path) -> None:
     ax.set_yticks(range(len(rows)), list(rows))
     ax.set_xlabel("ours vs study (%); shaded: ±5 %")
     ax.set_title("Validation against the study")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out)
 
 
 def plot_pareto(label: str, rows: list[dict[str, Any]], out: Path) -> bool:
@@ -90,9 +94,7 @@ def plot_pareto(label: str, rows: list[dict[str, Any]], out: Path) -> bool:
         ax.set_ylabel(yk)
         ax.legend()
     fig.suptitle(f"sweep {label}")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out)
     return True
 
 
@@ -118,9 +120,7 @@ def plot_trend(label: str, key: str, rows: list[dict[str, Any]], out: Path) -> b
         ax2.set_ylabel("0–60 mph (s), dashed")
     ax.legend()
     ax.set_title(f"sweep {label}: {key}")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out)
     return True
 
 
@@ -145,9 +145,7 @@ def plot_regen(shares: Mapping[str, Mapping[str, float]], out: Path) -> None:
     ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))], names)
     ax.set_ylabel("regen recovered / braking energy (%)")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out)
 
 
 def comparisons(targets: Mapping[str, Any], tables: Mapping[str, Mapping[str, Any]]) -> dict[str, list[Comparison]]:
