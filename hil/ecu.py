@@ -5,6 +5,23 @@ signal values: ``rx`` maps each message it receives to its latest accepted
 values (DBC start values until the first frame), ``tx`` maps messages it
 sends to their values. The host does the rest: it packs, counts, CRCs and
 sends the due messages, and receives, checks and decodes.
+
+Optional, for an ECU that monitors its inputs (an HVSC with timeouts and E2E
+checks): a method ``attach_rx_status(status)``. The host calls it once, when it
+takes the ECU, with a mapping ``{message: {field: number}}`` over the ECU's
+``rx`` messages, and keeps those dicts current before every ``step``:
+
+- ``cycle_s``: the message's DBC cycle time (0.0 when it has none);
+- ``last_s``: the ``t_s`` of the step at which a new frame of it was last
+  accepted (0.0, the start of the run, until the first one);
+- ``accepted``, ``crc_errors``, ``length_errors``, ``stale_counter``,
+  ``counter_gaps``: counts since the start of the run (the ``RxStats``
+  reasons, per message).
+
+So the ECU knows each input's age (``t_s - last_s``) and its E2E errors while
+still seeing only plain numbers. ECUs without the method cost nothing extra.
+Runtimes without frames (``--no-bus``) never call it: the ECU must then
+treat its inputs as fresh.
 """
 
 from __future__ import annotations
@@ -50,6 +67,10 @@ class RxStats:
         return self.crc_errors + self.length_errors + self.stale_counter
 
 
+#: the per-message fields of ``attach_rx_status`` (see the module docstring)
+RX_STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps")
+
+
 @dataclass
 class _TxSlot:
     name: str
@@ -73,11 +94,20 @@ class EcuHost:
         self.stats = RxStats()
         self.rx_state: dict[str, dict[str, float]] = {}
         self._rx: dict[int, tuple] = {}
+        attach = getattr(ecu, "attach_rx_status", None)
+        self.rx_status: dict[str, dict[str, float]] | None = {} if attach is not None else None
+        self._fresh: list[tuple[dict, list]] = []  # (status, [accepted at the last step])
         for name in ecu.rx:
             msg = network.message(name)
             state = dict(msg.start_values)
             self.rx_state[name] = state
-            self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None])
+            status = None
+            if self.rx_status is not None:
+                status = self.rx_status[name] = dict.fromkeys(RX_STATUS_FIELDS, 0)
+                status["cycle_s"] = (msg.cycle_time_ns or 0) / 1e9
+                status["last_s"] = 0.0
+                self._fresh.append((status, [0]))
+            self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None], status)
         self._tx = []
         for m in (network.message(n) for n in ecu.tx):
             if m.cycle_time_ns % to_ns(ecu.period_s):
@@ -87,6 +117,8 @@ class EcuHost:
                                     m.codec.encode))
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
+        if attach is not None:
+            attach(self.rx_status)
 
     @property
     def tx_schedule(self) -> list[tuple[str, int]]:
@@ -101,26 +133,41 @@ class EcuHost:
             entry = rx.get(msg.arbitration_id)
             if entry is None:
                 continue
-            decode, state, scratch, last = entry
+            decode, state, scratch, last, status = entry
             counter = decode(msg.data, scratch)
             if counter < 0:
                 if counter == CRC_MISMATCH:
                     stats.crc_errors += 1
+                    if status is not None:
+                        status["crc_errors"] += 1
                 elif counter == BAD_LENGTH:
                     stats.length_errors += 1
+                    if status is not None:
+                        status["length_errors"] += 1
                 continue
             previous = last[0]
             if counter != NO_COUNTER and previous is not None:
                 if counter == previous:
                     stats.stale_counter += 1
+                    if status is not None:
+                        status["stale_counter"] += 1
                     continue
-                stats.counter_gaps += (counter - previous - 1) % 16
+                gap = (counter - previous - 1) % 16
+                stats.counter_gaps += gap
+                if status is not None:
+                    status["counter_gaps"] += gap
             last[0] = counter
             state.update(scratch)
             stats.accepted += 1
+            if status is not None:
+                status["accepted"] += 1
 
     def step(self, tick: int, t_s: float) -> None:
         """Run the ECU's task and send what is due at this tick."""
+        for status, seen in self._fresh:
+            if status["accepted"] != seen[0]:
+                seen[0] = status["accepted"]
+                status["last_s"] = t_s
         out = self.ecu.step(t_s, self.rx_state)
         send = self.bus.send
         for slot in self._tx:

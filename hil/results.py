@@ -43,7 +43,11 @@ class RunResult:
     trace_misses: int
     timing: dict[str, Any]
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    faults: list[dict[str, Any]] | None = None  # runs with injected faults: hil.fault_report
 
     def to_json(self) -> dict[str, Any]:
-        return {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,
-                "metrics": self.metrics, "trace_misses": self.trace_misses, "timing": self.timing}
+        out = {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,
+               "metrics": self.metrics, "trace_misses": self.trace_misses, "timing": self.timing}
+        if self.faults is not None:
+            out["faults"] = self.faults
+        return out

@@ -10,7 +10,11 @@ import numpy as np
 
 from hil import processes
 from hil.bench_node import BenchEcu
+from hil.clock import WallClock
 from hil.cycles import Cycle, load_cycle
+from hil.ecu import Ecu
+from hil.fault_report import FaultObserver
+from hil.faults import FaultInjector, FaultSpec
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -22,6 +26,8 @@ from hil.traces import TraceHeader
 from hil.traces.logset import open_logs
 from hil.vehicles import Vehicle
 
+Listener = Callable[[can.Message], None]
+
 
 def _logs(paths: Sequence[str | Path], vehicle: Vehicle, cycle: Cycle, network: Network, time_base: str):
     """The run's logs (a listener, or None without ``paths``), closed when the ``with`` ends."""
@@ -30,30 +36,57 @@ def _logs(paths: Sequence[str | Path], vehicle: Vehicle, cycle: Cycle, network: 
 
 def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
                  progress: Callable[[float], None] | None = None, bitrate_bps: int | None = None,
-                 bus: bool = True) -> RunResult:
+                 bus: bool = True, faults: Sequence[FaultSpec] | FaultInjector = (), listeners: Sequence[Listener] = (),
+                 substitute: Sequence[Ecu] = (), metrics: bool = True) -> RunResult:
     """One lockstep run; every frame goes over the bus and into each log (and a modelled wire).
 
     ``bus=False`` is the direct path (``--no-bus``): the same ECUs and schedule, values handed over
-    without frames, so there is nothing to log or time on a wire."""
-    ecus = list(vehicle.build_ecus(cycle))
-    if "BENCH_Control" in network.by_name:
-        ecus.append(BenchEcu(cycle.name))
+    without frames, so there is nothing to log or time on a wire. ``faults`` are injected between the
+    hosts and the bus (the result's ``faults`` says what the DUT did about each); ``listeners`` see
+    every frame; ``substitute`` replaces the vehicle's ECUs of the same nodes (a scripted driver);
+    ``metrics=False`` skips the vehicle's metrics (runs that are no drive cycle)."""
+    ecus = _ecus(vehicle, cycle, network, substitute)
     if not bus:
-        if logs or bitrate_bps:
-            raise HilError("--no-bus sends no frames: it cannot --log or model a --bitrate")
+        if logs or bitrate_bps or faults:
+            raise HilError("--no-bus sends no frames: it cannot --log, model a --bitrate or inject a --fault")
         with DirectRun(network, ecus) as direct:
             history = direct.run(cycle.duration_s, progress)
         arrays = history.arrays()
-        metrics, misses = _metrics(vehicle, arrays, cycle)
-        return RunResult(vehicle.name, cycle.name, "direct", metrics, misses, direct.timing(), arrays)
-    with LockstepRun(network, ecus, bitrate_bps=bitrate_bps) as run, \
+        metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
+        return RunResult(vehicle.name, cycle.name, "direct", metrics_, misses, direct.timing(), arrays)
+    injector, observer, ecus = _fault_session(network, faults, ecus)
+    with LockstepRun(network, ecus, bitrate_bps=bitrate_bps, faults=injector) as run, \
             _logs(logs, vehicle, cycle, network, "virtual") as listener:
         if listener is not None:
             run.add_listener(listener)
+        for extra in ([observer] if observer else []) + list(listeners):
+            run.add_listener(extra)
         history = run.run(cycle.duration_s, progress)
     arrays = history.arrays()
-    metrics, misses = _metrics(vehicle, arrays, cycle)
-    return RunResult(vehicle.name, cycle.name, "lockstep", metrics, misses, run.timing(), arrays)
+    metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
+    return RunResult(vehicle.name, cycle.name, "lockstep", metrics_, misses, run.timing(), arrays,
+                     faults=observer.report() if observer else None)
+
+
+def _ecus(vehicle: Vehicle, cycle: Cycle, network: Network, substitute: Sequence[Ecu] = ()) -> list[Ecu]:
+    ecus = list(vehicle.build_ecus(cycle))
+    if "BENCH_Control" in network.by_name:
+        ecus.append(BenchEcu(cycle.name))
+    by_node = {e.node: e for e in substitute}
+    return [by_node.pop(e.node, e) for e in ecus] + list(by_node.values())
+
+
+def _fault_session(network: Network, faults: Sequence[FaultSpec] | FaultInjector, ecus: list[Ecu]):
+    """``(injector, observer, ecus with the DUT observed)``, or ``(None, None, ecus)`` without faults.
+    ``faults`` may be a ready injector (one with test frames scheduled, say)."""
+    if isinstance(faults, FaultInjector):
+        injector = faults
+    elif not faults:
+        return None, None, ecus
+    else:
+        injector = FaultInjector(network, faults)
+    observer = FaultObserver(network, injector)
+    return injector, observer, observer.wrap(ecus)
 
 
 def _metrics(vehicle: Vehicle, arrays, cycle: Cycle):
@@ -87,22 +120,51 @@ def python_can_connect(interface: str, channel: str):
 
 def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                  duration_s: float | None = None, logs: Sequence[str | Path] = (),
-                 progress: Callable[[float], None] | None = None) -> RunResult:
-    """All the vehicle's ECUs in this process, paced by the wall clock, over a python-can bus."""
-    ecus = list(vehicle.build_ecus(cycle))
-    if "BENCH_Control" in network.by_name:
-        ecus.append(BenchEcu(cycle.name))
+                 progress: Callable[[float], None] | None = None, faults: Sequence[FaultSpec] | FaultInjector = (),
+                 listeners: Sequence[Listener] = (), substitute: Sequence[Ecu] = (),
+                 metrics: bool = True) -> RunResult:
+    """All the vehicle's ECUs in this process, paced by the wall clock, over a python-can bus.
+
+    ``faults``, ``listeners``, ``substitute`` and ``metrics`` as for :func:`run_lockstep`; the faults'
+    times and the frames the listeners get are stamped in run time (tick 0 = 0 s)."""
+    ecus = _ecus(vehicle, cycle, network, substitute)
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
-    with RealtimeRun(network, ecus, python_can_connect(interface, channel), record=True) as run, \
+    injector, observer, ecus = _fault_session(network, faults, ecus)
+    clock = WallClock()
+    connect = python_can_connect(interface, channel)
+    if injector is not None:
+        connect = injector.wrap(connect, clock)
+    with RealtimeRun(network, ecus, connect, clock=clock, record=True) as run, \
             _logs(logs, vehicle, cycle, network, "wall") as listener:
         if listener is not None:
             run.listeners.append(listener)
-        history = run.run(duration, progress)
+        t0 = clock.now_ns() + START_MARGIN_NS
+        extra = ([observer] if observer else []) + list(listeners)
+        if extra:
+            run.listeners.append(_run_time_stamps(extra, clock, t0))
+        if injector is not None:
+            injector.t0_ns = t0
+        history = run.run(duration, progress, t0_ns=t0)
     arrays = history.arrays()
-    metrics, misses = _metrics(vehicle, arrays, cycle)
+    metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
-    return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays)
+    return RunResult(vehicle.name, cycle.name, "realtime", metrics_, misses, timing, arrays,
+                     faults=observer.report() if observer else None)
+
+
+#: real time: tick 0 this far after the hosts are up, so the faults and listeners share its origin
+START_MARGIN_NS = 20_000_000
+
+
+def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int) -> Listener:
+    """One listener handing each frame on as a copy stamped in run time (when the recorder took it)."""
+    def stamp(msg: can.Message) -> None:
+        copy = can.Message(timestamp=(clock.now_ns() - t0_ns) / 1e9, arbitration_id=msg.arbitration_id,
+                           is_extended_id=msg.is_extended_id, data=msg.data, check=False)
+        for listener in listeners:
+            listener(copy)
+    return stamp
 
 
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,

@@ -3,12 +3,25 @@
 It sees the plant only through frames: ``ECM_Limits.EngineTorqueMax`` is the
 torque the engine can deliver now (WOT at its speed, accessory load taken).
 No fuel cut: the engine stays on and idles when no torque is asked.
+
+Input monitoring (``ecus.hvsc.monitor``, on unless the vehicle file says
+``monitor.enabled: false``): timeouts and E2E errors of every input, the
+pedals' 0-100 % range, and the plausibility of ``ECM_Status.EngineTorque``
+against the torque requested over the last few steps. In SafeState the HVSC
+requests no engine torque (the engine idles), the friction brakes follow the
+brake pedal. The brake-override rule holds with or without the monitoring:
+brake and accelerator pressed together → no torque request (Degraded,
+``DIAG_BRAKE_OVERRIDE``) until the brake is released.
 """
 
 from __future__ import annotations
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
-from ecus.hvsc.wheel_torque import READY
+from ecus.hvsc.monitor import DEGRADED, DIAG_BRAKE_OVERRIDE, READY, SAFE_STATE, InputMonitor, MonitorParams
+
+PEDAL_RANGE_PCT = (0.0, 100.0)
+#: requests kept for the torque plausibility check (the ECM answers two steps later; margin for real time)
+REQUEST_HISTORY = 4
 
 
 class ConventionalHvsc:
@@ -18,16 +31,54 @@ class ConventionalHvsc:
           "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
           "HVSC_Status": ("HvscState", "DiagCode")}
     rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
-          "ECM_Limits": ("EngineTorqueMax",)}
+          "ECM_Limits": ("EngineTorqueMax",),
+          "ECM_Status": ("EngineTorque",)}
 
-    def __init__(self, brakes: BrakeParams, mass_kg: float) -> None:
+    def __init__(self, brakes: BrakeParams, mass_kg: float, monitor: MonitorParams | None = None) -> None:
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
+        self.mp = monitor or MonitorParams()
+        self.monitor = InputMonitor(self.mp, self.rx, {("DRIVER_Pedals", "AccelPedalPos"): PEDAL_RANGE_PCT,
+                                                       ("DRIVER_Pedals", "BrakePedalPos"): PEDAL_RANGE_PCT}) \
+            if self.mp.enabled else None
+        self._requests = [0.0] * REQUEST_HISTORY
+        self._override = False
         self._out = {"HVSC_EngineCmd": {"EngineOnReq": 1, "EngineSpeedReq": 0}, "HVSC_BrakeCmd": {},
                      "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
 
+    def attach_rx_status(self, status) -> None:
+        if self.monitor is not None:
+            self.monitor.attach(status)
+
+    def torque_plausible(self, t_s: float, rx) -> bool:
+        """``ECM_Status.EngineTorque`` is what the ECM makes of one of the last requests (within its
+        limit), give or take the tolerance. A stale frame is the timeout's business, not this check's."""
+        if not self.monitor.fresh("ECM_Status", t_s):
+            return True
+        t_max = rx["ECM_Limits"]["EngineTorqueMax"]
+        expected = [min(max(r, 0.0), t_max) for r in self._requests]
+        lo, hi = min(expected), max(expected)
+        tol = self.mp.torque_tol_nm + self.mp.torque_tol_fraction * hi
+        return lo - tol <= rx["ECM_Status"]["EngineTorque"] <= hi + tol
+
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]
-        self._out["HVSC_EngineCmd"]["EngineTorqueReq"] = (pedals["AccelPedalPos"] / 100.0
-                                                          * rx["ECM_Limits"]["EngineTorqueMax"])
-        set_brake_command(self._out["HVSC_BrakeCmd"], pedals["BrakePedalPos"], self.brake_max_n)
+        app, bpp = pedals["AccelPedalPos"], pedals["BrakePedalPos"]
+        cmd, status = self._out["HVSC_EngineCmd"], self._out["HVSC_Status"]
+        torque = app / 100.0 * rx["ECM_Limits"]["EngineTorqueMax"]
+        state, diag = READY, 0
+        if self.monitor is not None:
+            state = self.monitor.check(t_s, rx, {"ECM_Status": self.torque_plausible(t_s, rx)})
+            diag = self.monitor.diag_code
+        threshold = self.mp.brake_override_pct
+        self._override = bpp > threshold and (self._override or app > threshold)
+        if state == SAFE_STATE or self._override:
+            torque = 0.0
+        if self._override and state == READY:
+            state, diag = DEGRADED, DIAG_BRAKE_OVERRIDE
+        cmd["EngineTorqueReq"] = torque
+        self._requests.pop(0)
+        self._requests.append(torque)
+        status["HvscState"], status["DiagCode"] = state, diag
+        lo, hi = PEDAL_RANGE_PCT
+        set_brake_command(self._out["HVSC_BrakeCmd"], min(max(bpp, lo), hi), self.brake_max_n)
         return self._out

@@ -34,7 +34,7 @@ class ConventionalVehicle:
         e = p.engine
         r = p.glider.wheel_radius_m
         return [CycleFollower(p.driver, cycle),
-                ConventionalHvsc(p.brakes, p.glider.mass_kg),
+                ConventionalHvsc(p.brakes, p.glider.mass_kg, p.monitor),
                 eng.EngineEcu(e, p.accessory_w),
                 GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name),
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]

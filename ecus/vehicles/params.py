@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from ecus.driver.follower import DriverParams
 from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvscParams
+from ecus.hvsc.monitor import MonitorParams
 from ecus.params import check_range
 from ecus.plant.battery import BatteryParams
 from ecus.plant.engine import EngineParams
@@ -32,6 +33,7 @@ class VehicleParams:
     glider: GliderParams
     driver: DriverParams = field(default_factory=DriverParams)
     brakes: BrakeParams = field(default_factory=BrakeParams)
+    monitor: MonitorParams = field(default_factory=MonitorParams)  # the HVSC's input monitoring
     accessory_w: float = 600.0
     ideal_drive: IdealDriveParams | None = None
     engine: EngineParams | None = None

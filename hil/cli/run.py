@@ -5,6 +5,7 @@ from __future__ import annotations
 from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
+from hil.faults import fault_specs
 from hil.cli.ecu import DEFAULT_CHANNELS
 from hil.runner import run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
@@ -31,6 +32,12 @@ def add_subparser(sub) -> None:
     p.add_argument("--processes", action="store_true", help="with --realtime: every ECU its own process")
     p.add_argument("--without", action="append", default=[], metavar="NODE",
                    help="with --processes: leave NODE to an outside process (e.g. HVSC)")
+    p.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                   help="inject a fault: KIND:TARGET@START[+DURATION][,key=value], e.g. drop:ECM_Status@300s+1s; "
+                        "kinds drop delay duplicate corrupt freeze stuck range babble busoff (hil/faults.py); "
+                        "repeatable; --json gains `faults`")
+    p.add_argument("--scenario", action="append", default=[], metavar="FILE",
+                   help="a YAML scenario file: `faults:` a list of fault specs; repeatable")
     p.set_defaults(func=_do_run)
 
 
@@ -47,6 +54,10 @@ def _do_run(args) -> int:
         raise HilError("--no-bus is a lockstep option: real-time runs go over a bus")
     if (args.processes or args.without) and not args.realtime:
         raise HilError("--processes and --without need --realtime")
+    faults = fault_specs(args.fault, args.scenario, network)
+    if faults and (args.no_bus or args.processes):
+        raise HilError("--fault and --scenario inject into this process's bus endpoints: "
+                       "not with --no-bus or --processes")
     if args.realtime:
         duration = min(args.duration or cycle.duration_s, cycle.duration_s)
         progress = progress_factory()(f"{vehicle.name} {cycle.name} (real time)", duration)
@@ -57,16 +68,20 @@ def _do_run(args) -> int:
             result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
                                    args.without, args.log)
         else:
-            result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress)
+            result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress,
+                                  faults=faults)
     else:
         if args.duration is not None:
             cycle = truncate(cycle, args.duration)
         progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)
-        result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate, bus=not args.no_bus)
+        result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate, bus=not args.no_bus,
+                              faults=faults)
     if args.json:
         print_json(result.to_json())
     else:
         print(f"{result.vehicle} on {result.cycle} ({result.mode}): trace misses {result.trace_misses}")
         print_mapping("metrics", result.metrics)
         print_mapping("timing", result.timing)
+        for entry in result.faults or []:
+            print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
     return 0

@@ -18,6 +18,7 @@ from hil.buses.lockstep import LockstepChannel
 from hil.clock import VirtualClock
 from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.errors import StepError
+from hil.faults import FaultInjector
 from hil.network import Network
 from hil.results import History
 from hil.schedule import to_ns
@@ -29,16 +30,18 @@ class LockstepRun:
     """A set of ECUs on one lockstep channel, ready to run for a duration."""
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1,
-                 bitrate_bps: int | None = None) -> None:
-        """``bitrate_bps`` times every frame on a modelled CAN wire (load, latency, late frames)."""
+                 bitrate_bps: int | None = None, faults: FaultInjector | None = None) -> None:
+        """``bitrate_bps`` times every frame on a modelled CAN wire (load, latency, late frames);
+        ``faults`` sits between every host and the channel, on the virtual clock."""
         self.network = network
         self.clock = VirtualClock()
         self.channel = LockstepChannel(self.clock)
         self.tick_ns = common_tick_ns(network, ecus)
         self.hosts: list[EcuHost] = []
+        connect = self.channel.connect if faults is None else faults.wrap(self.channel.connect, self.clock)
         try:
             for ecu in ecus:
-                self.hosts.append(EcuHost(ecu, network, self.channel.connect, self.tick_ns))
+                self.hosts.append(EcuHost(ecu, network, connect, self.tick_ns))
         except BaseException:
             self.close()
             raise

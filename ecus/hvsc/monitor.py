@@ -1,0 +1,157 @@
+"""Input monitoring of the HVSC: timeouts, E2E errors, ranges and plausibility → Degraded or SafeState.
+
+What a production supervisory controller checks on every input before it
+trusts it, and how it reacts:
+
+- **timeout**: no new accepted frame of a message for ``timeout_cycles`` × its
+  cycle time (3 × 10 ms for the torque paths) → SafeState;
+- **E2E**: CRC, length and repeated-counter errors as the receive layer counts
+  them: ``e2e_errors`` of them on one message within its timeout window →
+  SafeState, a single one → Degraded; lost frames (counter gaps) → Degraded;
+- **range**: a decoded value outside the range the HVSC accepts for it
+  (a pedal beyond 0-100 %) → SafeState;
+- **plausibility**: a check the HVSC computes itself (reported engine torque
+  against what it commanded), false for ``plausibility_steps`` steps in a
+  row → SafeState.
+
+Freshness and E2E counts come from the host through ``attach_rx_status`` (the
+ECU contract in ``hil/ecu.py``); without it (``--no-bus``) only ranges and
+plausibility are checked. The HVSC applies the reaction: in SafeState no
+propulsion torque is requested, the friction brakes follow the brake pedal and
+the engine idles. ``HvscState`` and ``DiagCode`` go on the bus in
+``HVSC_Status``. The state returns to Ready once every input has been healthy
+for ``heal_s``.
+
+``DiagCode`` is DTC-like: the fault class in the high byte, the input in the
+low byte (1, 2, ... in the sorted order of the HVSC's received messages;
+``INPUT_BRAKE_OVERRIDE`` for the brake-override rule). ``diag_name(code, rx)``
+spells it out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from ecus.params import check_range
+
+READY, DEGRADED, SAFE_STATE = 1, 2, 3
+STATE_NAMES = {0: "Init", READY: "Ready", DEGRADED: "Degraded", SAFE_STATE: "SafeState"}
+
+#: fault classes (the high byte of ``DiagCode``)
+TIMEOUT, E2E, RANGE, PLAUSIBILITY, LOST_FRAMES, BRAKE_OVERRIDE = 0x10, 0x20, 0x30, 0x40, 0x50, 0x60
+CLASS_NAMES = {TIMEOUT: "timeout", E2E: "e2e", RANGE: "range", PLAUSIBILITY: "plausibility",
+               LOST_FRAMES: "lost_frames", BRAKE_OVERRIDE: "brake_override"}
+DIAG_BRAKE_OVERRIDE = BRAKE_OVERRIDE << 8
+
+
+@dataclass(frozen=True)
+class MonitorParams:
+    """The ``monitor`` section of a vehicle file; ``enabled: false`` runs the HVSC blind to input faults."""
+
+    enabled: bool = True
+    timeout_cycles: float = 3.0
+    e2e_errors: int = 2
+    plausibility_steps: int = 3
+    heal_s: float = 0.2
+    torque_tol_nm: float = 10.0          # reported vs commanded torque: absolute ...
+    torque_tol_fraction: float = 0.1     # ... plus this share of the command
+    brake_override_pct: float = 5.0      # both pedals beyond this: propulsion torque cut
+
+    def __post_init__(self) -> None:
+        check_range("timeout_cycles", self.timeout_cycles, lo=1.0)
+        check_range("e2e_errors", self.e2e_errors, lo=1)
+        check_range("plausibility_steps", self.plausibility_steps, lo=1)
+        check_range("heal_s", self.heal_s, lo=0.0)
+        check_range("torque_tol_nm", self.torque_tol_nm, lo=0.0)
+        check_range("torque_tol_fraction", self.torque_tol_fraction, lo=0.0)
+        check_range("brake_override_pct", self.brake_override_pct, lo=0.0, hi=100.0)
+
+
+def diag_name(code: int, rx_names: Iterable[str]) -> str:
+    """``0x1003`` → ``"timeout ECM_Status"`` for an HVSC receiving ``rx_names``."""
+    if code == 0:
+        return "none"
+    if code == DIAG_BRAKE_OVERRIDE:
+        return "brake_override"
+    names = sorted(rx_names)
+    cls, index = code >> 8, code & 0xFF
+    target = names[index - 1] if 0 < index <= len(names) else f"input {index}"
+    return f"{CLASS_NAMES.get(cls, hex(cls))} {target}"
+
+
+class InputMonitor:
+    """Evaluate the inputs once per HVSC step; ``state`` and ``diag_code`` say what to do and report."""
+
+    def __init__(self, params: MonitorParams, rx_names: Iterable[str],
+                 ranges: Mapping[tuple[str, str], tuple[float, float]] = ()) -> None:
+        self.p = params
+        self.index = {name: i + 1 for i, name in enumerate(sorted(rx_names))}
+        self.ranges = dict(ranges)
+        self.status: Mapping[str, Mapping[str, float]] | None = None
+        self.state, self.diag_code = READY, 0
+        self._last_fault_s = 0.0
+        self._counts: dict[str, tuple[float, float]] = {}   # message → (E2E errors, counter gaps) seen
+        self._errors_s: dict[str, list[float]] = {n: [] for n in self.index}
+        self._implausible: dict[str, int] = {}
+
+    def attach(self, status: Mapping[str, Mapping[str, float]]) -> None:
+        self.status = status
+        self._counts = {n: self._e2e_counts(s) for n, s in status.items()}
+
+    @staticmethod
+    def _e2e_counts(s: Mapping[str, float]) -> tuple[float, float]:
+        return s["crc_errors"] + s["length_errors"] + s["stale_counter"], s["counter_gaps"]
+
+    def fresh(self, name: str, t_s: float) -> bool:
+        """A new frame of ``name`` was accepted at this step (always true without frame status)."""
+        return self.status is None or self.status[name]["last_s"] == t_s
+
+    def _code(self, cls: int, name: str) -> int:
+        return (cls << 8) | self.index[name]
+
+    def _findings(self, t_s: float, rx, plausible: Mapping[str, bool]) -> list[tuple[int, int]]:
+        """``(severity, diag code)`` of every fault seen at this step, timeouts first."""
+        p, found = self.p, []
+        if self.status is not None:
+            for name, s in self.status.items():
+                cycle = s["cycle_s"]
+                if cycle > 0.0 and t_s - s["last_s"] >= p.timeout_cycles * cycle - 1e-9:
+                    found.append((SAFE_STATE, self._code(TIMEOUT, name)))
+            for name, s in self.status.items():
+                errors, gaps = self._e2e_counts(s)
+                seen_errors, seen_gaps = self._counts[name]
+                self._counts[name] = errors, gaps
+                window = self._errors_s[name]
+                window.extend([t_s] * int(errors - seen_errors))
+                horizon = t_s - p.timeout_cycles * s["cycle_s"] + 1e-9
+                while window and window[0] < horizon:
+                    window.pop(0)
+                if len(window) >= p.e2e_errors:
+                    found.append((SAFE_STATE, self._code(E2E, name)))
+                elif errors > seen_errors:
+                    found.append((DEGRADED, self._code(E2E, name)))
+                if gaps > seen_gaps:
+                    found.append((DEGRADED, self._code(LOST_FRAMES, name)))
+        for (name, signal), (lo, hi) in self.ranges.items():
+            if not lo <= rx[name][signal] <= hi:
+                found.append((SAFE_STATE, self._code(RANGE, name)))
+        for name, ok in plausible.items():
+            n = self._implausible[name] = 0 if ok else self._implausible.get(name, 0) + 1
+            if n >= p.plausibility_steps:
+                found.append((SAFE_STATE, self._code(PLAUSIBILITY, name)))
+        return found
+
+    def check(self, t_s: float, rx, plausible: Mapping[str, bool] = {}) -> int:
+        """Update and return ``state``; ``plausible`` maps a message to the HVSC's own check of it."""
+        found = self._findings(t_s, rx, plausible)
+        if found:
+            severity, code = max(found, key=lambda f: f[0])  # the first of the most severe
+            self._last_fault_s = t_s
+            if severity > self.state or self.diag_code == 0:
+                self.state, self.diag_code = severity, code
+            elif severity == self.state and all(c != self.diag_code for _, c in found):
+                self.diag_code = code  # the latched fault healed, another of the same weight remains
+        elif self.state != READY and t_s - self._last_fault_s >= self.p.heal_s - 1e-9:
+            self.state, self.diag_code = READY, 0
+        return self.state

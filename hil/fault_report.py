@@ -1,0 +1,125 @@
+"""What the device under test did about each injected fault: the ``faults`` block of the results.
+
+The DUT is the node that sends ``HVSC_Status`` (``HvscState`` with its value
+table, ``DiagCode``). Two views, as on a real bench:
+
+- the controller's own: the DUT is wrapped (:class:`ObservedEcu`) so every
+  change of the status it computes is noted at the step it happens, the way a
+  measurement over XCP sees an internal variable. That gives ``detected_ms``
+  (fault start → first state other than Ready, its ``diag_code``), ``state``
+  (the worst state of the episode) and ``entered_ms`` (when it was entered),
+  ``diag_codes`` (every code of the episode) and ``recovered_s`` (back to
+  Ready after the fault cleared; ``recovery_ms`` after its end);
+- the bus: the first ``HVSC_Status`` frame reporting a state other than Ready
+  (``reported_ms``; the message has a 100 ms cycle), and the largest cycle
+  speed error the driver reports in ``DRIVER_Status.SpeedError`` from the
+  fault's start to 5 s after its end (``max_speed_error_kph``: what the fault
+  did to the drive).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from hil.codec import BAD_LENGTH, CRC_MISMATCH
+from hil.faults import FaultInjector
+from hil.network import Network
+
+STATUS_MESSAGE, STATE_SIGNAL, DIAG_SIGNAL = "HVSC_Status", "HvscState", "DiagCode"
+READY = 1
+SPEED_ERROR = ("DRIVER_Status", "SpeedError")
+EFFECT_AFTER_S = 5.0
+
+
+class ObservedEcu:
+    """An ECU that notes every change of the ``HVSC_Status`` values it returns; otherwise the ECU itself."""
+
+    def __init__(self, ecu, changes: list) -> None:
+        self._ecu, self._changes = ecu, changes
+        self.node, self.period_s, self.tx, self.rx = ecu.node, ecu.period_s, ecu.tx, ecu.rx
+        self._last = (READY, 0)
+
+    def step(self, t_s: float, rx):
+        out = self._ecu.step(t_s, rx)
+        status = out.get(STATUS_MESSAGE)
+        if status is not None:
+            now = (int(status.get(STATE_SIGNAL, READY)), int(status.get(DIAG_SIGNAL, 0)))
+            if now != self._last:
+                self._last = now
+                self._changes.append((t_s, *now))
+        return out
+
+    def __getattr__(self, name):  # snapshot, attach_rx_status, ...: the ECU's own, if it has them
+        return getattr(self._ecu, name)
+
+
+class FaultObserver:
+    """Watches the DUT and the bus during a run with faults; ``report()`` gives one entry per fault."""
+
+    def __init__(self, network: Network, injector: FaultInjector) -> None:
+        self.network, self.injector = network, injector
+        self.changes: list[tuple[float, int, int]] = []      # controller: (t, state, diag)
+        self.bus_status: list[tuple[float, int, int]] = []   # bus: HVSC_Status frames (t, state, diag)
+        self.speed_error: list[tuple[float, float]] = []
+        self._watch = {}
+        for name in (STATUS_MESSAGE, SPEED_ERROR[0]):
+            if name in network.by_name:
+                self._watch[network.by_name[name].frame_id] = (name, network.by_name[name].codec.decode)
+        choices = {}
+        if STATUS_MESSAGE in network.by_name:
+            sig = network.db.get_message_by_name(STATUS_MESSAGE).get_signal_by_name(STATE_SIGNAL)
+            choices = {int(k): str(v) for k, v in (sig.choices or {}).items()}
+        self.state_names: Mapping[int, str] = choices
+
+    def wrap(self, ecus: Sequence) -> list:
+        """The ECUs with the DUT (the sender of ``HVSC_Status``) observed."""
+        dut = self.network.by_name[STATUS_MESSAGE].senders if STATUS_MESSAGE in self.network.by_name else ()
+        return [ObservedEcu(e, self.changes) if e.node in dut and STATUS_MESSAGE in e.tx else e for e in ecus]
+
+    def __call__(self, msg) -> None:
+        """A bus listener (frame timestamps in run time)."""
+        watched = self._watch.get(msg.arbitration_id)
+        if watched is None:
+            return
+        name, decode = watched
+        values: dict[str, float] = {}
+        if decode(bytes(msg.data), values) in (CRC_MISMATCH, BAD_LENGTH):
+            return
+        if name == STATUS_MESSAGE:
+            self.bus_status.append((msg.timestamp, int(values[STATE_SIGNAL]), int(values[DIAG_SIGNAL])))
+        else:
+            self.speed_error.append((msg.timestamp, values[SPEED_ERROR[1]]))
+
+    def _name(self, state: int) -> str:
+        return self.state_names.get(state, str(state))
+
+    def report(self) -> list[dict]:
+        out = []
+        for active in self.injector.faults:
+            spec = active.spec
+            entry = {"fault": str(spec), "kind": spec.kind, "target": spec.target, "start_s": spec.start_s,
+                     "end_s": spec.end_s, "frames_affected": active.frames_affected}
+            detected = next(((t, s, d) for t, s, d in self.changes if t >= spec.start_s - 1e-9 and s != READY), None)
+            entry.update(detected_ms=None, diag_code=None, state=self._name(READY), entered_ms=None,
+                         diag_codes=[], reported_ms=None, recovered_s=None, recovery_ms=None)
+            if detected is not None:
+                t_det, _, diag = detected
+                clear_s = max(t_det, spec.end_s if spec.end_s is not None else spec.start_s)
+                back = next((t for t, s, _ in self.changes if t > t_det and t >= clear_s - 1e-9 and s == READY), None)
+                episode = [(t, s, d) for t, s, d in self.changes if t_det <= t and (back is None or t < back)]
+                worst = max(s for _, s, _ in episode)
+                t_worst = next(t for t, s, _ in episode if s == worst)
+                entry.update(detected_ms=round((t_det - spec.start_s) * 1e3, 3), diag_code=diag,
+                             state=self._name(worst), entered_ms=round((t_worst - spec.start_s) * 1e3, 3),
+                             diag_codes=list(dict.fromkeys(d for _, _, d in episode if d)))
+                on_bus = next((t for t, s, _ in self.bus_status if t >= t_det - 1e-9 and s != READY), None)
+                if on_bus is not None:
+                    entry["reported_ms"] = round((on_bus - spec.start_s) * 1e3, 3)
+                if back is not None:
+                    entry.update(recovered_s=round(back, 6),
+                                 recovery_ms=round((back - clear_s) * 1e3, 3))
+            end = (spec.end_s if spec.end_s is not None else spec.start_s) + EFFECT_AFTER_S
+            errors = [abs(e) for t, e in self.speed_error if spec.start_s <= t <= end]
+            entry["max_speed_error_kph"] = round(max(errors), 3) if errors else None
+            out.append(entry)
+        return out
