@@ -9,7 +9,8 @@ table, ``DiagCode``). Two views, as on a real bench:
   (fault start → first state other than Ready, its ``diag_code``), ``state``
   (the worst state of the episode) and ``entered_ms`` (when it was entered),
   ``diag_codes`` (every code of the episode) and ``recovered_s`` (back to
-  Ready after the fault cleared; ``recovery_ms`` after its end);
+  Ready for good once the fault cleared; ``recovery_ms`` after its end, negative
+  when the DUT stopped seeing a fault still active);
 - the bus: the first ``HVSC_Status`` frame reporting a state other than Ready
   (``reported_ms``; the message has a 100 ms cycle), and the largest cycle
   speed error the driver reports in ``DRIVER_Status.SpeedError`` from the
@@ -93,6 +94,21 @@ class FaultObserver:
     def _name(self, state: int) -> str:
         return self.state_names.get(state, str(state))
 
+    def _recovery(self, t_det: float, clear_s: float) -> float | None:
+        """The return to Ready after ``t_det`` that lasts past ``clear_s`` (it may come before: a fault
+        the DUT stops seeing, frames it takes for fresh again)."""
+        back = None
+        for t, s, _ in self.changes:
+            if t <= t_det:
+                continue
+            if s == READY and back is None:
+                back = t
+            elif s != READY and (back is None or t < clear_s - 1e-9):
+                back = None
+            elif s != READY:
+                break
+        return back
+
     def report(self) -> list[dict]:
         out = []
         for active in self.injector.faults:
@@ -105,7 +121,7 @@ class FaultObserver:
             if detected is not None:
                 t_det, _, diag = detected
                 clear_s = max(t_det, spec.end_s if spec.end_s is not None else spec.start_s)
-                back = next((t for t, s, _ in self.changes if t > t_det and t >= clear_s - 1e-9 and s == READY), None)
+                back = self._recovery(t_det, clear_s)
                 episode = [(t, s, d) for t, s, d in self.changes if t_det <= t and (back is None or t < back)]
                 worst = max(s for _, s, _ in episode)
                 t_worst = next(t for t, s, _ in episode if s == worst)

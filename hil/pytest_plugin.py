@@ -189,12 +189,12 @@ class HilBench:
 
     def signal(self, name: str, at_s: float | None = None):
         """``"Message.Signal"`` in the last good frame sent at or before ``at_s`` (default: the cursor
-        ``t_s``); None before the first."""
+        ``t_s``); its DBC start value before the first (as an ECU sees it)."""
         message, signal = self._lookup(name)
         self.run()
         times, values = self.log.decoded(message)
         i = bisect.bisect_right(times, self.t_s if at_s is None else at_s) - 1
-        return values[i][signal] if i >= 0 else None
+        return values[i][signal] if i >= 0 else self.network.message(message).start_values[signal]
 
     def series(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """Every good frame's ``(times, values)`` of ``"Message.Signal"``."""

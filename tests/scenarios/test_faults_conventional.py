@@ -36,6 +36,7 @@ def test_fault_is_detected_and_reaches_the_safe_state(bench, can_bus, faults, ki
     bench.load(VEHICLE, pedals=CRUISE)
     faults.add(spec)
     [entry] = faults.report
+    assert bench.result.mode == ("realtime" if bench.realtime else "lockstep")
     assert entry["detected_ms"] is not None and entry["entered_ms"] <= 3 * CYCLE_MS, entry
     if not bench.realtime:
         assert entry["entered_ms"] == pytest.approx(delay_ms)
