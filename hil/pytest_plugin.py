@@ -4,13 +4,14 @@ Registered under the entry point ``pytest11`` (``hil``), so any test in an
 environment with powertrain-hil installed gets the fixtures ``bench``,
 ``can_bus`` and ``faults``::
 
-    def test_ecm_timeout_cuts_torque(bench, can_bus, faults):
-        bench.load("conv-100kw", pedals=[(0, 30, 0), (3, 30, 0)])
+    def test_ecm_timeout_reaches_the_safe_state(bench, can_bus, faults):
+        bench.load("conv-100kw", pedals=[(0, 30, 0), (3, 30, 0)])    # 30 % accelerator for 3 s
         faults.add("drop:ECM_Status@1s+0.5s")
-        t = bench.run_until(lambda: bench.signal("HVSC_Status.HvscState") == 3, timeout_s=1.5)
-        assert bench.signal("HVSC_EngineCmd.EngineTorqueReq") == 0
-        assert faults.report[0]["detected_ms"] <= 30
-        can_bus.expect("HVSC_Status", after_s=1.6, within_ms=400, HvscState=1)
+        [fault] = faults.report                                       # runs the bench
+        assert fault["detected_ms"] <= 30 and fault["state"] == "SafeState"
+        bench.run_until(lambda: bench.signal("HVSC_Status.HvscState") == 3, timeout_s=1.5)
+        assert bench.signal("HVSC_EngineCmd.EngineTorqueReq") == 0    # the engine idles
+        can_bus.expect("HVSC_Status", after_s=1.5, within_ms=400, HvscState=1)   # Ready again
 
 A run happens once, at the first question asked of it (``run_until``,
 ``signal``, ``can_bus.expect``, ``faults.report``...); everything is then read
