@@ -55,10 +55,11 @@ t0 = wait_for_start(bus, Network.from_file(DBC_DEFAULT), clock)
 bus.shutdown()
 os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(50))
 stalls = []
-for k in range(int(seconds * 1000) + 1):
+for k in range(int(seconds * 1000) + 300):  # 0.3 s past the bench's last tick
     late = clock.sleep_until(t0 + k * 1_000_000)
     if late > 1_000_000:
         stalls.append({"t_s": k / 1000, "late_ms": round(late / 1e6, 2)})
+os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))  # its exit must not starve the bench
 print(json.dumps(stalls))
 """
 
