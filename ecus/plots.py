@@ -122,8 +122,8 @@ def efficiency_map(p: eng.EngineParams, n_speed: int = 120, n_torque: int = 100
     return speed_rpm, torque_nm, np.ma.masked_invalid(eff)
 
 
-def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray]) -> None:
-    """Engine operating points (decimated) over efficiency contours and the WOT line."""
+def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray], node: str = "ECM") -> None:
+    """Engine operating points (decimated, from ``node``'s history) over efficiency contours and the WOT line."""
     fig = ax.get_figure()
     speed_rpm, torque_nm, eff = efficiency_map(p)
     pct = 100.0 * eff
@@ -136,9 +136,9 @@ def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarra
     fig.colorbar(filled, ax=ax, label="brake efficiency (%)")
     wot = [eng.wot_torque_nm(p, s / RPM_PER_RAD_PER_S) for s in speed_rpm]
     ax.plot(speed_rpm, wot, color="black", lw=2.0, label="WOT torque")
-    running = history["ECM.speed_rad_per_s"] > 0.0
-    rpm = decimate(history["ECM.speed_rad_per_s"][running] * RPM_PER_RAD_PER_S)
-    torque = decimate(history["ECM.torque_nm"][running])
+    running = history[f"{node}.speed_rad_per_s"] > 0.0
+    rpm = decimate(history[f"{node}.speed_rad_per_s"][running] * RPM_PER_RAD_PER_S)
+    torque = decimate(history[f"{node}.torque_nm"][running])
     ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
                label=f"operating points ({len(rpm)} samples)")
     ax.set(xlabel="engine speed (rpm)", ylabel="engine torque to driveline (N·m, accessory excluded)",
@@ -208,6 +208,22 @@ def motor_operating_map(ax: Axes, p: mot.MotorParams, history: Mapping[str, np.n
     ax.legend(loc="upper right", fontsize=8)
 
 
+def soc_panel(ax: Axes, params: VehicleParams, t_s: np.ndarray, soc: np.ndarray,
+              levels: tuple[tuple[float, str], ...] = ()) -> None:
+    """SOC (%) over time with the battery window's edges and other ``(level, name)`` lines."""
+    b = params.battery
+    ax.plot(t_s, 100.0 * soc, color="tab:orange", lw=1.2, label="SOC")
+    for level, name in ((b.soc_max, "window top"), (b.soc_min, "window bottom"), *levels):
+        ax.axhline(100.0 * level, color="0.4", lw=0.8, ls="--")
+        ax.annotate(f"{name} {100 * level:g} %", (t_s[0], 100.0 * level), fontsize=8, color="0.3",
+                    xytext=(2, 2), textcoords="offset points")
+    pct = 100.0 * soc
+    span = max(float(pct.max() - pct.min()), 1.0)
+    ax.set(xlabel="time (s)", ylabel="state of charge (%)",
+           ylim=(max(0.0, float(pct.min()) - 0.3 * span), min(100.0, float(pct.max()) + 0.3 * span)))
+    ax.grid(alpha=0.3)
+
+
 def plot_electric(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
     """Speed trace, SOC and the motor's operating map of an electric run, as a PNG."""
     plt = _pyplot()
@@ -218,21 +234,66 @@ def plot_electric(params: VehicleParams, result: RunLike, out: str | os.PathLike
     ax_s = fig.add_subplot(grid[1], sharex=ax_v)
     speed_trace(ax_v, h)
     _hide_time_labels(ax_v)
-    b = params.battery
-    ax_s.plot(h["t_s"], 100.0 * h["BMS.soc"], color="tab:orange", lw=1.2, label="SOC")
-    for level, name in ((b.soc_max, "window top"), (b.soc_min, "window bottom")):
-        ax_s.axhline(100.0 * level, color="0.4", lw=0.8, ls="--")
-        ax_s.annotate(f"{name} {100 * level:g} %", (h["t_s"][0], 100.0 * level), fontsize=8, color="0.3",
-                      xytext=(2, 2), textcoords="offset points")
-    soc = 100.0 * h["BMS.soc"]
-    span = max(float(soc.max() - soc.min()), 1.0)
-    ax_s.set(xlabel="time (s)", ylabel="state of charge (%)",
-             ylim=(max(0.0, float(soc.min()) - 0.3 * span), min(100.0, float(soc.max()) + 0.3 * span)))
-    ax_s.grid(alpha=0.3)
+    soc_panel(ax_s, params, h["t_s"], h["BMS.soc"])
     motor_operating_map(fig.add_subplot(grid[2]), params.motor, h)
     m = result.metrics
     extra = "".join(fmt.format(m[key]) for key, fmt in
                     (("battery_dc_wh_per_km", ", {:.1f} Wh/km DC"), ("soc_end", ", final SOC {:.1%}"))
                     if m.get(key) is not None)
     fig.suptitle(_title(result) + extra)
+    _save(fig, out)
+
+
+def _strategy_levels(params: VehicleParams) -> tuple[tuple[float, str], ...]:
+    c = params.hvsc.genset
+    return ((c.soc_on, "genset on"), (c.soc_off, "genset off")) if params.hvsc.strategy == "thermostatic" \
+        else ((c.soc_on, "SOC_min"),)
+
+
+def plot_series(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace, SOC with the genset's power, and the genset's engine operating points, as a PNG."""
+    plt = _pyplot()
+    h = result.history
+    fig = plt.figure(figsize=(10, 12))
+    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.8, 1.8))
+    ax_v = fig.add_subplot(grid[0])
+    ax_s = fig.add_subplot(grid[1], sharex=ax_v)
+    speed_trace(ax_v, h)
+    _hide_time_labels(ax_v)
+    soc_panel(ax_s, params, h["t_s"], h["BMS.soc"], _strategy_levels(params))
+    ax_p = ax_s.twinx()
+    ax_p.fill_between(h["t_s"], -h["GCU.dc_w"] / 1000.0, color="tab:green", alpha=0.25, lw=0.0,
+                      label="genset electrical power")
+    ax_p.set_ylabel("genset electrical power (kW)", color="tab:green")
+    operating_map(fig.add_subplot(grid[2]), params.engine, h, node="GCU")
+    m = result.metrics
+    extra = "".join(fmt.format(m[key]) for key, fmt in
+                    (("fuel_wh_per_km", ", {:.0f} Wh/km fuel"), ("charge_balance_pct", ", net battery {:+.1f} % of fuel"),
+                     ("avg_genset_eff_pct", ", genset {:.1f} %")) if m.get(key) is not None)
+    fig.suptitle(f"{_title(result)}, {params.hvsc.strategy.replace('_', '-')}{extra}")
+    _save(fig, out)
+
+
+def plot_j1711(params: VehicleParams, cycle: str, runs, out: str | os.PathLike[str]) -> None:
+    """J1711-style figure of a plug-in: fuel and electricity (Wh/km) per cycle repeat, and the SOC
+    over the whole CD + CS sequence. ``runs`` is a ``charge.DepletingRuns``."""
+    plt = _pyplot()
+    fig, (ax_e, ax_s) = plt.subplots(2, 1, figsize=(10, 8))
+    k = np.arange(1, len(runs.repeats) + 1)
+    fuel = [r.metrics["fuel_wh_per_km"] for r in runs.repeats]
+    elec = [r.metrics["net_battery_wh_per_km"] for r in runs.repeats]
+    ax_e.bar(k - 0.2, fuel, 0.4, color="tab:red", label="fuel (Wh/km)")
+    ax_e.bar(k + 0.2, elec, 0.4, color="tab:blue", label="battery DC, net (Wh/km)")
+    ax_e.axhline(0.0, color="0.3", lw=0.8)
+    ax_e.set(xlabel=f"{cycle} repeat", ylabel="energy per km (Wh/km)", xticks=k)
+    ax_e.grid(alpha=0.3, axis="y")
+    ax_e.legend(loc="upper left")
+    offsets = np.cumsum([0.0] + [float(r.history["t_s"][-1]) for r in runs.repeats[:-1]])
+    t = np.concatenate([r.history["t_s"] + o for r, o in zip(runs.repeats, offsets)])
+    soc = np.concatenate([r.history["BMS.soc"] for r in runs.repeats])
+    soc_panel(ax_s, params, t, soc, _strategy_levels(params))
+    for o in offsets[1:]:
+        ax_s.axvline(o, color="0.75", lw=0.6)
+    fig.suptitle(f"{params.name} on repeated {cycle}: CD range {runs.cd_range_km:.1f} km "
+                 f"({runs.battery_dc_wh / runs.cd_range_km:.0f} Wh/km DC), then charge sustaining")
     _save(fig, out)

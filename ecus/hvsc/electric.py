@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
+from ecus.hvsc.genset_strategy import STRATEGIES, GensetControlParams
 from ecus.hvsc.wheel_torque import READY
 from ecus.params import check_range
 from ecus.plant.motor import MotorParams, torque_limits_for_dc_nm
@@ -33,16 +34,25 @@ DIAG_NO_PROPULSION_POWER = 0x0101
 
 @dataclass(frozen=True)
 class ElectricHvscParams:
-    """Regenerative braking: share of the brake demand, and the low-speed cut-off with a fade band."""
+    """The HVSC section of an electrified car. Regenerative braking: share of the brake demand, and
+    the low-speed cut-off with a fade band. A series hybrid adds its genset ``strategy``
+    (``ecus.hvsc.genset_strategy.STRATEGIES``) and the strategy's ``genset`` parameters; the
+    battery-electric car has neither."""
 
     regen_fraction: float = 0.85
     regen_cutoff_kph: float = 3.0   # no regeneration at or below this speed ...
     regen_full_kph: float = 8.0     # ... the full share above this one, linear in between
+    strategy: str | None = None
+    genset: GensetControlParams | None = None
 
     def __post_init__(self) -> None:
         check_range("regen_fraction", self.regen_fraction, lo=0.0, hi=1.0)
         check_range("regen_cutoff_kph", self.regen_cutoff_kph, lo=0.0)
         check_range("regen_full_kph", self.regen_full_kph, lo=self.regen_cutoff_kph)
+        if self.strategy is not None and self.strategy not in STRATEGIES:
+            raise ValueError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {self.strategy!r}")
+        if (self.strategy is None) != (self.genset is None):
+            raise ValueError("genset: a genset strategy needs its genset section and the other way round")
 
 
 def regen_share(p: ElectricHvscParams, speed_kph: float) -> float:
@@ -77,13 +87,18 @@ class ElectricHvsc:
         self._out = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
                      "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
 
+    def dc_window_w(self, rx) -> tuple[float, float]:
+        """``(draw, return)``: DC power the motor may draw from, or return to, the bus now: the BMS's
+        limits less (plus) the DC/DC accessory load."""
+        bms = rx["BMS_Limits"]
+        return (1000.0 * bms["DischargePowerLimit"] - self.accessory_w,
+                1000.0 * bms["ChargePowerLimit"] + self.accessory_w)
+
     def limits_nm(self, rx) -> tuple[float, float]:
         """``(propel, regen)`` motor torque allowed now by the MCU's and the BMS's frames."""
-        mcu, bms = rx["MCU_Limits"], rx["BMS_Limits"]
+        mcu = rx["MCU_Limits"]
         omega = rx["MCU_Status"]["MotorSpeed"] / RPM_PER_RAD_PER_S
-        propel, regen = torque_limits_for_dc_nm(self.motor, omega,
-                                                1000.0 * bms["DischargePowerLimit"] - self.accessory_w,
-                                                1000.0 * bms["ChargePowerLimit"] + self.accessory_w)
+        propel, regen = torque_limits_for_dc_nm(self.motor, omega, *self.dc_window_w(rx))
         return min(propel, mcu["MotorTorqueMaxPropel"]), min(regen, mcu["MotorTorqueMaxRegen"])
 
     def step(self, t_s: float, rx) -> dict:
@@ -97,7 +112,7 @@ class ElectricHvsc:
         set_brake_command(self._out["HVSC_BrakeCmd"], bpp, self.brake_max_n)
         brake = self._out["HVSC_BrakeCmd"]
         brake["FrictionBrakeReq"] = max(0.0, demand_n - regen_nm * self.n_per_nm)
-        no_power = 1000.0 * rx["BMS_Limits"]["DischargePowerLimit"] <= self.accessory_w
+        no_power = self.dc_window_w(rx)[0] <= 0.0
         status = self._out["HVSC_Status"]
         status["HvscState"] = DEGRADED if no_power else READY
         status["DiagCode"] = DIAG_NO_PROPULSION_POWER if no_power else 0

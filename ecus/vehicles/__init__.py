@@ -18,7 +18,8 @@ DIRECTORY = Path(__file__).resolve().parent
 #: architecture → "module:Class" composing the ECUs, imported on first use
 COMPOSERS = {"glider": "ecus.vehicles.glider:GliderVehicle",
              "conventional": "ecus.vehicles.conventional:ConventionalVehicle",
-             "electric": "ecus.vehicles.bev:ElectricVehicle"}
+             "electric": "ecus.vehicles.bev:ElectricVehicle",
+             "series": "ecus.vehicles.series:SeriesVehicle"}
 
 
 def _composer(architecture: str):

@@ -20,7 +20,8 @@ from ecus.plant.reducer import ReducerParams
 
 #: architecture → the sections it needs besides ``glider``
 ARCHITECTURES = {"glider": ("ideal_drive",), "conventional": ("engine", "gearbox"),
-                 "electric": ("motor", "battery", "reducer", "hvsc")}
+                 "electric": ("motor", "battery", "reducer", "hvsc"),
+                 "series": ("engine", "generator", "motor", "battery", "reducer", "hvsc")}
 
 
 @dataclass(frozen=True)
@@ -39,10 +40,12 @@ class VehicleParams:
     engine: EngineParams | None = None
     gearbox: GearboxParams | None = None
     motor: MotorParams | None = None
+    generator: MotorParams | None = None  # the series genset's machine
     battery: BatteryParams | None = None
     reducer: ReducerParams | None = None
     hvsc: ElectricHvscParams | None = None
     charger_eff: float = CHARGER_EFF     # grid AC → battery DC (plug-in vehicles)
+    plug_in: bool = False                # charge-depleting runs and the utility factor (MODELS.md §9)
 
     def __post_init__(self) -> None:
         if self.architecture not in ARCHITECTURES:
@@ -51,4 +54,7 @@ class VehicleParams:
             if getattr(self, section) is None:
                 raise ValueError(f"{section}: missing section, needed by architecture {self.architecture!r}")
         check_range("accessory_w", self.accessory_w, lo=0.0)
+        if self.hvsc is not None and (self.hvsc.strategy is None) == (self.architecture == "series"):
+            raise ValueError(f"hvsc.strategy: {'needed' if self.architecture == 'series' else 'not used'} "
+                             f"by architecture {self.architecture!r}")
         check_range("charger_eff", self.charger_eff, lo=0.0, hi=1.0, lo_open=True)

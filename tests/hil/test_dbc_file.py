@@ -14,7 +14,7 @@ canmatrix_formats = pytest.importorskip("canmatrix.formats")
 
 NODES = {"DRIVER", "HVSC", "ECM", "MCU", "GCU", "BMS", "TCM", "VDS", "BENCH"}
 TEN_MS = {"DRIVER_Pedals", "HVSC_MotorCmd", "HVSC_EngineCmd", "HVSC_GenCmd", "HVSC_BrakeCmd",
-          "HVSC_DriveCmd", "ECM_Status", "ECM_Limits", "MCU_Status", "MCU_Limits", "GCU_Status",
+          "HVSC_DriveCmd", "ECM_Status", "ECM_Limits", "MCU_Status", "MCU_Limits", "GCU_Status", "GCU_Power",
           "TCM_Status", "VDS_Status"}
 HUNDRED_MS = {"BMS_Limits", "BMS_Status", "HVSC_Status", "DRIVER_Status", "BENCH_Control"}
 
@@ -36,7 +36,7 @@ def _crc(message):
 
 def test_loads_in_cantools_strict(dbc_path):
     db = cantools.database.load_file(str(dbc_path), database_format="dbc", strict=True)
-    assert len(db.messages) == 21
+    assert len(db.messages) == 22
 
 
 def test_loads_in_canmatrix_without_warnings(dbc_path, caplog, db):

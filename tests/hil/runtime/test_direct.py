@@ -14,10 +14,16 @@ SEGMENT_S = 250.0  # the UDDS's first hill: launches, cruise, braking to a stop
 TOLERANCE = 0.005
 
 
+#: a hybrid's net battery energy is a small difference of large flows (genset in, motor out): compared
+#: against its fuel energy, not relatively
+NET_BATTERY = ("net_battery_wh_per_km", "battery_dc_wh_per_km", "charge_balance_pct")
+
+
 def comparable(metrics: dict) -> dict[str, float]:
     """Per-km results worth comparing; error figures (near zero by design) are compared absolutely."""
+    hybrid = (metrics.get("fuel_wh_per_km") or 0.0) > 0.0
     return {k: v for k, v in metrics.items() if isinstance(v, float) and not k.endswith("_error_pct")
-            and k != "max_speed_error_mph" and abs(v) > 1e-9}
+            and k != "max_speed_error_mph" and abs(v) > 1e-9 and not (hybrid and k in NET_BATTERY)}
 
 
 @pytest.fixture(scope="module")
@@ -35,6 +41,9 @@ def test_the_direct_path_equals_the_bus_path(name, network):
     assert a.keys() == b.keys() and len(a) >= 3
     off = {k: b[k] / a[k] - 1 for k in a if abs(b[k] / a[k] - 1) > TOLERANCE}
     assert not off, f"{name}: direct differs from the bus path by more than 0.5 %: {off}"
+    if "net_battery_wh_per_km" in a.keys() ^ on_bus.metrics.keys():
+        net = direct.metrics["net_battery_wh_per_km"] - on_bus.metrics["net_battery_wh_per_km"]
+        assert abs(net) < TOLERANCE * on_bus.metrics["fuel_wh_per_km"], f"{name}: net battery differs by {net}"
     if "energy_balance_error_pct" in on_bus.metrics:
         assert abs(direct.metrics["energy_balance_error_pct"]) < 0.5
 
