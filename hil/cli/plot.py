@@ -11,7 +11,7 @@ from hil.cli.common import add_vehicle_options, load, print_json, progress_facto
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.network import Network
-from hil.runner import run_lockstep
+from hil.runner import Bench, run_lockstep
 from hil.traces import open_reader
 from hil.traces.plot import collect, plot_series, resolve
 
@@ -45,6 +45,13 @@ def _do_plot(args) -> int:
         raise HilError("give --cycle (plot a run of vehicle NAME) or --signals (plot trace NAME), not both")
     if args.signals is not None:
         return _plot_trace(args, out)
+    if args.cycle is None and not Path(args.name).suffix:
+        vehicle, network = load(args)
+        sequence = getattr(vehicle, "plot_j1711", None)
+        if callable(sequence):  # a plug-in: the charge-depleting + charge-sustaining sequence
+            sequence(Bench(vehicle, network, progress_factory()), out)
+            print(f"{vehicle.name}: charge-depleting sequence; wrote {out}")
+            return 0
     if args.cycle is None:
         raise HilError("hil plot NAME needs --cycle C (a vehicle run) or --signals A,B (NAME is a trace)")
     vehicle, network = load(args)

@@ -62,18 +62,15 @@ def _fmt(x: float | None) -> str:
     return "—" if x is None else f"{x:.4g}"
 
 
-def _comparison_lines(rows: list[Comparison], variant: tuple[str, list[Comparison]] | None) -> list[str]:
-    head = "| section | metric | study | ours | error | tolerance | |"
-    rule = "|---|---|---|---|---|---|---|"
-    if variant:
-        head = f"| section | metric | study | {variant[0]} | error | ours | error | tolerance | |"
-        rule = "|---|---|---|---|---|---|---|---|---|"
-    lines = [head, rule]
+def _comparison_lines(rows: list[Comparison], variants: list[tuple[str, list[Comparison]]]) -> list[str]:
+    """One row per reference value: the study, each variant (value, error), then ours."""
+    head = "| section | metric | study | " + "".join(f"{label} | error | " for label, _ in variants)
+    head += "ours | error | tolerance | |"
+    lines = [head, "|---" * (7 + 2 * len(variants)) + "|"]
     for i, r in enumerate(rows):
         cells = [r.section, r.metric, f"{r.study:g}"]
-        if variant:
-            v = variant[1][i]
-            cells += [_fmt(v.ours), v.error]
+        for _, comparisons in variants:
+            cells += [_fmt(comparisons[i].ours), comparisons[i].error]
         cells += [_fmt(r.ours), r.error, r.rule, "ok" if r.ok else "**out**"]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
@@ -119,11 +116,10 @@ def _do_validate(args) -> int:
             continue
         res = results[name]
         rows = compare(targets[name], res["table"])
-        variant = next(((label, compare(targets[name], variant_tables[(name, label)]))
-                        for label in res["variants"]), None)
+        variants = [(label, compare(targets[name], variant_tables[(name, label)])) for label in res["variants"]]
         failures += sum(not r.ok for r in rows)
         out += [f"## {name}", "", f"{sum(r.ok for r in rows)} of {len(rows)} values within tolerance.", ""]
-        out += _comparison_lines(rows, variant) + ["", "Forward runs over CAN:", ""]
+        out += _comparison_lines(rows, variants) + ["", "Forward runs over CAN:", ""]
         out += _runs_lines(res["runs"]) + [""]
     missing = [n for n in targets if n not in vehicle_names()]
     if missing and not args.vehicles:
