@@ -4,7 +4,7 @@ Each point is a full lockstep run of conv-100kw over the HWFET (one ``engine.sca
 Every configuration runs ``--runs`` times, alternating, in fresh output directories; the
 speed-up is median(wall, 1 worker) / median(wall, 2 workers), measured in this one process.
 
-Usage: .venv/bin/python benchmarks/sweep.py [--points 4] [--runs 3] [--cycle hwfet]
+Usage: .venv/bin/python benchmarks/sweep.py [--points 8] [--runs 3] [--cycle hwfet]
 Prints readable lines, then one JSON line.
 """
 
@@ -32,7 +32,7 @@ def sweep_wall_s(points: int, workers: int, cycle: str, out: str) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=4)
+    parser.add_argument("--points", type=int, default=8)
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--cycle", default="hwfet")
     args = parser.parse_args()
