@@ -18,7 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "vcan-guest"
-TIMEOUT_S = 600  # the guest runs the bench in emulation (TCG): several minutes under load
+TIMEOUT_S = 900  # the guest runs the bench in emulation (TCG): several minutes under load
 
 
 def _check() -> tuple[bool, str]:

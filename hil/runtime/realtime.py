@@ -111,6 +111,8 @@ class RealtimeRun:
         report_every = max(1, n_ticks // 200)
         for k in range(n_ticks):
             late = clock.sleep_until(deadline_ns(t0, k, tick))
+            if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
+                os.sched_yield()
             t_s = k * tick / 1e9
             for host, schedule in due:
                 if k % host.every:

@@ -73,7 +73,7 @@ def test_bad_sweep_input(hil, tmp_path, args, fragment):
 
 def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
     out = tmp_path / "s"
-    masses = ",".join(str(m) for m in range(1100, 1900, 100))  # 8 points
+    masses = ",".join(str(m) for m in range(1100, 2300, 100))  # 12 points
     cmd = [sys.executable, "-m", "hil.cli", "sweep", "glider", "--vary", f"glider.mass_kg={masses}",
            "--cycle", "udds", "--no-bus", "--out", str(out), "--workers", "1"]  # about 1.5 s a point
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -83,17 +83,19 @@ def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
             not points.exists() or points.read_text().count("\n") < 2):
         time.sleep(0.05)
     assert proc.poll() is None, "the sweep finished before it could be stopped"
+    seen = points.read_text().count("\n")
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode != 0 and "sweep stopped" in err and "--resume" in err, err
+    out, err = proc.communicate(timeout=60)
     first = points.read_text().splitlines()
-    assert 2 <= len(first) < 8
+    assert proc.returncode != 0 and "sweep stopped" in err and "--resume" in err, (
+        f"exit {proc.returncode}, {seen} points when signalled, {len(first)} after; stderr {err!r}; stdout {out!r}")
+    assert 2 <= len(first) < 12
     resumed = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     lines = points.read_text().splitlines()
     keys = [json.loads(line)["key"] for line in lines]
     assert lines[:len(first)] == first  # what was done stays, untouched
-    assert len(keys) == len(set(keys)) == 8  # none run twice, none lost
+    assert len(keys) == len(set(keys)) == 12  # none run twice, none lost
 
 
 def test_a_dask_cluster_on_loopback_gives_the_local_results(hil, tmp_path):

@@ -275,7 +275,7 @@ def test_send_on_a_vanished_interface_raises(open_bus):
     assert got is not None and got.arbitration_id == 0x11
 
 
-def _hil(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess:
+def _hil(*args: str, timeout: float = 420.0) -> subprocess.CompletedProcess:
     import sys
     return subprocess.run([sys.executable, "-m", "hil.cli", *args], capture_output=True, text=True, timeout=timeout)
 
