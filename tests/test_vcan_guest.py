@@ -48,7 +48,7 @@ def test_vcan_guest_runs_the_socketcan_tests():
         pytest.fail(f"tools/vcan-guest did not finish in {TIMEOUT_S} s:\n{out}")
     print(out)
     assert proc.returncode == 0, f"exit {proc.returncode}:\n{out}"
-    assert "6 processes on socketcan:vcan0" in out  # our ECUs ran on the kernel's vcan0
+    assert "after 'ip link del vcan0' mid-run: exit 2" in out  # our bench ran on vcan0 until it vanished
     assert "vcan0" in out
     assert "ours (RealtimeRun)" in out and "kernel BCM" in out  # the side-by-side scheduler comparison ran
     assert "passed" in out

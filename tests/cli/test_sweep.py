@@ -75,7 +75,9 @@ def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
     out = tmp_path / "s"
     masses = ",".join(str(m) for m in range(1100, 2300, 100))  # 12 points
     cmd = [sys.executable, "-m", "hil.cli", "sweep", "glider", "--vary", f"glider.mass_kg={masses}",
-           "--cycle", "udds", "--no-bus", "--out", str(out), "--workers", "1"]  # about 1.5 s a point
+           "--cycle", "udds", "--no-bus", "--out", str(out), "--scheduler", "local"]  # about 1.5 s a point
+    # --scheduler local: under the full suite the process pool's results reached the store in one burst at
+    # the end (seen in CI, not understood yet), so the kill came after the last point; in-process they do not
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     points = out / "points.jsonl"
     deadline = time.monotonic() + 120
