@@ -21,11 +21,11 @@ import can
 
 from hil.buses.lockstep import LockstepChannel
 from hil.clock import VirtualClock, WallClock
-from hil.ecu import Ecu, EcuHost
+from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.errors import StepError
 from hil.network import Network
 from hil.runtime.realtime import realtime_priority
-from hil.schedule import tick_ns, to_ns
+from hil.schedule import to_ns
 
 
 class _PacingClock(WallClock):
@@ -73,8 +73,7 @@ def replay(ecu: Ecu, network: Network, split: Split, speed: float | None = None)
     """Run ``ecu`` against the split trace's stimulus; returns what it sent (time since start, payload)."""
     clock = VirtualClock()
     channel = LockstepChannel(clock)
-    network.require(ecu.node, ecu.tx, ecu.rx)
-    tick = tick_ns([to_ns(ecu.period_s)] + [network.message(n).cycle_time_ns for n in ecu.tx])
+    tick = common_tick_ns(network, [ecu])
     host = EcuHost(ecu, network, channel.connect, tick)
     player = channel.connect("PLAYER", frozenset())
     names = {network.message(n).frame_id: n for n in ecu.tx}
