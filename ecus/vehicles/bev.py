@@ -23,7 +23,8 @@ from ecus.plant.fuels import ENERGIES, wtw_ghg_g_per_km
 from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import ReducerEcu, wheel_torque_nm
 from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
-from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.vehicles.metrics import (TABLE_CYCLES, combine, electric_side, final, time_to_speed_s, trace_misses,
+                                  wheel_metrics)
 from ecus.vehicles.params import VehicleParams
 from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
 
@@ -54,20 +55,14 @@ class ElectricVehicle:
         m = wheel_metrics(history)
         km = m["distance_km"]
         internal_j = final(history, "BMS.internal_j")
-        losses_kj = {"motor": final(history, "MCU.loss_j") / 1000.0,
-                     "battery": final(history, "BMS.loss_j") / 1000.0,
-                     "driveline": (final(history, "TCM.input_j") - final(history, "TCM.output_j")) / 1000.0,
-                     "friction_brake": final(history, "VDS.brake_j") / 1000.0,
-                     "accessory": final(history, "BMS.accessory_j") / 1000.0}
+        side, losses_kj = electric_side(history, km)
         net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
-        dc = internal_j / J_PER_WH / km
+        dc = side["battery_dc_wh_per_km"]
         ac = dc / self.params.charger_eff
         mech_pos, mech_neg = final(history, "MCU.mech_pos_j"), final(history, "MCU.mech_neg_j")
         dc_pos, dc_neg = final(history, "MCU.dc_pos_j"), final(history, "MCU.dc_neg_j")
-        soc = history["BMS.soc"]
         m.update({
-            "battery_dc_wh_per_km": dc,
-            "net_battery_wh_per_km": dc,
+            **side,
             "battery_terminal_wh_per_km": final(history, "BMS.terminal_j") / J_PER_WH / km,
             "grid_ac_wh_per_km": ac,
             "wtw_ghg_g_per_km": wtw_ghg_g_per_km(ac, ENERGIES["grid"]),
@@ -77,8 +72,6 @@ class ElectricVehicle:
             "regen_recovered_wh_per_km": -dc_neg / J_PER_WH / km,
             "avg_motor_propel_eff_pct": 100.0 * mech_pos / dc_pos if dc_pos > 0.0 else None,
             "avg_motor_regen_eff_pct": 100.0 * dc_neg / mech_neg if mech_neg < 0.0 else None,
-            "soc_start": float(soc[0]), "soc_end": float(soc[-1]), "soc_lowest": float(soc.min()),
-            "bms_over_limit_wh": final(history, "BMS.over_limit_j") / J_PER_WH,
             "max_speed_error_mph": max_error,
             "losses_kj": losses_kj,
             "energy_balance_error_pct": (100.0 * (internal_j - 1000.0 * sum(losses_kj.values()) - net_j)

@@ -95,30 +95,35 @@ class DepletingRuns:
                                                 key=abs)}
 
 
-def _depletion_end(history: Mapping[str, Sequence[float]], soc_floor: float) -> int | None:
-    """First sample where the genset runs or the SOC is at or below the floor (None: neither)."""
-    for i, (soc, on) in enumerate(zip(history["BMS.soc"], history["GCU.on"])):
-        if on or soc <= soc_floor:
+def _depletion_end(history: Mapping[str, Sequence[float]], soc_floor: float, on_column: str | None) -> int | None:
+    """First sample where the genset runs (``on_column``; None: the SOC alone decides) or the SOC is at
+    or below the floor (None: neither)."""
+    on = history[on_column] if on_column is not None else [0.0] * len(history["BMS.soc"])
+    for i, (soc, running) in enumerate(zip(history["BMS.soc"], on)):
+        if running or soc <= soc_floor:
             return i
     return None
 
 
 def charge_depleting(run: Run, soc_top: float, soc_floor: float, max_repeats: int = 30,
-                     extra_repeats: int = 0) -> DepletingRuns:
+                     extra_repeats: int = 0, on_column: str | None = "GCU.on",
+                     fuel_column: str = "GCU.fuel_j") -> DepletingRuns:
     """Repeat the cycle (each repeat starting at the previous one's end SOC) until the SOC reaches
-    ``soc_floor``; then ``extra_repeats`` more (charge sustaining, for the J1711 plot)."""
+    ``soc_floor`` (or the engine named by ``on_column`` first runs); then ``extra_repeats`` more
+    (charge sustaining, for the J1711 plot). ``fuel_column``: the fuel energy accumulator (J). A
+    parallel hybrid's engine may help during CD (blended): ``on_column`` None, its fuel is counted."""
     out = DepletingRuns()
     soc, km, dc_j, fuel_j = soc_top, 0.0, 0.0, 0.0
     while len(out.repeats) < max_repeats:
         r = run(soc)
         out.repeats.append(r)
         h = r.history
-        i = _depletion_end(h, soc_floor) if not out.reached_floor else None
+        i = _depletion_end(h, soc_floor, on_column) if not out.reached_floor else None
         if not out.reached_floor:
             k = -1 if i is None else i
             km += h["VDS.distance_m"][k] / 1000.0
             dc_j += h["BMS.internal_j"][k]
-            fuel_j += h["GCU.fuel_j"][k]
+            fuel_j += h[fuel_column][k]
             if i is not None:
                 out.reached_floor = True
                 extra = extra_repeats

@@ -58,3 +58,24 @@ def time_to_speed_s(history: Mapping[str, np.ndarray], speed_m_per_s: float) -> 
     if i == 0:
         return float(t[0])
     return float(t[i - 1] + (speed_m_per_s - v[i - 1]) / (v[i] - v[i - 1]) * (t[i] - t[i - 1]))
+
+
+def electric_side(history: Mapping[str, np.ndarray], km: float) -> tuple[dict, dict[str, float]]:
+    """The battery-and-traction-motor results every electrified car shares: ``(metrics, losses_kj)``.
+
+    Metrics: the net internal battery energy (Wh/km, + = discharged) as ``net_battery_wh_per_km`` and
+    ``battery_dc_wh_per_km``, the SOC at the start, end and lowest, the energy the BMS clipped
+    (``bms_over_limit_wh``). Losses (kJ): ``motor`` (MCU), ``battery``, ``driveline`` (the TCM's input
+    less output), ``friction_brake`` (VDS) and the DC/DC ``accessory`` load.
+    """
+    internal = final(history, "BMS.internal_j") / J_PER_WH / km
+    soc = history["BMS.soc"]
+    losses_kj = {"motor": final(history, "MCU.loss_j") / 1000.0,
+                 "battery": final(history, "BMS.loss_j") / 1000.0,
+                 "driveline": (final(history, "TCM.input_j") - final(history, "TCM.output_j")) / 1000.0,
+                 "friction_brake": final(history, "VDS.brake_j") / 1000.0,
+                 "accessory": final(history, "BMS.accessory_j") / 1000.0}
+    m = {"net_battery_wh_per_km": internal, "battery_dc_wh_per_km": internal,
+         "soc_start": float(soc[0]), "soc_end": float(soc[-1]), "soc_lowest": float(soc.min()),
+         "bms_over_limit_wh": final(history, "BMS.over_limit_j") / J_PER_WH}
+    return m, losses_kj
