@@ -188,7 +188,9 @@ def _value_cell(c: Check) -> str:
 
 
 def _margin_cell(c: Check) -> str:
-    return "" if c.margin is None else f"{c.margin:+.3g} ({c.margin_pct:+.0f} %)"
+    if c.margin is None:
+        return ""
+    return f"{c.margin:+.3g} ({c.margin_pct:+.{1 if abs(c.margin_pct) < 10 else 0}f} %)"
 
 
 def _targets(verdicts: Mapping[str, Verdict]) -> list[Target]:

@@ -111,7 +111,7 @@ def test_text_wraps_within_100_columns_and_markdown_bolds_not_met(design):
     assert sum(line.lstrip().startswith("vehicle-number-0") for line in lines) == 1
     assert all(any(name in line for line in lines) for name in verdicts)
     md = dt.markdown_lines(verdicts)
-    assert md[0].startswith("| target | vehicle-number-0 |") and "400 **NOT MET**, -30 (-8 %)" in md[3]
+    assert md[0].startswith("| target | vehicle-number-0 |") and "400 **NOT MET**, -30 (-8.1 %)" in md[3]
     assert "| range, combined > 320 km | 700 met, +380 (+119 %)" in "\n".join(md)
 
 
