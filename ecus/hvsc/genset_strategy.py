@@ -1,12 +1,16 @@
 """Genset strategies of a series hybrid (MODELS.md §11), as small pure decisions.
 
-- ``thermostatic``: on at or below ``soc_on``, off above ``soc_off``; when on, one
-  constant electrical power, the genset's point of best combined efficiency.
-  Beyond MODELS.md, also on while the battery falls short (below), making
-  what the battery cannot (at least the constant power): without that, a
+- ``thermostatic``: on at or below ``soc_on``, off above ``soc_off``; when on,
+  one constant electrical power, the genset's point of best combined
+  efficiency (or more: what the battery cannot give). Beyond MODELS.md, also
+  on while the battery falls short (below), and then, above ``soc_off``
+  (where §11 has it off), it makes only what the battery cannot give, at least
+  ``min_power_kw``: at the best power it would charge the battery into the top
+  of its window, where regen is lost to the friction brake (series-base US06:
+  1.7 MJ of friction braking against 0.4 MJ). Without the shortfall rule a
   series car whose battery is smaller than its motor (series-base: 50 kW for
-  an 80 kW motor) cannot follow the US06 while SOC is in the band (5.4 mph
-  behind), nor reach its 0–60 mph time.
+  an 80 kW motor) cannot follow the US06 (5.4 mph behind), nor reach its
+  0–60 mph time.
 - ``load_following``: on if SOC < ``soc_on`` (SOC_min) or the battery cannot
   meet the bus demand; off only when SOC > SOC_min and the battery meets it.
   When on: demand − battery discharge limit (SOC above the minimum), or
@@ -88,9 +92,12 @@ def thermostatic_wants_on(p: GensetControlParams, on: bool, soc: float, battery_
     return battery_short or (soc <= p.soc_off if on else soc <= p.soc_on)
 
 
-def thermostatic_power_w(best_power_w: float, demand_w: float, discharge_w: float, max_power_w: float) -> float:
-    """The constant best-efficiency power, or what the battery cannot give if that is more."""
-    return min(max(best_power_w, demand_w - discharge_w), max_power_w)
+def thermostatic_power_w(p: GensetControlParams, soc: float, best_power_w: float, demand_w: float,
+                         discharge_w: float, max_power_w: float) -> float:
+    """The constant best power, or what the battery cannot give if that is more; above
+    ``soc_off`` (on only for the battery's shortfall) that shortfall, at least ``min_power_kw``."""
+    floor = best_power_w if soc <= p.soc_off else 1000.0 * p.min_power_kw
+    return min(max(floor, demand_w - discharge_w), max_power_w)
 
 
 def load_following_wants_on(p: GensetControlParams, soc: float, battery_short: bool) -> bool:

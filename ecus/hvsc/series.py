@@ -86,7 +86,8 @@ class SeriesHvsc(ElectricHvsc):
         if not self.switch.request(t_s, want, c):
             return 0.0
         if self.thermostatic:
-            power = thermostatic_power_w(self.line.best_power_w, demand_w, discharge_w, self.line.max_power_w)
+            power = thermostatic_power_w(c, soc, self.line.best_power_w, demand_w, discharge_w,
+                                         self.line.max_power_w)
         else:
             power = load_following_power_w(c, soc, demand_w, discharge_w, self.line.max_power_w)
         absorb_w = mot.dc_power_w(motor, torque_cmd_nm, omega) + self.accessory_w + charge_w

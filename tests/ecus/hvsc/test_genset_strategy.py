@@ -24,9 +24,12 @@ def test_shortfall_holds_for_two_minutes():
 
 
 def test_thermostatic_power():
-    assert st.thermostatic_power_w(33e3, 20e3, 50e3, 38e3) == 33e3    # the constant best point
-    assert st.thermostatic_power_w(33e3, 86e3, 50e3, 38e3) == 36e3    # what the battery cannot give
-    assert st.thermostatic_power_w(33e3, 99e3, 50e3, 38e3) == 38e3
+    assert st.thermostatic_power_w(P, 0.6, 33e3, 20e3, 50e3, 38e3) == 33e3    # the constant best point
+    assert st.thermostatic_power_w(P, 0.6, 33e3, 86e3, 50e3, 38e3) == 36e3    # what the battery cannot give
+    assert st.thermostatic_power_w(P, 0.6, 33e3, 99e3, 50e3, 38e3) == 38e3
+    # above soc_off (on for the battery's shortfall): the shortfall, never below the minimum power
+    assert st.thermostatic_power_w(P, 0.81, 33e3, 65e3, 50e3, 38e3) == 15e3
+    assert st.thermostatic_power_w(P, 0.81, 33e3, 20e3, 50e3, 38e3) == 10e3
 
 
 def test_load_following_switching():
