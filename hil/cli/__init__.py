@@ -11,7 +11,7 @@ from importlib import import_module
 from hil import __version__
 from hil.errors import HilError
 
-SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report")
+SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report", "targets")
 EXIT_BAD_INPUT = 2
 
 

@@ -1,4 +1,7 @@
-"""``hil report [NAME...] [--sweep DIR ...] --out report/``: the study report, Markdown with PNG figures."""
+"""``hil report [NAME...] [--sweep DIR ...] --out report/``: the study report, Markdown with PNG figures.
+
+Sections: validation against the study, the design-targets verdict (as `hil targets`), sweeps, regen.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +10,7 @@ from concurrent.futures import ProcessPoolExecutor
 from datetime import date
 from pathlib import Path
 
-from hil import __version__, report
+from hil import __version__, design_targets, report
 from hil.cli.validate import evaluate
 from hil.errors import HilError
 from hil.validation import load_targets
@@ -37,6 +40,7 @@ def _do_report(args) -> int:
     lines = [f"# powertrain-hil study report", "",
              f"powertrain-hil {__version__}, {date.today().isoformat()}: every figure is a lockstep run over CAN.", ""]
     lines += _validation_section(targets, tables, out)
+    lines += design_targets.markdown_section(tables)
     for label, rows in sweeps.items():
         lines += _sweep_section(label, rows, out)
     shares = {n: s for n, t in tables.items() if (s := report.regen_share(t))}

@@ -1,4 +1,9 @@
-"""``hil validate``: run every shipped vehicle, compare with the study, write docs/validation.md."""
+"""``hil validate``: run every shipped vehicle, compare with the study, write docs/validation.md.
+
+Each vehicle's table is saved as ``results/NAME.json`` beside ``--out`` (``docs/results/`` by
+default; ``--results DIR`` elsewhere), which ``hil targets --from`` reads back; the design-targets
+verdict of every vehicle with a powertrain closes the file.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +13,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from hil import __version__
+from hil import __version__, design_targets
+from hil.cli.targets import save_table
 from hil.network import Network
 from hil.paths import DBC_DEFAULT, ROOT, TARGETS
 from hil.runner import Bench
@@ -26,6 +32,8 @@ def add_subparser(sub) -> None:
     p = sub.add_parser("validate", help="compare every vehicle with the study; write docs/validation.md")
     p.add_argument("vehicles", nargs="*", metavar="NAME", help="only these vehicles (default: all shipped)")
     p.add_argument("--out", default=str(ROOT / "docs" / "validation.md"), metavar="FILE")
+    p.add_argument("--results", metavar="DIR",
+                   help="where each vehicle's table goes as NAME.json (default: results/ beside --out)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")
     p.add_argument("--strict", action="store_true", help="exit 1 if any value is outside its tolerance")
     p.set_defaults(func=_do_validate)
@@ -127,6 +135,10 @@ def _do_validate(args) -> int:
     notes = ROOT / "docs" / "validation_notes.md"
     if notes.is_file() and not args.vehicles:
         out += [notes.read_text()]
+    out += design_targets.markdown_section({n: r["table"] for n, r in results.items()})
+    saved = Path(args.results) if args.results else Path(args.out).parent / "results"
+    for name, res in results.items():
+        save_table(saved, name, res["table"])
     Path(args.out).write_text("\n".join(out))
-    print(f"wrote {args.out}: {len(names)} vehicle(s), {failures} value(s) outside tolerance")
+    print(f"wrote {args.out}: {len(names)} vehicle(s), {failures} value(s) outside tolerance; tables in {saved}/")
     return 1 if (args.strict and failures) else 0
