@@ -76,7 +76,8 @@ def read_table(directory: str | Path, name: str) -> dict[str, Any]:
     try:
         table = json.loads(path.read_text())
     except OSError as exc:
-        raise HilError(f"--from {directory}: no saved table for {name} ({path}: {exc.strerror})") from None
+        raise HilError(f"--from {directory}: no saved table for {name} ({path}: {exc.strerror}; "
+                       "`hil validate` saves every vehicle's table)") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise HilError(f"{path}: not a JSON table: {exc}") from None
     if not isinstance(table, dict):
