@@ -17,9 +17,9 @@ brake and accelerator pressed together → no torque request (Degraded,
 from __future__ import annotations
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
-from ecus.hvsc.monitor import DEGRADED, DIAG_BRAKE_OVERRIDE, READY, SAFE_STATE, InputMonitor, MonitorParams
+from ecus.hvsc.monitor import (DEGRADED, DIAG_BRAKE_OVERRIDE, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE,
+                               InputMonitor, MonitorParams)
 
-PEDAL_RANGE_PCT = (0.0, 100.0)
 #: requests kept for the torque plausibility check (the ECM answers two steps later; margin for real time)
 REQUEST_HISTORY = 4
 
@@ -37,9 +37,7 @@ class ConventionalHvsc:
     def __init__(self, brakes: BrakeParams, mass_kg: float, monitor: MonitorParams | None = None) -> None:
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
         self.mp = monitor or MonitorParams()
-        self.monitor = InputMonitor(self.mp, self.rx, {("DRIVER_Pedals", "AccelPedalPos"): PEDAL_RANGE_PCT,
-                                                       ("DRIVER_Pedals", "BrakePedalPos"): PEDAL_RANGE_PCT}) \
-            if self.mp.enabled else None
+        self.monitor = InputMonitor(self.mp, self.rx, PEDAL_RANGES) if self.mp.enabled else None
         self._requests = [0.0] * REQUEST_HISTORY
         self._override = False
         self._out = {"HVSC_EngineCmd": {"EngineOnReq": 1, "EngineSpeedReq": 0}, "HVSC_BrakeCmd": {},

@@ -15,6 +15,11 @@ calibration, ``ecus.plant.motor``) at the speed the MCU reports. When the
 battery allows no propulsion (discharge limit at or below the accessory
 load: the bottom of the SOC window) the HVSC reports ``HvscState`` Degraded
 with ``DiagCode`` ``DIAG_NO_PROPULSION_POWER``.
+
+Input monitoring (``ecus.hvsc.monitor``, when a ``MonitorParams`` with
+``enabled`` is given): timeouts and E2E errors of every input and the pedals'
+0-100 % range. In SafeState the HVSC requests no motor torque, propelling or
+regenerating: the friction brakes take the whole brake demand.
 """
 
 from __future__ import annotations
@@ -23,12 +28,12 @@ from dataclasses import dataclass
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.hvsc.genset_strategy import STRATEGIES, GensetControlParams
-from ecus.hvsc.wheel_torque import READY
+from ecus.hvsc.monitor import (DEGRADED, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE, InputMonitor,
+                               MonitorParams)
 from ecus.params import check_range
 from ecus.plant.motor import MotorParams, torque_limits_for_dc_nm
 from ecus.units import RPM_PER_RAD_PER_S
 
-DEGRADED = 2
 DIAG_NO_PROPULSION_POWER = 0x0101
 
 
@@ -77,8 +82,10 @@ class ElectricHvsc:
           "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: MotorParams,
-                 ratio: float, wheel_radius_m: float, accessory_w: float) -> None:
+                 ratio: float, wheel_radius_m: float, accessory_w: float,
+                 monitor: MonitorParams | None = None) -> None:
         self.p = params
+        self.monitor = InputMonitor(monitor, self.rx, PEDAL_RANGES) if monitor and monitor.enabled else None
         self.motor = motor
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
         self.n_per_nm = ratio / wheel_radius_m  # wheel force per motor torque
@@ -86,6 +93,10 @@ class ElectricHvsc:
         self.torque_limits_nm = (0.0, 0.0)
         self._out = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
                      "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
+
+    def attach_rx_status(self, status) -> None:
+        if self.monitor is not None:
+            self.monitor.attach(status)
 
     def dc_window_w(self, rx) -> tuple[float, float]:
         """``(draw, return)``: DC power the motor may draw from, or return to, the bus now: the BMS's
@@ -103,19 +114,23 @@ class ElectricHvsc:
 
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]
-        propel, regen = self.torque_limits_nm = self.limits_nm(rx)
-        app, bpp = pedals["AccelPedalPos"], pedals["BrakePedalPos"]
+        state = READY if self.monitor is None else self.monitor.check(t_s, rx)
+        propel, regen = self.torque_limits_nm = self.limits_nm(rx) if state != SAFE_STATE else (0.0, 0.0)
+        lo, hi = PEDAL_RANGE_PCT
+        app, bpp = (min(max(x, lo), hi) for x in (pedals["AccelPedalPos"], pedals["BrakePedalPos"]))
         demand_n = bpp / 100.0 * self.brake_max_n
         regen_nm = min(regen, regen_share(self.p, rx["VDS_Status"]["VehicleSpeed"]) * demand_n / self.n_per_nm)
-        torque = app / 100.0 * propel - regen_nm
-        self._out["HVSC_MotorCmd"]["MotorTorqueReq"] = torque
-        set_brake_command(self._out["HVSC_BrakeCmd"], bpp, self.brake_max_n)
+        self._out["HVSC_MotorCmd"]["MotorTorqueReq"] = app / 100.0 * propel - regen_nm
         brake = self._out["HVSC_BrakeCmd"]
+        set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = max(0.0, demand_n - regen_nm * self.n_per_nm)
-        no_power = self.dc_window_w(rx)[0] <= 0.0
         status = self._out["HVSC_Status"]
-        status["HvscState"] = DEGRADED if no_power else READY
-        status["DiagCode"] = DIAG_NO_PROPULSION_POWER if no_power else 0
+        if state != READY:
+            status["HvscState"], status["DiagCode"] = state, self.monitor.diag_code
+        elif self.dc_window_w(rx)[0] <= 0.0:
+            status["HvscState"], status["DiagCode"] = DEGRADED, DIAG_NO_PROPULSION_POWER
+        else:
+            status["HvscState"], status["DiagCode"] = READY, 0
         return self._out
 
     def snapshot(self) -> dict[str, float]:

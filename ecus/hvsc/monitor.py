@@ -43,6 +43,9 @@ TIMEOUT, E2E, RANGE, PLAUSIBILITY, LOST_FRAMES, BRAKE_OVERRIDE = 0x10, 0x20, 0x3
 CLASS_NAMES = {TIMEOUT: "timeout", E2E: "e2e", RANGE: "range", PLAUSIBILITY: "plausibility",
                LOST_FRAMES: "lost_frames", BRAKE_OVERRIDE: "brake_override"}
 DIAG_BRAKE_OVERRIDE = BRAKE_OVERRIDE << 8
+#: the range the HVSC accepts for either pedal
+PEDAL_RANGE_PCT = (0.0, 100.0)
+PEDAL_RANGES = {("DRIVER_Pedals", "AccelPedalPos"): PEDAL_RANGE_PCT, ("DRIVER_Pedals", "BrakePedalPos"): PEDAL_RANGE_PCT}
 
 
 @dataclass(frozen=True)

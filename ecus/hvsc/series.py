@@ -17,6 +17,7 @@ on the torque all sources together could give (battery discharge limit plus
 the genset's top power), plus the DC/DC accessory load. Whatever the
 strategy asks, the genset never makes more than the bus can take: the
 motor's present command, the accessory load and the battery's charge limit.
+In SafeState (``ElectricHvsc``'s input monitoring) it is asked for no power.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams
 from ecus.hvsc.genset_strategy import (Shortfall, Switch, load_following_power_w, load_following_wants_on,
                                        thermostatic_power_w, thermostatic_wants_on)
+from ecus.hvsc.monitor import SAFE_STATE, MonitorParams
 from ecus.plant import motor as mot
 from ecus.plant.engine import EngineParams
 from ecus.plant.genset import MODE_OFF, MODE_TORQUE, operating_line
@@ -41,8 +43,8 @@ class SeriesHvsc(ElectricHvsc):
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: mot.MotorParams,
                  ratio: float, wheel_radius_m: float, accessory_w: float, engine: EngineParams,
-                 generator: mot.MotorParams, battery_wh: float) -> None:
-        super().__init__(params, brakes, mass_kg, motor, ratio, wheel_radius_m, accessory_w)
+                 generator: mot.MotorParams, battery_wh: float, monitor: MonitorParams | None = None) -> None:
+        super().__init__(params, brakes, mass_kg, motor, ratio, wheel_radius_m, accessory_w, monitor)
         if params.strategy is None or params.genset is None:
             raise ValueError("hvsc.strategy: a series hybrid needs a genset strategy")
         self.thermostatic = params.strategy == "thermostatic"
@@ -98,6 +100,8 @@ class SeriesHvsc(ElectricHvsc):
         if self._ticks % ENERGY_EVERY == 0:
             self.power_cmd_w = self.genset_power_w(t_s, rx, out["HVSC_MotorCmd"]["MotorTorqueReq"])
         self._ticks += 1
+        if out["HVSC_Status"]["HvscState"] == SAFE_STATE:   # an input is lost: no genset power (it idles)
+            self.power_cmd_w = 0.0
         power = self.power_cmd_w
         on = self.switch.on
         speed, torque = self.line.point(power) if power > 0.0 else (self.line.speed_rad_per_s[0], 0.0)

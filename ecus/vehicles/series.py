@@ -47,7 +47,7 @@ class SeriesVehicle(BatteryHybrid):
         battery = dataclasses.replace(p.battery, initial_soc=self.soc_start_for(cycle))
         return [CycleFollower(p.driver, cycle),
                 SeriesHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.engine,
-                           p.generator, bat.energy_wh(p.battery)),
+                           p.generator, bat.energy_wh(p.battery), p.monitor),
                 mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
                 GcuEcu(p.engine, p.generator),
                 bat.BmsEcu(battery, p.accessory_w, loads=(("MCU_Status", "MotorDcPower"), ("GCU_Power", "GenDcPower"))),
