@@ -97,7 +97,11 @@ def _tables(args, names: list[str]) -> dict[str, dict[str, Any]]:
         return {n: compute_table(n, overrides, not args.no_bus, dbc, progress_factory()) for n in names}
     with ProcessPoolExecutor(max_workers=min(args.jobs, len(names))) as pool:
         jobs = [pool.submit(compute_table, n, overrides, not args.no_bus, dbc) for n in names]
-        return {n: job.result() for n, job in zip(names, jobs)}
+        try:
+            return {n: job.result() for n, job in zip(names, jobs)}
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)  # one failed: do not start the rest
+            raise
 
 
 def _do_targets(args) -> int:
@@ -105,7 +109,7 @@ def _do_targets(args) -> int:
         raise HilError("expected vehicle NAME(s) or --all, one of the two")
     names = vehicle_names() if args.all else list(dict.fromkeys(args.names))
     for name in names:
-        load_vehicle(name)  # bad names fail here, before any work
+        load_vehicle(name, parse_overrides(args.overrides))  # bad names and --set fail here, before any work
     design = design_targets.load()
     verdicts = {n: design_targets.verdict(t, design) for n, t in _tables(args, names).items()}
     skipped = [n for n, v in verdicts.items() if v.kind is None] if args.all else []

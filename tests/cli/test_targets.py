@@ -89,15 +89,18 @@ def test_bad_saved_table(hil, saved, content, fragments):
     ([], ["expected vehicle NAME(s) or --all"]),
     (["bev", "--all"], ["expected vehicle NAME(s) or --all"]),
     (["bev", "--from", ".", "--no-bus"], ["--from reads saved tables"]),
-], ids=["unknown-vehicle", "nothing", "both", "from-and-run-options"])
+    (["--all", "--set", "nosuch.key=1"], ["--set nosuch.key", "unknown key 'nosuch'"]),
+], ids=["unknown-vehicle", "nothing", "both", "from-and-run-options", "bad-set"])
 def test_bad_arguments(hil, args, fragments):
     expect_error(hil("targets", *args), *fragments)
 
 
-def test_real_run_of_a_cheap_vehicle(hil):
-    done = hil("targets", "conv-100kw-pl", "--no-bus", "--json")
+def test_real_runs_of_cheap_vehicles_in_parallel(hil):
+    done = hil("targets", "conv-100kw-pl", "glider", "--no-bus", "--json", "--jobs", "2")
     assert done.code == 0, done.err
-    car = json.loads(done.out)["conv-100kw-pl"]
+    out = json.loads(done.out)
+    assert {c["status"] for c in out["glider"].values()} == {"n/a"}
+    car = out["conv-100kw-pl"]
     assert car["energy"]["met"] is False and car["energy"]["value"] == pytest.approx(491, rel=0.05)
     assert car["zero_to_60"]["met"] is True and car["top_speed"]["met"] is True
 
