@@ -11,7 +11,7 @@ targets``, ``hil validate`` and ``hil report`` alike.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
