@@ -11,15 +11,21 @@ CONVENTIONAL = ("conv-100kw-pl", "conv-100kw", "conv-84kw", "conv-116kw", "conv-
 CYCLES = ("udds", "hwfet", "us06")
 
 
+#: the one car whose table runs over CAN here (about 20 s); the others take the direct path, which
+#: tests/hil/runtime/test_direct.py holds to the bus path for every vehicle (and `hil validate` runs
+#: them all over CAN)
+OVER_CAN = "conv-100kw"
+
+
 @pytest.fixture(scope="session")
 def tables():
-    """Each vehicle's `hil table`, computed once (lockstep over CAN, about 20 s a vehicle)."""
+    """Each vehicle's `hil table` and forward runs, computed once."""
     cache = {}
 
     def table(name):
         if name not in cache:
             vehicle = load_vehicle(name)
-            bench = Bench(vehicle)
+            bench = Bench(vehicle, bus=name == OVER_CAN)
             cache[name] = (vehicle.table(bench), {c: bench.run(c) for c in CYCLES})
         return cache[name]
     return table
@@ -27,6 +33,7 @@ def tables():
 
 @pytest.mark.parametrize("name", ("conv-100kw-pl", "conv-100kw", "diesel-95kw"))
 def test_reference_cars_follow_every_cycle(tables, name):
+    assert tables(name)[1]["udds"].mode == ("lockstep" if name == OVER_CAN else "direct")
     assert {c: r.trace_misses for c, r in tables(name)[1].items()} == {c: 0 for c in CYCLES}
 
 
