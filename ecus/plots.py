@@ -122,25 +122,56 @@ def efficiency_map(p: eng.EngineParams, n_speed: int = 120, n_torque: int = 100
     return speed_rpm, torque_nm, np.ma.masked_invalid(eff)
 
 
-def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray], node: str = "ECM") -> None:
-    """Engine operating points (decimated, from ``node``'s history) over efficiency contours and the WOT line."""
-    fig = ax.get_figure()
-    speed_rpm, torque_nm, eff = efficiency_map(p)
-    pct = 100.0 * eff
+def efficiency_contours(ax: Axes, speed_rpm: np.ndarray, torque_nm: np.ndarray, pct: np.ma.MaskedArray,
+                        bottom_pct: float, line_levels: tuple[float, ...], label: str) -> None:
+    """Filled efficiency contours (2.5-point steps from ``bottom_pct`` to the peak), labelled white
+    lines at ``line_levels`` below the peak and a colour bar: the map under an operating-point plot."""
     peak = float(pct.max())
     top = 2.5 * math.ceil(round(peak, 6) / 2.5)
-    filled = ax.contourf(speed_rpm, torque_nm, pct, levels=np.arange(0.0, top + 1.0, 2.5), cmap="viridis")
-    lines = ax.contour(speed_rpm, torque_nm, pct, levels=[lv for lv in (10, 20, 25, 30, 32, 34) if lv < peak],
+    filled = ax.contourf(speed_rpm, torque_nm, pct, levels=np.arange(bottom_pct, top + 0.1, 2.5), cmap="viridis",
+                         extend="min" if bottom_pct > 0.0 else "neither")
+    lines = ax.contour(speed_rpm, torque_nm, pct, levels=[lv for lv in line_levels if lv < peak],
                        colors="white", linewidths=0.7)
     ax.clabel(lines, fmt="%g %%", fontsize=8)
-    fig.colorbar(filled, ax=ax, label="brake efficiency (%)")
+    ax.get_figure().colorbar(filled, ax=ax, label=label)
+
+
+GROUP_COLOURS = ("tab:blue", "tab:orange", "tab:red", "magenta", "cyan", "tab:gray")
+
+
+def operating_points(ax: Axes, speed_rpm: np.ndarray, torque_nm: np.ndarray, groups: np.ndarray | None = None,
+                     group_names: Mapping[int, str] | None = None) -> None:
+    """Operating points (decimated), one colour, or one colour per value of ``groups`` (e.g. HVSC mode
+    1-5: the same colour for the same value in every figure)."""
+    rpm, torque = decimate(speed_rpm), decimate(torque_nm)
+    if groups is None:
+        ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
+                   label=f"operating points ({len(rpm)} samples)")
+        return
+    g = decimate(groups)
+    for k in np.unique(g):
+        sel = g == k
+        name = (group_names or {}).get(int(k), str(int(k)))
+        ax.scatter(rpm[sel], torque[sel], s=7, color=GROUP_COLOURS[(int(k) - 1) % len(GROUP_COLOURS)], alpha=0.6,
+                   edgecolors="none",
+                   label=f"{name} ({int(np.count_nonzero(sel))} samples)")
+
+
+def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray], node: str = "ECM",
+                  groups: np.ndarray | None = None, group_names: Mapping[int, str] | None = None,
+                  line: tuple[np.ndarray, np.ndarray, str] | None = None) -> None:
+    """Engine operating points (from ``node``'s history, while it turns) over efficiency contours and the
+    WOT line; optionally coloured by ``groups`` and with a ``(speed_rpm, torque_nm, label)`` line."""
+    speed_rpm, torque_nm, eff = efficiency_map(p)
+    efficiency_contours(ax, speed_rpm, torque_nm, 100.0 * eff, 0.0, (10, 20, 25, 30, 32, 34, 36, 38),
+                        "brake efficiency (%)")
     wot = [eng.wot_torque_nm(p, s / RPM_PER_RAD_PER_S) for s in speed_rpm]
     ax.plot(speed_rpm, wot, color="black", lw=2.0, label="WOT torque")
+    if line is not None:
+        ax.plot(line[0], line[1], color="black", lw=1.4, ls="--", label=line[2])
     running = history[f"{node}.speed_rad_per_s"] > 0.0
-    rpm = decimate(history[f"{node}.speed_rad_per_s"][running] * RPM_PER_RAD_PER_S)
-    torque = decimate(history[f"{node}.torque_nm"][running])
-    ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
-               label=f"operating points ({len(rpm)} samples)")
+    operating_points(ax, history[f"{node}.speed_rad_per_s"][running] * RPM_PER_RAD_PER_S,
+                     history[f"{node}.torque_nm"][running], None if groups is None else groups[running], group_names)
     ax.set(xlabel="engine speed (rpm)", ylabel="engine torque to driveline (N·m, accessory excluded)",
            xlim=(0.0, p.redline_rpm * 1.03), ylim=(0.0, max(wot) * 1.22),
            title=f"engine operating points, {p.model.replace('_', '-')} fuel model, calibration {p.calibration}")
@@ -182,25 +213,14 @@ def motor_efficiency_map(p: mot.MotorParams, n_speed: int = 120, n_torque: int =
 
 def motor_operating_map(ax: Axes, p: mot.MotorParams, history: Mapping[str, np.ndarray]) -> None:
     """Motor operating points (decimated) over efficiency contours and the torque envelope."""
-    fig = ax.get_figure()
     speed_rpm, torque_nm, eff = motor_efficiency_map(p)
-    pct = 100.0 * eff
-    peak = float(pct.max())
-    levels = [lv for lv in (50, 60, 70, 75, 80, 85, 88, 90, 92, 94, 96) if lv < peak]
-    top = 2.5 * math.ceil(round(peak, 6) / 2.5)
-    filled = ax.contourf(speed_rpm, torque_nm, pct, levels=np.arange(40.0, top + 0.1, 2.5), cmap="viridis",
-                         extend="min")
-    lines = ax.contour(speed_rpm, torque_nm, pct, levels=levels, colors="white", linewidths=0.7)
-    ax.clabel(lines, fmt="%g %%", fontsize=8)
-    fig.colorbar(filled, ax=ax, label="machine + inverter efficiency (%)")
+    efficiency_contours(ax, speed_rpm, torque_nm, 100.0 * eff, 40.0, (50, 60, 70, 75, 80, 85, 88, 90, 92, 94, 96),
+                        "machine + inverter efficiency (%)")
     envelope = mot.torque_max_curve_nm(p, speed_rpm / RPM_PER_RAD_PER_S)
     ax.plot(speed_rpm, envelope, color="black", lw=2.0, label="torque limit")
     ax.plot(speed_rpm, -envelope, color="black", lw=2.0)
     ax.axhline(0.0, color="0.3", lw=0.6)
-    rpm = decimate(history["MCU.speed_rad_per_s"] * RPM_PER_RAD_PER_S)
-    torque = decimate(history["MCU.torque_nm"])
-    ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
-               label=f"operating points ({len(rpm)} samples)")
+    operating_points(ax, history["MCU.speed_rad_per_s"] * RPM_PER_RAD_PER_S, history["MCU.torque_nm"])
     ax.set(xlabel="motor speed (rpm)", ylabel="motor torque (N·m, − = regenerating)",
            xlim=(0.0, speed_rpm[-1] * 1.02), ylim=(-p.torque_max_nm * 1.15, p.torque_max_nm * 1.15),
            title=f"motor operating points: {p.torque_max_nm:g} N·m, {p.power_max_kw:g} kW, loss map scaled "
@@ -245,6 +265,8 @@ def plot_electric(params: VehicleParams, result: RunLike, out: str | os.PathLike
 
 
 def _strategy_levels(params: VehicleParams) -> tuple[tuple[float, str], ...]:
+    if params.parallel is not None:
+        return ((params.parallel.soc_low, "SOC low"), (params.parallel.soc_high, "SOC high"))
     c = params.hvsc.genset
     return ((c.soc_on, "genset on"), (c.soc_off, "genset off")) if params.hvsc.strategy == "thermostatic" \
         else ((c.soc_on, "SOC_min"),)
@@ -296,4 +318,36 @@ def plot_j1711(params: VehicleParams, cycle: str, runs, out: str | os.PathLike[s
         ax_s.axvline(o, color="0.75", lw=0.6)
     fig.suptitle(f"{params.name} on repeated {cycle}: CD range {runs.cd_range_km:.1f} km "
                  f"({runs.battery_dc_wh / runs.cd_range_km:.0f} Wh/km DC), then charge sustaining")
+    _save(fig, out)
+
+
+MODE_NAMES = {1: "mode 1 electric", 2: "mode 2 min-BSFC + charge", 3: "mode 3 engine first",
+              4: "mode 4 motor first", 5: "mode 5 braking > 5 s"}
+
+
+def plot_parallel(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace, SOC with the HVSC mode, and the engine's operating points on its efficiency map with
+    the minimum-BSFC line, coloured by mode, as a PNG."""
+    from ecus.hvsc.parallel_modes import min_bsfc_line
+
+    plt = _pyplot()
+    h = result.history
+    fig = plt.figure(figsize=(10, 12))
+    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.8, 1.8))
+    ax_v = fig.add_subplot(grid[0])
+    ax_s = fig.add_subplot(grid[1], sharex=ax_v)
+    speed_trace(ax_v, h)
+    _hide_time_labels(ax_v)
+    soc_panel(ax_s, params, h["t_s"], h["BMS.soc"], _strategy_levels(params))
+    ax_m = ax_s.twinx()
+    ax_m.step(h["t_s"], h["HVSC.mode"], where="post", color="tab:purple", lw=0.6, alpha=0.7)
+    ax_m.set(ylabel="HVSC mode", yticks=range(1, 6), ylim=(0.5, 5.5))
+    line = min_bsfc_line(params.engine)
+    operating_map(fig.add_subplot(grid[2]), params.engine, h, groups=h["HVSC.mode"], group_names=MODE_NAMES,
+                  line=(line.speed_rad_per_s * RPM_PER_RAD_PER_S, line.torque_nm, "minimum-BSFC line"))
+    m = result.metrics
+    extra = "".join(fmt.format(m[key]) for key, fmt in
+                    (("fuel_wh_per_km", ", {:.0f} Wh/km fuel"), ("charge_balance_pct", ", net battery {:+.1f} % of fuel"),
+                     ("avg_engine_eff_pct", ", engine {:.1f} %")) if m.get(key) is not None)
+    fig.suptitle(f"{_title(result)}{extra}")
     _save(fig, out)

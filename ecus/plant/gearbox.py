@@ -92,6 +92,27 @@ def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_rad
     return gear
 
 
+class ShiftLogic:
+    """The TCM's gear choice: the cycle's schedule, or the acceleration schedule under kick-down
+    (with its hysteresis), shifted up early before redline. Kept apart so that a controller can run
+    the same logic on the same inputs (the parallel HVSC's copy of the TCM's schedule)."""
+
+    def __init__(self, params: GearboxParams, wheel_radius_m: float, redline_rad_per_s: float,
+                 cycle_name: str) -> None:
+        self.p = params
+        self.r = wheel_radius_m
+        self.redline = redline_rad_per_s
+        self.schedule = schedule_for(cycle_name)
+        self.kickdown = False
+
+    def update(self, speed_m_per_s: float, accel_pedal_pct: float) -> int:
+        threshold = self.p.kickdown_pedal_pct
+        self.kickdown = accel_pedal_pct >= threshold or (self.kickdown and accel_pedal_pct
+                                                          > threshold - KICKDOWN_HYSTERESIS_PCT)
+        schedule = "acceleration" if self.kickdown else self.schedule
+        return select_gear(self.p, schedule, speed_m_per_s, self.r, self.redline)
+
+
 @dataclass
 class GearboxState:
     gear: int = 1
@@ -116,18 +137,15 @@ class GearboxEcu:
         self.r = wheel_radius_m
         self.idle = idle_rad_per_s
         self.redline = redline_rad_per_s
-        self.schedule = schedule_for(cycle_name)
+        self.shifts = ShiftLogic(params, wheel_radius_m, redline_rad_per_s, cycle_name)
         self.state = GearboxState()
         self._out = {"TCM_Status": {"ShiftInProgress": 0}}
 
     def step(self, t_s: float, rx) -> dict:
         s, dt = self.state, self.period_s
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
-        app = rx["DRIVER_Pedals"]["AccelPedalPos"]
-        threshold = self.p.kickdown_pedal_pct
-        s.kickdown = app >= threshold or (s.kickdown and app > threshold - KICKDOWN_HYSTERESIS_PCT)
-        schedule = "acceleration" if s.kickdown else self.schedule
-        gear = s.gear = select_gear(self.p, schedule, v, self.r, self.redline)
+        gear = s.gear = self.shifts.update(v, rx["DRIVER_Pedals"]["AccelPedalPos"])
+        s.kickdown = self.shifts.kickdown
         ratio = overall_ratio(self.p, gear)
         wheel = v / self.r
         engine = rx["ECM_Status"]

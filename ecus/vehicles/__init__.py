@@ -19,7 +19,8 @@ DIRECTORY = Path(__file__).resolve().parent
 COMPOSERS = {"glider": "ecus.vehicles.glider:GliderVehicle",
              "conventional": "ecus.vehicles.conventional:ConventionalVehicle",
              "electric": "ecus.vehicles.bev:ElectricVehicle",
-             "series": "ecus.vehicles.series:SeriesVehicle"}
+             "series": "ecus.vehicles.series:SeriesVehicle",
+             "parallel": "ecus.vehicles.parallel:ParallelVehicle"}
 
 
 def _composer(architecture: str):

@@ -8,6 +8,7 @@ from ecus.driver.follower import DriverParams
 from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvscParams
 from ecus.hvsc.monitor import MonitorParams
+from ecus.hvsc.parallel_modes import ParallelControlParams
 from ecus.params import check_range
 from ecus.plant.battery import BatteryParams
 from ecus.plant.engine import EngineParams
@@ -21,7 +22,8 @@ from ecus.plant.reducer import ReducerParams
 #: architecture → the sections it needs besides ``glider``
 ARCHITECTURES = {"glider": ("ideal_drive",), "conventional": ("engine", "gearbox"),
                  "electric": ("motor", "battery", "reducer", "hvsc"),
-                 "series": ("engine", "generator", "motor", "battery", "reducer", "hvsc")}
+                 "series": ("engine", "generator", "motor", "battery", "reducer", "hvsc"),
+                 "parallel": ("engine", "gearbox", "motor", "battery", "hvsc", "parallel")}
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,7 @@ class VehicleParams:
     battery: BatteryParams | None = None
     reducer: ReducerParams | None = None
     hvsc: ElectricHvscParams | None = None
+    parallel: ParallelControlParams | None = None  # a parallel hybrid's coupling and mode rules
     charger_eff: float = CHARGER_EFF     # grid AC → battery DC (plug-in vehicles)
     plug_in: bool = False                # charge-depleting runs and the utility factor (MODELS.md §9)
 
@@ -57,4 +60,6 @@ class VehicleParams:
         if self.hvsc is not None and (self.hvsc.strategy is None) == (self.architecture == "series"):
             raise ValueError(f"hvsc.strategy: {'needed' if self.architecture == 'series' else 'not used'} "
                              f"by architecture {self.architecture!r}")
+        if self.architecture == "parallel" and self.parallel.coupling == "rear_axle" and self.reducer is None:
+            raise ValueError("reducer: missing section, needed by a rear-axle (through-the-road) machine")
         check_range("charger_eff", self.charger_eff, lo=0.0, hi=1.0, lo_open=True)

@@ -1,0 +1,177 @@
+"""A parallel hybrid: DRIVER + HVSC (five modes) + ECM (engine) + MCU (machine) + BMS (battery, DC/DC)
++ TCM (six-speed, and the rear single speed of a through-the-road car) + VDS.
+
+Two layouts (``parallel.coupling``): through the road (PTTR, engine + six-speed on the front axle,
+machine + 7.05:1 on the rear) and belted (BAS, the machine on the crankshaft, ``ecus.plant.two_axle``).
+The engine has no mechanical accessory load: the 600 W are a DC/DC load on the battery.
+
+Energy balance of a run: fuel + net internal battery energy = Σ ``losses_kj`` (engine, motor,
+battery, driveline, friction brake, accessory; ``generator`` 0: there is none) + net tractive
+energy. ``E_in`` of the powertrain efficiencies is the fuel plus the internal battery energy drawn
+(net, when discharged). ``mode_share_pct``: the time share of each HVSC mode (1-5).
+
+Tables (``ecus.vehicles.hybrid``): CS results charge balanced; a plug-in adds CD runs from the top of
+the SOC window to the CS floor (``parallel.soc_low``); the engine may help during CD (high demand,
+mode 4), its fuel counted in the CD figures, so the CD range ends at the floor only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+import numpy as np
+
+from ecus.driver.follower import CycleFollower
+from ecus.hvsc.parallel import FLOOR_MARGIN, ParallelHvsc, launch_speed_rad_per_s
+from ecus.hvsc.parallel_modes import BRAKING, ELECTRIC
+from ecus.plant import battery as bat
+from ecus.plant import engine as eng
+from ecus.plant import motor as mot
+from ecus.plant.driveline import output_torque_nm
+from ecus.plant.fuels import mpgge, tank_range_km, wtw_ghg_g_per_km
+from ecus.plant.gearbox import overall_ratio
+from ecus.plant.glider import GliderEcu
+from ecus.plant.reducer import wheel_torque_nm
+from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
+from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.vehicles.hybrid import BatteryHybrid
+from ecus.vehicles.metrics import electric_side, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+
+ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH
+ACCEL_DURATION_S = 30.0
+GRADE_HOLD_S = 20.0 * 60.0
+MODES = range(ELECTRIC, BRAKING + 1)
+
+
+def mode_shares_pct(modes: np.ndarray) -> dict[str, float]:
+    """Time share (%) of each mode 1-5 over the run's samples."""
+    n = max(len(modes), 1)
+    return {str(k): 100.0 * float(np.count_nonzero(modes == k)) / n for k in MODES}
+
+
+class ParallelVehicle(BatteryHybrid):
+    CD_ON_COLUMN = None           # blended CD: the engine may help, the SOC alone ends the CD range
+    CD_FUEL_COLUMN = "ECM.fuel_j"
+
+    @property
+    def belted(self) -> bool:
+        return self.params.parallel.coupling == "engine_belt"
+
+    def build_ecus(self, cycle) -> list:
+        p, c = self.params, self.params.parallel
+        e, r = p.engine, p.glider.wheel_radius_m
+        battery = dataclasses.replace(p.battery, initial_soc=self.soc_start_for(cycle))
+        if self.belted:
+            mcu = BeltMcuEcu(p.motor, c.belt_ratio)
+            tcm = BeltedGearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name, c.belt_ratio)
+        else:
+            mcu = mot.McuEcu(p.motor, p.reducer.ratio, r, acting_lag_ticks=2)  # MCU → TCM → VDS
+            # the launch device slips with the engine at the speed where WOT makes its floor (at least idle)
+            launch = launch_speed_rad_per_s(e, 1000.0 * c.engine_min_power_kw * FLOOR_MARGIN, False)
+            tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
+        return [CycleFollower(p.driver, cycle),
+                ParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
+                             None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name),
+                eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+
+    def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
+        misses, max_error = trace_misses(history)
+        m = wheel_metrics(history)
+        km = m["distance_km"]
+        fuel_j, shaft_j = final(history, "ECM.fuel_j"), final(history, "ECM.shaft_j")
+        internal_j = final(history, "BMS.internal_j")
+        side, electric_losses = electric_side(history, km)
+        losses_kj = {"engine": (fuel_j - shaft_j) / 1000.0, "generator": 0.0, **electric_losses}
+        net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
+        fuel_wh_per_km = fuel_j / J_PER_WH / km
+        net_battery = side["net_battery_wh_per_km"]
+        e_in = fuel_wh_per_km + max(net_battery, 0.0)
+        on = history["HVSC.engine_on"] > 0.0
+        m.update({
+            "fuel_wh_per_km": fuel_wh_per_km,
+            "mpgge": mpgge(fuel_wh_per_km) if fuel_j > 0.0 else None,
+            "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, self.fuel),
+            "range_km": tank_range_km(fuel_wh_per_km) if fuel_j > 0.0 else None,
+            **side,
+            "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / e_in if e_in > 0.0 else None,
+            "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / e_in if e_in > 0.0 else None,
+            "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j if fuel_j > 0.0 else None,
+            "engine_on_pct": 100.0 * float(np.mean(on)),
+            "engine_starts": int(np.count_nonzero(np.diff(on.astype(int)) > 0)),
+            "mode_share_pct": mode_shares_pct(history["HVSC.mode"]),
+            "charge_balance_pct": 100.0 * net_battery / fuel_wh_per_km if fuel_j > 0.0 else None,
+            "max_speed_error_mph": max_error,
+            "losses_kj": losses_kj,
+            "energy_balance_error_pct": 100.0 * (fuel_j + internal_j - 1000.0 * sum(losses_kj.values()) - net_j)
+                                        / (fuel_j + abs(internal_j)),
+        })
+        return m, misses
+
+    def plot(self, result, out_path) -> None:
+        from ecus.plots import plot_parallel
+        plot_parallel(self.params, result, out_path)
+
+    def validation_variants(self) -> dict[str, dict]:
+        """The uncalibrated engine beside a calibrated one (E85 and B20 have no calibration)."""
+        if self.params.engine.calibration == "none":
+            return {}
+        return {"as published": {"engine.calibration": "none"}}
+
+    # --- procedures (ecus.vehicles.hybrid) ---------------------------------------------------
+
+    def cs_soc_guess(self) -> float:
+        c = self.params.parallel
+        return 0.5 * (c.soc_low + c.soc_high)
+
+    def cd_floor(self) -> float:
+        return self.params.parallel.soc_low
+
+    # --- performance --------------------------------------------------------------------------
+
+    def _engine_force_n(self, speed_m_per_s: float) -> float:
+        """Largest steady wheel force of the engine at WOT over the gears that keep it under redline."""
+        p, e = self.params, self.params.engine
+        r = p.glider.wheel_radius_m
+        best = 0.0
+        for gear in range(1, len(p.gearbox.ratios) + 1):
+            ratio = overall_ratio(p.gearbox, gear)
+            omega = max(speed_m_per_s / r * ratio, e.idle_rad_per_s)
+            if omega <= e.redline_rad_per_s:
+                best = max(best, output_torque_nm(p.gearbox.driveline, eng.wot_torque_nm(e, omega), omega) * ratio / r)
+        return best
+
+    def _machine_force_n(self, speed_m_per_s: float, dc_budget_w: float) -> float:
+        """Wheel force of a rear-axle machine within a DC budget (the BAS machine is not counted: it
+        shares the engine's path, whose WOT already binds at top speed and on the grade)."""
+        p = self.params
+        if self.belted:
+            return 0.0
+        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
+        omega = speed_m_per_s / r * ratio
+        torque = mot.torque_limits_for_dc_nm(p.motor, omega, dc_budget_w, 0.0)[0]
+        return wheel_torque_nm(torque, p.reducer.loss_torque_fraction * p.motor.torque_max_nm, ratio) / r
+
+    def wheel_force_available_n(self, speed_m_per_s: float) -> float:
+        """Peak: engine WOT plus the machine on the battery's discharge limit (less the accessory load)."""
+        p = self.params
+        discharge_w, _ = bat.power_limits_w(p.battery, self.soc_initial)
+        return self._engine_force_n(speed_m_per_s) + self._machine_force_n(speed_m_per_s,
+                                                                            discharge_w - p.accessory_w)
+
+    def wheel_force_continuous_n(self, speed_m_per_s: float) -> float:
+        """20 minutes: engine WOT plus the machine on the usable battery energy spread over the time."""
+        p = self.params
+        budget_w = bat.usable_energy_wh(p.battery) * J_PER_WH / GRADE_HOLD_S - p.accessory_w
+        return self._engine_force_n(speed_m_per_s) + self._machine_force_n(speed_m_per_s, budget_w)
+
+    def performance(self, bench) -> dict:
+        """0–60 mph from the file's starting SOC (full pedal: mode 4, or 3 at low SOC)."""
+        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
+        result = self._run_from(bench, launch, self.soc_initial)
+        g = self.params.glider
+        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
+                "top_speed_kph": KPH_PER_M_PER_S * top_speed_m_per_s(g, self.wheel_force_available_n),
+                "gradeability_pct": gradeability_pct(g, self.wheel_force_continuous_n, mph_to_m_per_s(60.0))}

@@ -1,0 +1,95 @@
+# The study's parallel-through-the-road hybrid (VEHICLES.md, Parallel): an 84 kW improved SI engine
+# (E85) and the GM 6T30 six-speed on the front axle, a 27 kW / 130 N·m machine through 7.05:1 on the
+# rear axle, a 2.8 kWh power battery; charge sustaining, HVSC modes 1-5 (MODELS.md §11).
+name: pttr-hev
+description: 1550 kg parallel through-the-road hybrid, 84 kW E85 engine + 6-speed front, 27 kW motor rear, 2.8 kWh battery, CS
+architecture: parallel
+glider:
+  mass_kg: 1550.0
+  gvwr_kg: 2000.0
+  cda_m2: 0.75
+  crr: 0.009
+  f_rot: 1.04
+  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (MODELS.md §4)
+driver:                  # MODELS.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
+  kp: 250.0
+  ki: 10.0
+  kd: 0.05
+  feedforward_pct_per_m_per_s2: 25.0
+  preview_s: 1.0
+brakes:
+  max_decel_g: 0.9
+accessory_w: 600.0       # DC/DC load on the battery, constant, at standstill too
+engine:                  # improved SI (E85), the 1.8 L base curve scaled 0.84: 84 kW, 143 N·m, 1.512 L
+  model: torque_speed
+  fuel: E85
+  peak_torque_nm: 170.0
+  peak_torque_rpm: 3800.0
+  peak_power_kw: 100.0
+  peak_power_rpm: 6000.0
+  redline_rpm: 6500.0
+  idle_rpm: 800.0
+  displacement_l: 1.8
+  idle_torque_fraction: 0.6
+  scale: 0.84
+  eta_ind: 0.440
+  fmep0_kpa: 140.0
+  peak_eff: 0.385
+  bmep_peak_eff_kpa: 960.0
+  idle_fuel_ref_g_per_s: 0.15        # near-zero output: the study's idle rate, scaled with displacement
+  idle_fuel_ref_displacement_l: 1.512
+  calibration: none      # no E85 family calibration exists (docs/calibration.md): the equations as published
+gearbox:                 # GM 6T30, front axle
+  ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
+  final_drive: 3.87
+  shift_mph:             # upshift into gears 2..6 (MODELS.md §4)
+    udds: [10.0, 20.0, 30.0, 40.0, 50.0]
+    hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
+    us06: [15.0, 30.0, 45.0, 55.0, 60.0]
+    acceleration: [25.0, 42.0, 65.0, 87.0, 89.0]
+  driveline:
+    model: torque_speed
+motor:                   # rear axle: 27 kW, 130 N·m (base speed 208 rad/s), UQM 125 loss map scaled
+  torque_max_nm: 130.0
+  power_max_kw: 27.0
+  speed_max_rad_per_s: 838.0
+  loss_k_c: 0.12
+  loss_k_i: 0.01
+  loss_k_w: 1.2e-5
+  loss_c_w: 600.0
+  loss_torque_ref_nm: 300.0
+  loss_speed_ref_rad_per_s: 838.0
+  continuous_power_kw: null
+reducer:                 # rear axle single speed
+  ratio: 7.05
+  loss_torque_fraction: 0.012
+battery:
+  battery_class: power   # 27 kg of cells / 32 kg ESS: 2.8 kWh, 32 kW (VEHICLES.md)
+  cell_mass_kg: 27.0
+  ess_mass_kg: 32.0
+  energy_kwh: 2.8
+  power_kw: 32.0
+  soc_max: 0.95          # the window of VEHICLES.md's parallel rows (95 % → 10 %)
+  soc_min: 0.10
+  initial_soc: 0.55      # `hil run`: mid-band (`hil table` iterates it until charge balanced)
+  voc_v: 350.0
+  r_int_ohm_kwh: 1.2
+hvsc:                    # regenerative braking (rear machine first, friction the rest)
+  regen_fraction: 0.85
+  regen_cutoff_kph: 3.0
+  regen_full_kph: 8.0
+parallel:
+  coupling: rear_axle
+  # High-demand wheel power threshold, per cycle. Rule (the same for every parallel car and cycle):
+  # the machine's peak shaft power, the largest demand mode 1 (electric only) can follow; above it
+  # the engine is needed (modes 3/4). Not fitted to any fuel figure. (The HVSC also calls the demand
+  # high where the machine's torque alone is short of the wheel force.)
+  demand_high_kw:
+    udds: 27.0
+    hwfet: 27.0
+    us06: 27.0
+  # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: room to charge and discharge
+  soc_low: 0.50
+  soc_high: 0.60
+  engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
+  braking_engine_off_s: 5.0    # mode 5 after 5 s of braking

@@ -1,0 +1,174 @@
+"""The parallel hybrids on the bench: trace, energy balance and losses, the modes on the bus and in the
+history, mode 5 only after 5 s of braking, the engine's 10 kW floor, the belted machine, charge
+depletion, the plot, bad input.
+
+The full tables take minutes (`hil table pttr-hev` about 2 min with --no-bus, `pttr-phev` several);
+docs/validation.md has them. Here the cars run short segments of the study's cycles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ecus.vehicles import Catalog, VehicleFileError, charge
+from ecus.vehicles.loader import load_file
+from hil.runner import Bench
+from hil.vehicles import load_vehicle
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+LOSSES = {"engine", "generator", "motor", "battery", "driveline", "friction_brake", "accessory"}
+
+
+def segment(bench: Bench, name: str, end_s: float):
+    c = bench.cycle(name)
+    keep = c.time_s <= end_s
+    return bench.make_cycle(f"{name}-{end_s:g}" if name == "udds" else name, c.time_s[keep], c.speed_m_per_s[keep])
+
+
+def run_from(car: str, cycle: str, end_s: float, soc: float, bus: bool = True, overrides: dict | None = None):
+    bench = Bench(load_vehicle(car, {**(overrides or {}), "battery.initial_soc": soc}), bus=bus)
+    return bench.run(segment(bench, cycle, end_s))
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Each once, on the bus: pttr-hev from the SOC band's floor on a UDDS stretch and the US06's first
+    hill (SOC high: modes 1 and 4); pttr-phev charged; parallel-bas mid-band."""
+    return {("pttr-hev", "udds"): run_from("pttr-hev", "udds", 333.0, 0.51),
+            ("pttr-hev", "us06"): run_from("pttr-hev", "us06", 128.0, 0.7),
+            ("pttr-phev", "udds"): run_from("pttr-phev", "udds", 333.0, 0.95),
+            ("parallel-bas", "udds"): run_from("parallel-bas", "udds", 333.0, 0.55)}
+
+
+def test_runs_follow_the_trace_and_balance_energy(runs):
+    for key, r in runs.items():
+        m = r.metrics
+        assert r.trace_misses == 0, (key, m["max_speed_error_mph"])
+        assert abs(m["energy_balance_error_pct"]) < 0.5, key
+        assert set(m["losses_kj"]) == LOSSES and m["losses_kj"]["generator"] == 0.0
+        km3 = m["distance_km"] * 3.6
+        fuel_kj, battery_kj = m["fuel_wh_per_km"] * km3, m["net_battery_wh_per_km"] * km3
+        assert fuel_kj + battery_kj == pytest.approx(sum(m["losses_kj"].values())
+                                                     + m["net_tractive_wh_per_km"] * km3, rel=0.005)
+        assert all(v >= 0.0 for v in m["losses_kj"].values()), key
+
+
+def test_the_mode_is_a_column_and_its_shares_add_up(runs):
+    seen = set()
+    for key, r in runs.items():
+        shares = r.metrics["mode_share_pct"]
+        assert set(shares) == {"1", "2", "3", "4", "5"} and sum(shares.values()) == pytest.approx(100.0)
+        modes = r.history["HVSC.mode"]
+        assert set(np.unique(modes)) <= {1.0, 2.0, 3.0, 4.0, 5.0}
+        assert shares["5"] == pytest.approx(100.0 * np.mean(modes == 5))
+        seen |= {int(k) for k, v in shares.items() if v > 0.0}
+    assert seen == {1, 2, 3, 4, 5}
+    hev = runs["pttr-hev", "udds"].metrics["mode_share_pct"]
+    assert hev["1"] > 10.0 and hev["2"] > 10.0 and hev["5"] > 10.0     # SOC crosses the band: both modes
+    phev = runs["pttr-phev", "udds"]
+    assert phev.metrics["fuel_wh_per_km"] == 0.0 and phev.metrics["mode_share_pct"]["2"] == 0.0  # charged: CD
+
+
+def test_mode_5_follows_5_s_of_braking_only(runs):
+    for key, r in runs.items():
+        h = r.history
+        five = h["HVSC.mode"] == 5
+        assert np.all(h["HVSC.braking_s"][five] > 5.0), key
+        long_braking = h["HVSC.braking_s"] > 5.0 + 1e-6
+        assert np.all(five[long_braking]), key
+        assert np.all(h["HVSC.engine_on"][five] == 0.0), key
+
+
+def test_the_engine_never_runs_below_10_kw_when_on(runs):
+    """The ECM's own record: whenever it burns fuel its shaft power is at least 10 kW (the through-the-road
+    cars; a belted car's engine follows the demand while its launch device slips)."""
+    checked = 0
+    for key, r in runs.items():
+        if key[0] == "parallel-bas":
+            continue
+        h = r.history
+        on = h["ECM.speed_rad_per_s"] > 0.0
+        checked += int(np.count_nonzero(on))
+        power = h["ECM.torque_nm"][on] * h["ECM.speed_rad_per_s"][on]
+        assert power.min(initial=np.inf) >= 10_000.0, key
+    assert checked > 5000
+
+
+def test_the_belted_machine_turns_with_the_engine(runs):
+    h = runs["parallel-bas", "udds"].history
+    belt = load_vehicle("parallel-bas").params.parallel.belt_ratio
+    assert np.allclose(h["MCU.speed_rad_per_s"][1:], belt * h["ECM.speed_rad_per_s"][:-1], rtol=1e-3, atol=0.5)
+    engine_off = h["ECM.speed_rad_per_s"] == 0.0
+    assert np.any(engine_off) and np.all(h["MCU.torque_nm"][1:][engine_off[:-1]] == 0.0)   # start/stop
+    assert h["MCU.mech_neg_j"][-1] < 0.0 and h["MCU.mech_pos_j"][-1] > 0.0                 # regen and assist
+
+
+def test_the_direct_path_gives_the_bus_path_results(runs):
+    direct = run_from("pttr-hev", "us06", 128.0, 0.7, bus=False)
+    bus = runs["pttr-hev", "us06"]
+    assert direct.metrics["fuel_wh_per_km"] == pytest.approx(bus.metrics["fuel_wh_per_km"], rel=0.005)
+    assert direct.metrics["mode_share_pct"]["4"] == pytest.approx(bus.metrics["mode_share_pct"]["4"], abs=1.0)
+
+
+def test_charge_depleting_is_blended_and_reaches_the_floor():
+    """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted."""
+    vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 1.0, "battery.r_int_ohm_kwh": 1.2 / 7.1})
+    bench = Bench(vehicle, bus=False)
+    runs = vehicle.charge_depleting_runs(bench, "hwfet", extra_repeats=1)
+    floor = vehicle.params.parallel.soc_low
+    assert runs.reached_floor and floor == vehicle.cd_floor()
+    first = runs.repeats[0].history
+    end = int(np.argmax(first["BMS.soc"] <= floor))
+    assert end > 0 and runs.cd_range_km == pytest.approx(first["VDS.distance_m"][end] / 1000.0)
+    assert runs.fuel_wh == pytest.approx(first["ECM.fuel_j"][end] / 3600.0)
+    m = runs.metrics(0.87, 648.0, 261.0)
+    assert m["grid_ac_wh_per_km"] == pytest.approx(m["battery_dc_wh_per_km"] / 0.87)
+    assert runs.repeats[-1].metrics["fuel_wh_per_km"] > 0.0    # then charge sustaining
+    assert 0.0 < charge.utility_factor(runs.cd_range_km) < 0.1
+
+
+def test_plot_draws_modes_on_the_engine_map(tmp_path, runs):
+    pytest.importorskip("matplotlib")
+    from matplotlib.image import imread
+
+    out = tmp_path / "pttr.png"
+    load_vehicle("pttr-hev").plot(runs["pttr-hev", "udds"], out)
+    assert out.read_bytes()[:8] == PNG_SIGNATURE and imread(out).shape[0] > 1000
+
+
+@pytest.mark.parametrize("edit,fragment", [
+    (("coupling: rear_axle", "coupling: front"), "parallel.coupling: expected one of rear_axle, engine_belt"),
+    (("  soc_high: 0.60", "  soc_high: 0.40"), "parallel.soc_high: expected a value"),
+    (("    hwfet: 27.0\n", ""), "missing key parallel.demand_high_kw.hwfet"),
+    (("  soc_low: 0.50", "  soc_low: 0.50\n  soc_mid: 0.55"), "unknown key parallel.soc_mid"),
+    (("    us06: 27.0", "    us06: fast"), "parallel.demand_high_kw.us06: expected float, got 'fast'"),
+])
+def test_bad_parallel_files_name_the_file_and_key(tmp_path, edit, fragment):
+    src = Catalog().directory / "pttr-hev.yaml"
+    text = src.read_text()
+    assert edit[0] in text
+    bad = tmp_path / "pttr-hev.yaml"
+    bad.write_text(text.replace(edit[0], edit[1]))
+    from ecus.vehicles.params import VehicleParams
+    with pytest.raises(VehicleFileError) as err:
+        load_file(VehicleParams, bad)
+    assert str(bad) in str(err.value) and fragment in str(err.value), str(err.value)
+
+
+def test_a_rear_axle_car_needs_its_reducer(tmp_path):
+    text = (Catalog().directory / "pttr-hev.yaml").read_text()
+    start = text.index("reducer:")
+    bad = tmp_path / "pttr-hev.yaml"
+    bad.write_text(text[:start] + text[text.index("battery:"):])
+    with pytest.raises(VehicleFileError, match="reducer: missing section"):
+        Catalog(tmp_path).params("pttr-hev")
+
+
+def test_j1711_plot_of_the_plug_in(tmp_path):
+    pytest.importorskip("matplotlib")
+    vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 0.5, "battery.r_int_ohm_kwh": 1.2 * 0.5 / 7.1})
+    bench = Bench(vehicle, bus=False)
+    out = tmp_path / "j1711.png"
+    runs = vehicle.plot_j1711(bench, out, "udds")
+    assert runs.reached_floor and out.read_bytes()[:8] == PNG_SIGNATURE

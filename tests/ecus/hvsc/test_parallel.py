@@ -1,0 +1,152 @@
+"""The parallel HVSC on frames made up here: mode 5 only after 5 s of braking, the engine's 10 kW
+floor, the modes of MODELS.md §11, the minimum-BSFC line."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from ecus.hvsc import parallel_modes as pm
+from ecus.hvsc.parallel import ParallelHvsc
+from ecus.plant import engine as eng
+from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
+from ecus.vehicles import catalog
+
+DT = 0.01
+
+
+def hvsc(name: str = "pttr-hev", cycle: str = "udds") -> ParallelHvsc:
+    p = catalog.params(name)
+    return ParallelHvsc(p.hvsc, p.parallel, p.brakes, p.glider.mass_kg, p.engine, p.gearbox, p.motor,
+                        p.reducer.ratio if p.reducer else None, p.glider.wheel_radius_m, p.accessory_w, cycle)
+
+
+def frames(speed_kph: float, app: float = 0.0, bpp: float = 0.0, soc_pct: float = 55.0,
+           motor_nm: float = 130.0, motor_rpm: float | None = None) -> dict:
+    rpm = speed_kph / KPH_PER_M_PER_S / 0.32 * 7.05 * RPM_PER_RAD_PER_S if motor_rpm is None else motor_rpm
+    return {"DRIVER_Pedals": {"AccelPedalPos": app, "BrakePedalPos": bpp},
+            "MCU_Limits": {"MotorTorqueMaxPropel": motor_nm, "MotorTorqueMaxRegen": motor_nm},
+            "MCU_Status": {"MotorSpeed": rpm},
+            "BMS_Limits": {"DischargePowerLimit": 32.0, "ChargePowerLimit": 32.0},
+            "VDS_Status": {"VehicleSpeed": speed_kph},
+            "BMS_Status": {"SOC": soc_pct}}
+
+
+def drive(h: ParallelHvsc, seconds: float, t0: float = 0.0, **kw) -> list[int]:
+    modes = []
+    for i in range(round(seconds / DT)):
+        out = h.step(t0 + i * DT, frames(**kw))
+        modes.append(out["HVSC_DriveCmd"]["HvscMode"])
+    return modes
+
+
+def test_mode_5_is_entered_after_5_s_of_braking_and_only_then():
+    h = hvsc()
+    drive(h, 2.0, speed_kph=50.0, app=30.0, soc_pct=45.0)          # SOC low: the engine is on (mode 2)
+    assert h.mode == pm.BSFC_LOAD and h.engine_nm > 0.0
+    modes = np.array(drive(h, 7.0, t0=2.0, speed_kph=50.0, bpp=30.0, soc_pct=45.0))
+    t_brake = (np.arange(len(modes)) + 1) * DT                       # braking time after each tick
+    assert np.all(modes[t_brake <= 5.0 + 1e-9] == pm.BSFC_LOAD)       # the propelling mode goes on
+    assert np.all(modes[t_brake > 5.0 + 1e-9 + DT] == pm.BRAKING)
+    first = t_brake[np.argmax(modes == pm.BRAKING)]
+    assert 5.0 < first <= 5.0 + 2 * DT
+    out = h.step(9.0, frames(50.0, bpp=30.0, soc_pct=45.0))
+    assert out["HVSC_EngineCmd"]["EngineOnReq"] == 0 and out["HVSC_MotorCmd"]["MotorTorqueReq"] < 0.0
+
+
+def test_braking_shorter_than_5_s_never_enters_mode_5():
+    h = hvsc()
+    t = 0.0
+    for _ in range(4):
+        drive(h, 1.0, t0=t, speed_kph=40.0, app=20.0, soc_pct=45.0)
+        modes = drive(h, 4.9, t0=t + 1.0, speed_kph=40.0, bpp=20.0, soc_pct=45.0)
+        assert pm.BRAKING not in modes
+        t += 5.9
+
+
+def test_mode_5_brakes_regen_first_then_friction():
+    h = hvsc()
+    drive(h, 6.0, speed_kph=60.0, bpp=10.0)
+    out = h.step(6.0, frames(60.0, bpp=10.0))
+    k_m = 7.05 / 0.32
+    demand_n = 0.1 * h.brake_max_n
+    regen_n = -out["HVSC_MotorCmd"]["MotorTorqueReq"] * k_m
+    assert regen_n == pytest.approx(0.85 * demand_n, rel=1e-6)      # within the machine's limit here
+    assert out["HVSC_BrakeCmd"]["FrictionBrakeReq"] == pytest.approx(demand_n - regen_n, rel=1e-6)
+    drive(h, 1.0, t0=7.0, speed_kph=60.0, bpp=80.0)                  # a hard stop: the machine saturates
+    out = h.step(8.0, frames(60.0, bpp=80.0))
+    assert out["HVSC_MotorCmd"]["MotorTorqueReq"] == pytest.approx(-h.torque_limits_nm[1])
+    assert out["HVSC_BrakeCmd"]["FrictionBrakeReq"] > 0.5 * 0.8 * h.brake_max_n
+
+
+@pytest.mark.parametrize("name", ["pttr-hev", "pttr-phev", "pttr-phev-b20"])
+def test_the_engine_never_runs_below_10_kw_when_on(name):
+    """Over a grid of speeds, pedals, SOC and machine limits, whenever the engine is asked on its
+    torque at the speed it will turn makes at least 10 kW (and no more than WOT)."""
+    h = hvsc(name)
+    p = h.engine
+    on = 0
+    for kph, app, bpp, soc, limit in itertools.product((0.0, 3.0, 8.0, 20.0, 45.0, 80.0, 120.0),
+                                                       (0.0, 5.0, 20.0, 60.0, 100.0), (0.0, 30.0),
+                                                       (5.0, 45.0, 90.0), (0.0, 40.0, 130.0)):
+        if app and bpp:
+            continue
+        out = h.step(0.0, frames(kph, app, bpp, soc, limit))
+        cmd = out["HVSC_EngineCmd"]
+        if cmd["EngineOnReq"]:
+            on += 1
+            v = kph / KPH_PER_M_PER_S
+            w = max(v / 0.32 * h.gearbox.ratios[h.gear - 1] * h.gearbox.final_drive, h.launch_rad_per_s)
+            assert cmd["EngineTorqueReq"] * w >= 10_000.0, (kph, app, bpp, soc, limit)
+            assert cmd["EngineTorqueReq"] <= eng.wot_torque_nm(p, w) + 1e-9
+    assert on > 20
+
+
+def test_modes_by_soc_and_demand():
+    h = hvsc()
+    assert drive(h, 0.5, speed_kph=40.0, app=5.0, soc_pct=80.0)[-1] == pm.ELECTRIC
+    assert h.engine_nm == 0.0
+    assert drive(h, 0.5, speed_kph=40.0, app=5.0, soc_pct=45.0)[-1] == pm.BSFC_LOAD
+    assert drive(h, 0.5, speed_kph=80.0, app=90.0, soc_pct=45.0)[-1] == pm.ENGINE_FIRST
+    assert drive(h, 0.5, speed_kph=80.0, app=90.0, soc_pct=80.0)[-1] == pm.MOTOR_FIRST
+    out = h.step(0.0, frames(80.0, 90.0, soc_pct=80.0))
+    assert out["HVSC_MotorCmd"]["MotorTorqueReq"] == pytest.approx(h.torque_limits_nm[0])  # motor first
+
+
+def test_soc_low_latches_with_hysteresis():
+    h = hvsc()
+    c = h.c
+    drive(h, 0.1, speed_kph=40.0, app=5.0, soc_pct=100 * c.soc_low - 1)
+    assert h.soc_low
+    drive(h, 0.1, speed_kph=40.0, app=5.0, soc_pct=100 * 0.5 * (c.soc_low + c.soc_high))
+    assert h.soc_low                       # still low inside the band
+    drive(h, 0.1, speed_kph=40.0, app=5.0, soc_pct=100 * c.soc_high + 1)
+    assert not h.soc_low
+
+
+def test_min_bsfc_line_is_the_torque_of_peak_efficiency():
+    p = catalog.params("pttr-hev").engine
+    line = pm.min_bsfc_line(p)
+    t_peak = p.bmep_peak_eff_kpa * p.displacement_scaled_l / (4 * np.pi)  # bmep at peak η → torque
+    wot = np.array([eng.wot_torque_nm(p, w) for w in line.speed_rad_per_s])
+    expected = np.minimum(t_peak, wot)
+    assert np.allclose(line.torque_nm, expected, rtol=0.01)
+    for w, t in zip(line.speed_rad_per_s[::10], line.torque_nm[::10]):
+        assert eng.efficiency(p, t, w) == pytest.approx(max(eng.efficiency(p, x, w)
+                                                            for x in np.linspace(1.0, eng.wot_torque_nm(p, w), 50)))
+
+
+def test_the_demand_threshold_is_per_cycle():
+    p = catalog.params("pttr-hev").parallel
+    assert pm.DemandThresholds(10.0, 20.0, 30.0).for_cycle("hwfet") == 20_000.0
+    assert pm.DemandThresholds(10.0, 20.0, 30.0).for_cycle("my-cycle") == 10_000.0
+    assert hvsc(cycle="us06").threshold_w == 1000.0 * p.demand_high_kw.us06
+
+
+def test_bad_parallel_sections_are_rejected():
+    with pytest.raises(ValueError, match="coupling"):
+        pm.ParallelControlParams("front", pm.DemandThresholds(1, 1, 1), 0.4, 0.5)
+    with pytest.raises(ValueError, match="soc_high"):
+        pm.ParallelControlParams("rear_axle", pm.DemandThresholds(1, 1, 1), 0.5, 0.4)
