@@ -17,7 +17,8 @@ Each 10 ms tick:
    threshold), and its torque split; a mode whose engine cannot run at 10 kW or more here (too slow,
    or its surplus cannot be absorbed) is driven electrically and reported as mode 1.
 
-The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and the wheel-torque demand
+The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
+standby loss, and the reducer coasts without drag). The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and the wheel-torque demand
 (``PropulsionTorqueReq``, N·m at the wheels).
 
 Belted machine (BAS, ``coupling: engine_belt``): the machine turns with the engine, so it cannot
@@ -157,7 +158,9 @@ class ParallelHvsc(ElectricHvsc):
         cmd = self._out["HVSC_EngineCmd"]
         cmd["EngineOnReq"] = 1 if on else 0
         cmd["EngineTorqueReq"] = engine
-        self._out["HVSC_MotorCmd"]["MotorTorqueReq"] = machine
+        motor = self._out["HVSC_MotorCmd"]
+        motor["MotorTorqueReq"] = machine
+        motor["MotorEnable"] = 1 if machine != 0.0 else 0  # idle inverter off: no standby loss, no drag
         brake = self._out["HVSC_BrakeCmd"]
         set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = friction
