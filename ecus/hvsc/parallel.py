@@ -13,12 +13,14 @@ Each 10 ms tick:
 2. braking (brake pedal pressed): for the first ``braking_engine_off_s`` (5 s) the mode of the
    propelling phase goes on (an engine that is on stays at its floor, its power regenerated with
    the brake demand); after that mode 5: engine off, regen first, friction the rest;
-3. propelling: the mode from the latched SOC state and the demand (high above the cycle's wheel-power
+3. propelling: the mode from the latched SOC state (held until the BMS has reported: both its limits
+   at zero and SOC 0 are the DBC's start values, which no pack in its window reports) and the demand (high above the cycle's wheel-power
    threshold), and its torque split; a mode whose engine cannot run at 10 kW or more here (too slow,
    or its surplus cannot be absorbed) is driven electrically and reported as mode 1.
 
 The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
-standby loss, and the reducer coasts without drag). The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and the wheel-torque demand
+standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as the electric HVSC): in SafeState no engine or machine
+torque is asked, the friction brakes take the whole brake demand. The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and the wheel-torque demand
 (``PropulsionTorqueReq``, N·m at the wheels).
 
 Belted machine (BAS, ``coupling: engine_belt``): the machine turns with the engine, so it cannot
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 from ecus.hvsc.brakes import BrakeParams, set_brake_command
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams, regen_share
+from ecus.hvsc.monitor import PEDAL_RANGE_PCT, READY, SAFE_STATE, MonitorParams
 from ecus.hvsc import parallel_modes as pm
 from ecus.plant import engine as eng
 from ecus.plant.gearbox import GearboxParams, ShiftLogic, overall_ratio
@@ -60,10 +63,11 @@ class ParallelHvsc(ElectricHvsc):
 
     def __init__(self, params: ElectricHvscParams, control: pm.ParallelControlParams, brakes: BrakeParams,
                  mass_kg: float, engine: eng.EngineParams, gearbox: GearboxParams, motor: MotorParams,
-                 reducer_ratio: float | None, wheel_radius_m: float, accessory_w: float, cycle_name: str) -> None:
+                 reducer_ratio: float | None, wheel_radius_m: float, accessory_w: float, cycle_name: str,
+                 monitor: MonitorParams | None = None) -> None:
         belted = control.coupling == "engine_belt"
         super().__init__(params, brakes, mass_kg, motor, control.belt_ratio if belted else reducer_ratio,
-                         wheel_radius_m, accessory_w)
+                         wheel_radius_m, accessory_w, monitor)
         self.c = control
         self.engine = engine
         self.gearbox = gearbox
@@ -134,9 +138,13 @@ class ParallelHvsc(ElectricHvsc):
 
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]
-        app, bpp = pedals["AccelPedalPos"], pedals["BrakePedalPos"]
+        state = READY if self.monitor is None else self.monitor.check(t_s, rx)
+        lo, hi = PEDAL_RANGE_PCT
+        app, bpp = (min(max(x, lo), hi) for x in (pedals["AccelPedalPos"], pedals["BrakePedalPos"]))
         soc = rx["BMS_Status"]["SOC"] / 100.0
-        self.soc_low = soc <= self.c.soc_low or (self.soc_low and soc <= self.c.soc_high)
+        bms = rx["BMS_Limits"]
+        if soc > 0.0 and (bms["DischargePowerLimit"] > 0.0 or bms["ChargePowerLimit"] > 0.0):  # BMS reported
+            self.soc_low = soc <= self.c.soc_low or (self.soc_low and soc <= self.c.soc_high)
         s = self.situation(rx, app)
         brake_n = bpp / 100.0 * self.brake_max_n
         self.braking_s = self.braking_s + self.period_s if bpp > 0.0 else 0.0
@@ -152,6 +160,8 @@ class ParallelHvsc(ElectricHvsc):
             s = pm.Situation(**{**s.__dict__, "demand_n": 0.0})
         else:
             self.mode, engine, machine = self._propel(s, app)
+        if state == SAFE_STATE:  # no propulsion, no regeneration: the engine off, friction takes the braking
+            engine, machine, friction = 0.0, 0.0, brake_n
         self.engine_nm = engine
         self.demand_w = (s.demand_n - brake_n) * s.speed_m_per_s
         on = engine > 0.0
@@ -164,6 +174,8 @@ class ParallelHvsc(ElectricHvsc):
         brake = self._out["HVSC_BrakeCmd"]
         set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = friction
+        status = self._out["HVSC_Status"]
+        status["HvscState"], status["DiagCode"] = (state, self.monitor.diag_code) if state != READY else (READY, 0)
         drive = self._out["HVSC_DriveCmd"]
         drive["HvscMode"] = self.mode
         drive["GearReq"] = self.gear

@@ -12,7 +12,8 @@ energy. ``E_in`` of the powertrain efficiencies is the fuel plus the internal ba
 
 Tables (``ecus.vehicles.hybrid``): CS results charge balanced; a plug-in adds CD runs from the top of
 the SOC window to the CS floor (``parallel.soc_low``); the engine may help during CD (high demand,
-mode 4), its fuel counted in the CD figures, so the CD range ends at the floor only.
+mode 4), its fuel counted in the CD figures; the CD range ends where the SOC reaches the floor or
+the HVSC first calls it low (modes 2 and 3 are charge sustaining).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import wheel_torque_nm
 from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
 from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.vehicles import charge
 from ecus.vehicles.hybrid import BatteryHybrid
 from ecus.vehicles.metrics import electric_side, final, time_to_speed_s, trace_misses, wheel_metrics
 from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
@@ -52,7 +54,9 @@ def mode_shares_pct(modes: np.ndarray) -> dict[str, float]:
 
 
 class ParallelVehicle(BatteryHybrid):
-    CD_ON_COLUMN = None           # blended CD: the engine may help, the SOC alone ends the CD range
+    # CD ends where the HVSC first latches SOC low (on the BMS's rounded report, a step before the SOC
+    # itself may reach the floor) or the SOC reaches it; an engine helping before (mode 4) is counted
+    CD_ON_COLUMN = "HVSC.soc_low"
     CD_FUEL_COLUMN = "ECM.fuel_j"
 
     @property
@@ -73,7 +77,7 @@ class ParallelVehicle(BatteryHybrid):
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
         return [CycleFollower(p.driver, cycle),
                 ParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
-                             None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name),
+                             None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor),
                 eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
 
@@ -125,6 +129,36 @@ class ParallelVehicle(BatteryHybrid):
     def cs_soc_guess(self) -> float:
         c = self.params.parallel
         return 0.5 * (c.soc_low + c.soc_high)
+
+    def charge_balanced_run(self, bench, cycle_name: str, n_scan: int = 5):
+        """The CS run of a cycle, charge balanced. The SOC latch makes the SOC gained over a run jump
+        where a charging episode starts or ends with the cycle, so a bisection over the whole window
+        can close in on a jump instead of a root (pttr-hev, UDDS: +0.033 at 0.555, −0.040 at 0.56,
+        while 0.54 balances). So ``n_scan`` starts across the SOC band come first; the bracket is the
+        adjacent pair whose gains change sign with the smallest jump, refined by
+        ``charge.charge_balanced``; without a sign change in the band, the battery's window."""
+        c, b = self.params.parallel, self.params.battery
+        run = self._runner(bench, cycle_name)
+        scanned = []
+        for start in np.linspace(c.soc_low, c.soc_high, n_scan):
+            result = run(float(start))
+            if abs(charge.imbalance(result.metrics)) < charge.CHARGE_BALANCE_TOLERANCE:
+                return self._balanced(result, len(scanned) + 1)
+            scanned.append((float(start), result.metrics["soc_end"] - result.metrics["soc_start"], result))
+        pairs = [(a, b_) for a, b_ in zip(scanned, scanned[1:]) if a[1] > 0.0 >= b_[1]]
+        if pairs:
+            (lo, h_lo, _), (hi, h_hi, _) = min(pairs, key=lambda ab: ab[0][1] - ab[1][1])
+            guess = lo + h_lo * (hi - lo) / (h_lo - h_hi)
+        else:
+            lo, hi, guess = b.soc_min, b.soc_max, self.cs_soc_guess()
+        result, iterations = charge.charge_balanced(run, lo, hi, guess)
+        best = min([result] + [r for _, _, r in scanned], key=lambda r: abs(charge.imbalance(r.metrics)))
+        return self._balanced(best, len(scanned) + iterations)
+
+    def _balanced(self, result, iterations: int):
+        result.metrics["charge_balance_iterations"] = iterations
+        self.balanced_soc[result.cycle] = result.metrics["soc_start"]
+        return result
 
     def cd_floor(self) -> float:
         return self.params.parallel.soc_low

@@ -119,7 +119,7 @@ def test_charge_depleting_is_blended_and_reaches_the_floor():
     floor = vehicle.params.parallel.soc_low
     assert runs.reached_floor and floor == vehicle.cd_floor()
     first = runs.repeats[0].history
-    end = int(np.argmax(first["BMS.soc"] <= floor))
+    end = int(np.argmax((first["BMS.soc"] <= floor) | (first["HVSC.soc_low"] > 0.0)))
     assert end > 0 and runs.cd_range_km == pytest.approx(first["VDS.distance_m"][end] / 1000.0)
     assert runs.fuel_wh == pytest.approx(first["ECM.fuel_j"][end] / 3600.0)
     m = runs.metrics(0.87, 648.0, 261.0)
@@ -172,3 +172,21 @@ def test_j1711_plot_of_the_plug_in(tmp_path):
     out = tmp_path / "j1711.png"
     runs = vehicle.plot_j1711(bench, out, "udds")
     assert runs.reached_floor and out.read_bytes()[:8] == PNG_SIGNATURE
+
+
+def test_a_lost_input_reaches_the_safe_state_and_recovers(bench, faults):
+    """Input monitoring: MCU_Limits lost → SafeState, neither engine nor machine torque, then Ready again."""
+    bench.load("pttr-hev", pedals=[(0.0, 30.0, 0.0), (3.0, 30.0, 0.0)])
+    faults.add("drop:MCU_Limits@1s+0.5s")
+    [entry] = faults.report
+    assert entry["state"] == "SafeState" and entry["diag_code"] >> 8 == 0x10, entry
+    assert bench.signal("HVSC_MotorCmd.MotorTorqueReq", at_s=0.95) > 5.0
+    t_det = 1.0 + entry["entered_ms"] / 1e3
+    bench.advance(t_det + 0.02)
+    assert bench.signal("HVSC_MotorCmd.MotorTorqueReq") == 0.0
+    assert bench.signal("HVSC_EngineCmd.EngineTorqueReq") == 0.0
+    bench.advance(t_det + 0.15)                           # HVSC_Status goes out every 100 ms
+    assert bench.signal("HVSC_Status.HvscState") == 3
+    assert entry["recovered_s"] is not None
+    bench.advance(entry["recovered_s"] + 0.02)
+    assert bench.signal("HVSC_MotorCmd.MotorTorqueReq") > 5.0
