@@ -34,28 +34,44 @@ def test_sleep_until_never_wakes_early():
         assert late >= 0 and clock.now_ns() >= k * 2_000_000
 
 
+SEGMENT_S = 16  # a launch, a cruise and a stop: 1600 ticks
+
+
 @pytest.fixture(scope="module")
-def lockstep_segment():
-    return hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json")
+def segment(tmp_path_factory):
+    """A short cycle CSV: still 1 s, up to 8 m/s in 6 s, cruise 4 s, brake to rest in 4 s, still 1 s."""
+    points = [(0, 0.0), (1, 0.0), (7, 8.0), (11, 8.0), (15, 0.0), (SEGMENT_S, 0.0)]
+    rows = ["time_s,speed_mps,grade"]
+    for (t0, v0), (t1, v1) in zip(points, points[1:]):
+        rows += [f"{t},{v0 + (v1 - v0) * (t - t0) / (t1 - t0):.3f},0" for t in range(t0, t1)]
+    rows.append(f"{SEGMENT_S},0.0,0")
+    path = tmp_path_factory.mktemp("cycle") / "launch.csv"
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def lockstep_segment(segment):
+    return hil_json("run", "conv-100kw", "--cycle", segment, "--json")
 
 
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
-def test_udp_multicast_in_a_netns_matches_lockstep(lockstep_segment):
-    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json",
+def test_udp_multicast_in_a_netns_matches_lockstep(segment, lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json",
                   "--realtime", "--bus", "udp_multicast", netns=True)
     assert rt["mode"] == "realtime" and rt["timing"]["bus"] == "udp_multicast:239.74.163.2"
     assert rt["trace_misses"] == 0 and rt["timing"]["frames_lost"] == 0 and rt["timing"]["frames_rejected"] == 0
     for key in ("fuel_wh_per_km", "distance_km"):
         assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
     pedals = rt["timing"]["messages"]["DRIVER_Pedals"]
-    assert pedals["count"] == 4001 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
+    assert pedals["count"] == SEGMENT_S * 100 + 1 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
 
 
-def test_virtual_bus_realtime_run_reports_timing(lockstep_segment):
-    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json", "--realtime", "--bus", "virtual")
+def test_virtual_bus_realtime_run_reports_timing(segment, lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json", "--realtime", "--bus", "virtual")
     timing = rt["timing"]
     assert {"messages", "deadline_misses", "frames_lost", "wall_s", "realtime_factor"} <= set(timing)
-    assert timing["wall_s"] == pytest.approx(40.0, rel=0.05)
+    assert timing["wall_s"] == pytest.approx(SEGMENT_S, rel=0.05)
     # conv-100kw: 7 eight-byte frames per 10 ms + 5 per 100 ms, 135 bits each at worst case, over 500 kbit/s
     assert timing["bus_load_pct"] == pytest.approx((700 + 50) * 135 / 500000 * 100, rel=0.02)
     assert rt["metrics"]["distance_km"] == pytest.approx(lockstep_segment["metrics"]["distance_km"], rel=0.01)
@@ -72,9 +88,9 @@ def test_bad_bus_options(hil, args, fragment):
 
 
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
-def test_every_ecu_its_own_process_over_udp_multicast(lockstep_segment, tmp_path):
+def test_every_ecu_its_own_process_over_udp_multicast(segment, lockstep_segment, tmp_path):
     log = tmp_path / "rt.log"
-    rt = hil_json("run", "conv-100kw", "--cycle", "udds", "--duration", 40, "--json", "--realtime",
+    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json", "--realtime",
                   "--processes", "--bus", "udp_multicast", "--log", log, netns=True)
     timing = rt["timing"]
     assert timing["processes"] == 6  # DRIVER HVSC ECM TCM VDS + this BENCH process
@@ -89,7 +105,7 @@ def test_every_ecu_its_own_process_over_udp_multicast(lockstep_segment, tmp_path
     assert 0 < engine["p50_ms"] <= engine["p99_ms"] <= engine["max_ms"]
     assert engine["unanswered"] <= 1 and brake["unanswered"] <= 1  # a change in the last tick has no answer yet
     lines = log.read_text().splitlines()
-    assert len(lines) > 40 * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
+    assert len(lines) > SEGMENT_S * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
 
 
 @pytest.mark.parametrize("args,fragment", [
