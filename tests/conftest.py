@@ -26,3 +26,20 @@ def hil(capsys):
         captured = capsys.readouterr()
         return CliResult(code, captured.out, captured.err)
     return run
+
+
+LAUNCH_CYCLE_S = 16
+
+
+@pytest.fixture(scope="session")
+def launch_cycle(tmp_path_factory):
+    """A 16 s cycle CSV for real-time runs: still 1 s, up to 8 m/s in 6 s, cruise 4 s, brake to rest in
+    4 s, still 1 s (a launch, a cruise and a stop in 1600 ticks)."""
+    points = [(0, 0.0), (1, 0.0), (7, 8.0), (11, 8.0), (15, 0.0), (LAUNCH_CYCLE_S, 0.0)]
+    rows = ["time_s,speed_mps,grade"]
+    for (t0, v0), (t1, v1) in zip(points, points[1:]):
+        rows += [f"{t},{v0 + (v1 - v0) * (t - t0) / (t1 - t0):.3f},0" for t in range(t0, t1)]
+    rows.append(f"{LAUNCH_CYCLE_S},0.0,0")
+    path = tmp_path_factory.mktemp("cycle") / "launch.csv"
+    path.write_text("\n".join(rows) + "\n")
+    return path

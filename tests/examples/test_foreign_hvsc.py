@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "foreign_hvsc" / "hvsc.py"
-DURATION_S = 40
+DURATION_S = 16  # the `launch_cycle` of tests/conftest.py
 
 # as in tests/hil/runtime/test_realtime.py: a private network namespace, multicast on its own loopback
 NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
@@ -52,12 +52,12 @@ def test_the_example_crc_is_sae_j1850():
 
 
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
-def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path):
+def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path, launch_cycle):
     py = shlex.quote(sys.executable)
     log = tmp_path / "hvsc.err"
     script = (f"{py} {shlex.quote(str(EXAMPLE))} --dbc dbc/powertrain.dbc --bus udp_multicast "
               f"--channel 239.74.163.2 --duration {DURATION_S + 5} >{shlex.quote(str(log))} 2>&1 & hvsc=$!; "
-              f"sleep 1; {py} -m hil.cli run conv-100kw --cycle udds --duration {DURATION_S} --json "
+              f"sleep 1; {py} -m hil.cli run conv-100kw --cycle {shlex.quote(str(launch_cycle))} --json "
               f"--realtime --processes --without HVSC --bus udp_multicast; rc=$?; "
               f"wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
     proc = subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
@@ -66,8 +66,8 @@ def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path):
     assert proc.returncode == 0 and "hvsc exit 0" in proc.stderr, proc.stderr + hvsc_out
     rt = json.loads(proc.stdout)
 
-    lockstep = subprocess.run([sys.executable, "-m", "hil.cli", "run", "conv-100kw", "--cycle", "udds",
-                               "--duration", str(DURATION_S), "--json"],
+    lockstep = subprocess.run([sys.executable, "-m", "hil.cli", "run", "conv-100kw", "--cycle", str(launch_cycle),
+                               "--json"],
                               cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert lockstep.returncode == 0, lockstep.stderr
     ls = json.loads(lockstep.stdout)
@@ -77,7 +77,7 @@ def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path):
     assert rt["trace_misses"] == 0 and timing["frames_rejected"] == 0 and timing["frames_lost"] == 0
     for key in ("distance_km", "fuel_wh_per_km"):
         assert rt["metrics"][key] == pytest.approx(ls["metrics"][key], rel=0.01), key
-    assert ls["metrics"]["distance_km"] > 0.1  # the car moved: the foreign HVSC's torque requests arrived
+    assert ls["metrics"]["distance_km"] > 0.05  # the car moved: the foreign HVSC's torque requests arrived
     assert "HVSC_EngineCmd" not in timing["messages"]  # our processes did not send it; the foreign one did
     assert "DRIVER_Pedals" in timing["messages"]
     assert " 0 rejected" in hvsc_out, hvsc_out

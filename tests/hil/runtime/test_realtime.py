@@ -34,20 +34,12 @@ def test_sleep_until_never_wakes_early():
         assert late >= 0 and clock.now_ns() >= k * 2_000_000
 
 
-SEGMENT_S = 16  # a launch, a cruise and a stop: 1600 ticks
+SEGMENT_S = 16  # the `launch_cycle` of tests/conftest.py: 1600 ticks
 
 
 @pytest.fixture(scope="module")
-def segment(tmp_path_factory):
-    """A short cycle CSV: still 1 s, up to 8 m/s in 6 s, cruise 4 s, brake to rest in 4 s, still 1 s."""
-    points = [(0, 0.0), (1, 0.0), (7, 8.0), (11, 8.0), (15, 0.0), (SEGMENT_S, 0.0)]
-    rows = ["time_s,speed_mps,grade"]
-    for (t0, v0), (t1, v1) in zip(points, points[1:]):
-        rows += [f"{t},{v0 + (v1 - v0) * (t - t0) / (t1 - t0):.3f},0" for t in range(t0, t1)]
-    rows.append(f"{SEGMENT_S},0.0,0")
-    path = tmp_path_factory.mktemp("cycle") / "launch.csv"
-    path.write_text("\n".join(rows) + "\n")
-    return path
+def segment(launch_cycle):
+    return launch_cycle
 
 
 @pytest.fixture(scope="module")
