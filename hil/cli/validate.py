@@ -84,6 +84,19 @@ def _comparison_lines(rows: list[Comparison], variants: list[tuple[str, list[Com
     return lines
 
 
+def _balance_lines(table: dict) -> list[str]:
+    """The charge balance of every charge-sustaining run in a table (MODELS.md §9: |net battery| < 1 %
+    of the fuel energy), flagged where the iteration did not get there."""
+    cells = []
+    for prefix, sections in (("", table), ("cs.", table.get("cs", {}))):
+        for cycle, m in sections.items():
+            if isinstance(m, dict) and m.get("charge_balance_pct") is not None:
+                pct, runs = m["charge_balance_pct"], m.get("charge_balance_iterations")
+                count = f" ({runs} run{'s' if runs != 1 else ''})" if runs else ""
+                cells.append(f"{prefix}{cycle} {pct:+.2f} %{count}" + ("" if abs(pct) < 1.0 else " **not balanced**"))
+    return ["Charge balance (net battery over fuel energy): " + ", ".join(cells) + ".", ""] if cells else []
+
+
 def _runs_lines(runs: dict) -> list[str]:
     lines = ["| cycle | trace misses | max speed error (mph) | net tractive, run (Wh/km) | "
              "energy balance error | ", "|---|---|---|---|---|"]
@@ -127,7 +140,7 @@ def _do_validate(args) -> int:
         variants = [(label, compare(targets[name], variant_tables[(name, label)])) for label in res["variants"]]
         failures += sum(not r.ok for r in rows)
         out += [f"## {name}", "", f"{sum(r.ok for r in rows)} of {len(rows)} values within tolerance.", ""]
-        out += _comparison_lines(rows, variants) + ["", "Forward runs over CAN:", ""]
+        out += _comparison_lines(rows, variants) + [""] + _balance_lines(res["table"]) + ["Forward runs over CAN:", ""]
         out += _runs_lines(res["runs"]) + [""]
     missing = [n for n in targets if n not in vehicle_names()]
     if missing and not args.vehicles:
