@@ -37,7 +37,7 @@ from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams, regen_share
 from ecus.hvsc.monitor import PEDAL_RANGE_PCT, READY, SAFE_STATE, MonitorParams
 from ecus.hvsc import parallel_modes as pm
 from ecus.plant import engine as eng
-from ecus.plant.gearbox import GearboxParams, ShiftLogic, overall_ratio
+from ecus.plant.gearbox import GearboxParams, ShiftLogic, launch_multiplication, overall_ratio
 from ecus.plant.motor import MotorParams, torque_limits_for_dc_nm
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
@@ -102,10 +102,11 @@ class ParallelHvsc(ElectricHvsc):
         """The tick's forces and torques from the frames (see ``parallel_modes.Situation``)."""
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
         gear = self.gear = self.shifts.update(v, app_pct)
-        k_e = overall_ratio(self.gearbox, gear) / self.r
-        k_m = self.c.belt_ratio * k_e if self.belted else self.n_per_nm
         w_in = v / self.r * overall_ratio(self.gearbox, gear)
         w_e = max(w_in, self.launch_rad_per_s)
+        # the slipping launch device multiplies the gearbox input torque (up to its stall ratio)
+        k_e = overall_ratio(self.gearbox, gear) * launch_multiplication(self.gearbox, w_e, w_in) / self.r
+        k_m = self.c.belt_ratio * k_e if self.belted else self.n_per_nm
         propel, regen = self.machine_limits_nm(rx, w_e)
         propel, regen = self.torque_limits_nm = (max(propel - TORQUE_REQ_STEP_NM, 0.0),
                                                  max(regen - TORQUE_REQ_STEP_NM, 0.0))
