@@ -15,7 +15,7 @@ TOLERANCE = 0.005
 
 
 #: a hybrid's net battery energy is a small difference of large flows (genset in, motor out): compared
-#: against its fuel energy, not relatively
+#: against the larger of its fuel energy and itself (a charge-depleting plug-in burns next to no fuel)
 NET_BATTERY = ("net_battery_wh_per_km", "battery_dc_wh_per_km", "charge_balance_pct")
 
 
@@ -43,7 +43,8 @@ def test_the_direct_path_equals_the_bus_path(name, network):
     assert not off, f"{name}: direct differs from the bus path by more than 0.5 %: {off}"
     if "net_battery_wh_per_km" in a.keys() ^ on_bus.metrics.keys():
         net = direct.metrics["net_battery_wh_per_km"] - on_bus.metrics["net_battery_wh_per_km"]
-        assert abs(net) < TOLERANCE * on_bus.metrics["fuel_wh_per_km"], f"{name}: net battery differs by {net}"
+        scale = max(on_bus.metrics["fuel_wh_per_km"], abs(on_bus.metrics["net_battery_wh_per_km"]))
+        assert abs(net) < TOLERANCE * scale, f"{name}: net battery differs by {net}"
     if "energy_balance_error_pct" in on_bus.metrics:
         assert abs(direct.metrics["energy_balance_error_pct"]) < 0.5
 
