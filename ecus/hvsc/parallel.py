@@ -13,15 +13,17 @@ Each 10 ms tick:
 2. braking (brake pedal pressed): for the first ``braking_engine_off_s`` (5 s) the mode of the
    propelling phase goes on (an engine that is on stays at its floor, its power regenerated with
    the brake demand); after that mode 5: engine off, regen first, friction the rest;
-3. propelling: the mode from the latched SOC state (held until the BMS has reported: both its limits
-   at zero and SOC 0 are the DBC's start values, which no pack in its window reports) and the demand (high above the cycle's wheel-power
-   threshold), and its torque split; a mode whose engine cannot run at 10 kW or more here (too slow,
-   or its surplus cannot be absorbed) is driven electrically and reported as mode 1.
+3. propelling: the mode from the latched SOC state (held until the BMS has reported: both its
+   limits at zero and SOC 0 are the DBC's start values, which no pack in its window reports) and
+   the demand (high above the cycle's wheel-power threshold), and its torque split; a mode whose
+   engine cannot run at 10 kW or more here (too slow, or its surplus cannot be absorbed) is driven
+   electrically and reported as mode 1.
 
 The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
-standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as the electric HVSC): in SafeState no engine or machine
-torque is asked, the friction brakes take the whole brake demand. The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and the wheel-torque demand
-(``PropulsionTorqueReq``, N·m at the wheels).
+standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as
+the electric HVSC): in SafeState no engine or machine torque is asked, the friction brakes take
+the whole brake demand. The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and
+the wheel-torque demand (``PropulsionTorqueReq``, N·m at the wheels).
 
 Belted machine (BAS, ``coupling: engine_belt``): the machine turns with the engine, so it cannot
 drive alone: the car is electric only at rest (start/stop, mode 1 with nothing to drive) and mode 1

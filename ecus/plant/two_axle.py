@@ -104,5 +104,6 @@ class BeltMcuEcu(McuEcu):
         status["MotorSpeed"] = omega * RPM_PER_RAD_PER_S
         status["MotorTorque"] = torque
         status["MotorDcPower"] = s.dc_w / 1000.0
-        limits["MotorTorqueMaxPropel"] = limits["MotorTorqueMaxRegen"] = torque_max_nm(self.p, omega) if turning else 0.0
+        t_max = torque_max_nm(self.p, omega) if turning else 0.0
+        limits["MotorTorqueMaxPropel"] = limits["MotorTorqueMaxRegen"] = t_max
         return self._out

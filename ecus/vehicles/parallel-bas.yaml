@@ -82,8 +82,8 @@ parallel:
   belt_ratio: 1.23
   # High-demand wheel power threshold, per cycle. Rule (the same for every parallel car and cycle):
   # the machine's peak shaft power. A belted machine cannot drive alone: below it the engine runs on
-  # its minimum-BSFC line (SOC low, mode 2) or the machine assists first (SOC high, mode 4). Not fitted to any fuel figure. (The HVSC also calls the demand
-  # high where the machine's torque alone is short of the wheel force.)
+  # its minimum-BSFC line (SOC low, mode 2) or the machine assists first (SOC high, mode 4).
+  # Not fitted to any fuel figure.
   demand_high_kw:
     udds: 16.0
     hwfet: 16.0
