@@ -272,10 +272,9 @@ def _strategy_levels(params: VehicleParams) -> tuple[tuple[float, str], ...]:
         else ((c.soc_on, "SOC_min"),)
 
 
-def plot_series(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
-    """Speed trace, SOC with the genset's power, and the genset's engine operating points, as a PNG."""
-    plt = _pyplot()
-    h = result.history
+def _hybrid_figure(plt, params: VehicleParams, h):
+    """A hybrid's figure: the speed trace over the SOC panel (with the strategy's levels), and the grid's
+    third row left for the engine map. Returns ``(figure, grid, SOC axes)``."""
     fig = plt.figure(figsize=(10, 12))
     grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.8, 1.8))
     ax_v = fig.add_subplot(grid[0])
@@ -283,6 +282,14 @@ def plot_series(params: VehicleParams, result: RunLike, out: str | os.PathLike[s
     speed_trace(ax_v, h)
     _hide_time_labels(ax_v)
     soc_panel(ax_s, params, h["t_s"], h["BMS.soc"], _strategy_levels(params))
+    return fig, grid, ax_s
+
+
+def plot_series(params: VehicleParams, result: RunLike, out: str | os.PathLike[str]) -> None:
+    """Speed trace, SOC with the genset's power, and the genset's engine operating points, as a PNG."""
+    plt = _pyplot()
+    h = result.history
+    fig, grid, ax_s = _hybrid_figure(plt, params, h)
     ax_p = ax_s.twinx()
     ax_p.fill_between(h["t_s"], -h["GCU.dc_w"] / 1000.0, color="tab:green", alpha=0.25, lw=0.0,
                       label="genset electrical power")
@@ -332,13 +339,7 @@ def plot_parallel(params: VehicleParams, result: RunLike, out: str | os.PathLike
 
     plt = _pyplot()
     h = result.history
-    fig = plt.figure(figsize=(10, 12))
-    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 0.8, 1.8))
-    ax_v = fig.add_subplot(grid[0])
-    ax_s = fig.add_subplot(grid[1], sharex=ax_v)
-    speed_trace(ax_v, h)
-    _hide_time_labels(ax_v)
-    soc_panel(ax_s, params, h["t_s"], h["BMS.soc"], _strategy_levels(params))
+    fig, grid, ax_s = _hybrid_figure(plt, params, h)
     ax_m = ax_s.twinx()
     ax_m.step(h["t_s"], h["HVSC.mode"], where="post", color="tab:purple", lw=0.6, alpha=0.7)
     ax_m.set(ylabel="HVSC mode", yticks=range(1, 6), ylim=(0.5, 5.5))

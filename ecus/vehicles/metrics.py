@@ -6,6 +6,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from ecus.plant.fuels import Energy, mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.units import J_PER_WH, M_PER_S_PER_MPH
 
 TABLE_CYCLES = ("udds", "hwfet", "us06")
@@ -79,3 +80,38 @@ def electric_side(history: Mapping[str, np.ndarray], km: float) -> tuple[dict, d
          "soc_start": float(soc[0]), "soc_end": float(soc[-1]), "soc_lowest": float(soc.min()),
          "bms_over_limit_wh": final(history, "BMS.over_limit_j") / J_PER_WH}
     return m, losses_kj
+
+
+def hybrid_metrics(history: Mapping[str, np.ndarray], m: Mapping[str, float], fuel_j: float, shaft_j: float,
+                   fuel_losses_kj: Mapping[str, float], fuel: Energy) -> dict:
+    """What a car with an engine and a battery adds to its ``wheel_metrics`` ``m`` (MODELS.md §9).
+
+    ``fuel_j``, ``shaft_j``: fuel burnt and engine shaft energy (J); ``fuel_losses_kj``: the losses on
+    the fuel side (``engine``, ``generator``), to which the ``electric_side`` losses are added. The
+    efficiencies take E_in = fuel + the battery energy drawn (never the grid's); the charge balance is
+    the net battery energy over the fuel energy (%); the energy balance error is fuel + net battery −
+    Σ losses − net tractive, over fuel + |net battery| (%).
+    """
+    km = m["distance_km"]
+    side, electric_losses = electric_side(history, km)
+    losses_kj = {**fuel_losses_kj, **electric_losses}
+    internal_j = final(history, "BMS.internal_j")
+    net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
+    fuel_wh_per_km = fuel_j / J_PER_WH / km
+    net_battery = side["net_battery_wh_per_km"]
+    e_in = fuel_wh_per_km + max(net_battery, 0.0)
+    burnt = fuel_j > 0.0
+    return {
+        "fuel_wh_per_km": fuel_wh_per_km,
+        "mpgge": mpgge(fuel_wh_per_km) if burnt else None,
+        "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, fuel),
+        "range_km": tank_range_km(fuel_wh_per_km) if burnt else None,
+        **side,
+        "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / e_in if e_in > 0.0 else None,
+        "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / e_in if e_in > 0.0 else None,
+        "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j if burnt else None,
+        "charge_balance_pct": 100.0 * net_battery / fuel_wh_per_km if burnt else None,
+        "losses_kj": losses_kj,
+        "energy_balance_error_pct": 100.0 * (fuel_j + internal_j - 1000.0 * sum(losses_kj.values()) - net_j)
+                                    / (fuel_j + abs(internal_j)),
+    }

@@ -30,7 +30,6 @@ from ecus.plant import battery as bat
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
 from ecus.plant.driveline import output_torque_nm
-from ecus.plant.fuels import mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.plant.gearbox import overall_ratio
 from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import wheel_torque_nm
@@ -38,7 +37,7 @@ from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
 from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
 from ecus.vehicles import charge
 from ecus.vehicles.hybrid import BatteryHybrid
-from ecus.vehicles.metrics import electric_side, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.vehicles.metrics import final, hybrid_metrics, time_to_speed_s, trace_misses, wheel_metrics
 from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
 
 ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH
@@ -84,33 +83,15 @@ class ParallelVehicle(BatteryHybrid):
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)
         m = wheel_metrics(history)
-        km = m["distance_km"]
         fuel_j, shaft_j = final(history, "ECM.fuel_j"), final(history, "ECM.shaft_j")
-        internal_j = final(history, "BMS.internal_j")
-        side, electric_losses = electric_side(history, km)
-        losses_kj = {"engine": (fuel_j - shaft_j) / 1000.0, "generator": 0.0, **electric_losses}
-        net_j = m["net_tractive_wh_per_km"] * km * J_PER_WH
-        fuel_wh_per_km = fuel_j / J_PER_WH / km
-        net_battery = side["net_battery_wh_per_km"]
-        e_in = fuel_wh_per_km + max(net_battery, 0.0)
+        m.update(hybrid_metrics(history, m, fuel_j, shaft_j, {"engine": (fuel_j - shaft_j) / 1000.0, "generator": 0.0},
+                                self.fuel))
         on = history["HVSC.engine_on"] > 0.0
         m.update({
-            "fuel_wh_per_km": fuel_wh_per_km,
-            "mpgge": mpgge(fuel_wh_per_km) if fuel_j > 0.0 else None,
-            "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, self.fuel),
-            "range_km": tank_range_km(fuel_wh_per_km) if fuel_j > 0.0 else None,
-            **side,
-            "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / e_in if e_in > 0.0 else None,
-            "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / e_in if e_in > 0.0 else None,
-            "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j if fuel_j > 0.0 else None,
             "engine_on_pct": 100.0 * float(np.mean(on)),
             "engine_starts": int(np.count_nonzero(np.diff(on.astype(int)) > 0)),
             "mode_share_pct": mode_shares_pct(history["HVSC.mode"]),
-            "charge_balance_pct": 100.0 * net_battery / fuel_wh_per_km if fuel_j > 0.0 else None,
             "max_speed_error_mph": max_error,
-            "losses_kj": losses_kj,
-            "energy_balance_error_pct": 100.0 * (fuel_j + internal_j - 1000.0 * sum(losses_kj.values()) - net_j)
-                                        / (fuel_j + abs(internal_j)),
         })
         return m, misses
 
