@@ -19,9 +19,10 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def bev():
-    """`hil table bev` and its three forward runs, computed once (lockstep over CAN, about 30 s)."""
+    """`hil table bev` and its three forward runs, computed once on the direct path (tests/hil/runtime/
+    test_direct.py holds it to the bus path; `hil validate` runs the table over CAN)."""
     vehicle = load_vehicle("bev")
-    bench = Bench(vehicle)
+    bench = Bench(vehicle, bus=False)
     table = vehicle.table(bench)
     return table, {c: bench.run(c) for c in CYCLES}  # the table's runs, kept by the bench
 

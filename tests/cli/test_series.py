@@ -27,21 +27,25 @@ def segment(bench: Bench, name: str, end_s: float, label: str | None = None):
     return bench.make_cycle(label or f"{name}-{end_s:g}", c.time_s[keep], c.speed_m_per_s[keep])
 
 
-def run_from(car: str, cycle: str, end_s: float, soc: float, overrides: dict | None = None):
-    bench = Bench(load_vehicle(car, {**(overrides or {}), "battery.initial_soc": soc}))
+def run_from(car: str, cycle: str, end_s: float, soc: float, overrides: dict | None = None, bus: bool = True):
+    bench = Bench(load_vehicle(car, {**(overrides or {}), "battery.initial_soc": soc}), bus=bus)
     return bench.run(segment(bench, cycle, end_s))
 
 
 @pytest.fixture(scope="module")
 def runs():
-    """Short runs, each once: both strategies on a US06 and a UDDS stretch from the CS band's floor."""
+    """Short runs, each once: both strategies on a US06 and a UDDS stretch from the CS band's floor;
+    series-base's thermostatic runs over CAN, the others on the direct path (which tests/hil/runtime/
+    test_direct.py holds to the bus path)."""
     out = {}
     for car in CARS:
         for strategy in ("thermostatic", "load_following"):
             vehicle = load_vehicle(car, {"hvsc.strategy": strategy})
             floor = vehicle.params.hvsc.genset.soc_on
             for cycle, end_s in (("us06", 128.0), ("udds", 333.0)):
-                out[car, strategy, cycle] = run_from(car, cycle, end_s, floor + 0.02, {"hvsc.strategy": strategy})
+                over_can = (car, strategy) == ("series-base", "thermostatic")
+                out[car, strategy, cycle] = run_from(car, cycle, end_s, floor + 0.02, {"hvsc.strategy": strategy},
+                                                     bus=over_can)
     return out
 
 
@@ -64,6 +68,8 @@ def test_utility_factor_matches_j2841_fleet_values():
 
 
 def test_runs_follow_the_trace_and_balance_energy(runs):
+    assert {k for k, r in runs.items() if r.mode == "lockstep"} == {("series-base", "thermostatic", c)
+                                                                     for c in ("us06", "udds")}
     for key, r in runs.items():
         m = r.metrics
         assert r.trace_misses == 0, (key, m["max_speed_error_mph"])
@@ -118,7 +124,7 @@ def test_thermostatic_runs_at_the_best_point_of_the_models(runs):
 
 def test_charge_balance_iteration_converges():
     vehicle = load_vehicle("series-base", {"hvsc.strategy": "load_following"})
-    bench = Bench(vehicle)
+    bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
     cycle = segment(bench, "udds", 333.0)
     starts = []
 
@@ -137,7 +143,7 @@ def test_charge_depleting_sequence_reaches_the_floor():
     """A 2 kWh pack instead of 7.1 kWh (the same resistance) empties within three repeats of the UDDS's
     first 333 s; then one CS repeat."""
     vehicle = load_vehicle("series-phev", small_pack(2.0))
-    bench = Bench(vehicle)
+    bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
     cycle = segment(bench, "udds", 333.0)
 
     def run(soc):
@@ -171,7 +177,7 @@ def test_set_strategy_on_the_command_line(hil, tmp_path):
         out = {}
         for strategy in ("thermostatic", "load_following"):
             r = hil("run", car, "--cycle", cycle, "--set", f"hvsc.strategy={strategy}",
-                    "--set", f"battery.initial_soc={floor + 0.01}", "--json")
+                    "--set", f"battery.initial_soc={floor + 0.01}", "--json", "--no-bus")
             assert r.code == 0, r.err
             out[strategy] = r.json()["metrics"]
         assert out["thermostatic"]["fuel_wh_per_km"] != pytest.approx(out["load_following"]["fuel_wh_per_km"],

@@ -46,12 +46,3 @@ def test_compare_rules():
                        ("performance", "top_speed_kph"): False, ("performance", "zero_to_60_s"): True}
     missing = compare({"tolerance": 0.1, "us06": {"x": 1.0}}, {})
     assert not missing[0].ok and missing[0].error == "missing"
-
-
-def test_validate_writes_the_document(hil, tmp_path):
-    out = tmp_path / "validation.md"
-    result = hil("validate", "glider", "--out", out, "--strict")
-    assert result.code == 0
-    text = out.read_text()
-    assert "## glider" in text and "24 of 24 values within tolerance" in text
-    assert "| udds | 0 |" in text  # forward run, no trace misses

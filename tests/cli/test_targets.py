@@ -1,4 +1,5 @@
-"""``hil targets``: verdicts from saved tables (``--from``), one real run, ``hil validate`` saving tables."""
+"""``hil targets``: verdicts from saved tables (``--from``) and one real run (``hil validate`` saving the
+tables is in tests/cli/test_validate.py)."""
 
 from __future__ import annotations
 
@@ -103,14 +104,3 @@ def test_real_runs_of_cheap_vehicles_in_parallel(hil):
     car = out["conv-100kw-pl"]
     assert car["energy"]["met"] is False and car["energy"]["value"] == pytest.approx(491, rel=0.05)
     assert car["zero_to_60"]["met"] is True and car["top_speed"]["met"] is True
-
-
-def test_validate_saves_tables_beside_out_and_ends_with_the_verdict(hil, tmp_path, saved):
-    done = hil("validate", "glider", "--out", tmp_path / "v" / "validation.md", "--jobs", "1")
-    assert done.code == 0, done.err
-    table = json.loads((tmp_path / "v" / "results" / "glider.json").read_text())
-    assert table["combined"]["net_tractive_wh_per_km"] == pytest.approx(81.0, rel=0.015)
-    text = (tmp_path / "v" / "validation.md").read_text()
-    assert "## Design targets" in text and text.rstrip().endswith("No vehicle with a powertrain.")
-    (saved / "glider.json").write_text(json.dumps(table))
-    assert hil("targets", "glider", "--from", saved).code == 0

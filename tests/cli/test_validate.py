@@ -1,6 +1,25 @@
-"""``hil validate``'s document pieces that need no run: the charge-balance line of a hybrid's table."""
+"""``hil validate``: the document, the saved tables and the verdict (one real run of the glider), and the
+pieces that need no run (the charge-balance line of a hybrid's table)."""
+
+import json
+
+import pytest
 
 from hil.cli.validate import _balance_lines
+
+
+def test_validate_writes_the_document_saves_the_tables_and_ends_with_the_verdict(hil, tmp_path):
+    out = tmp_path / "v" / "validation.md"
+    done = hil("validate", "glider", "--out", out, "--strict", "--jobs", "1")
+    assert done.code == 0, done.err
+    text = out.read_text()
+    assert "## glider" in text and "24 of 24 values within tolerance" in text
+    assert "| udds | 0 |" in text  # forward run, no trace misses
+    assert "## Design targets" in text and text.rstrip().endswith("No vehicle with a powertrain.")
+    results = tmp_path / "v" / "results"
+    table = json.loads((results / "glider.json").read_text())
+    assert table["combined"]["net_tractive_wh_per_km"] == pytest.approx(81.0, rel=0.015)
+    assert hil("targets", "glider", "--from", results).code == 0
 
 
 def test_charge_balance_line_flags_a_run_that_did_not_balance():
