@@ -33,12 +33,13 @@ def run_from(car: str, cycle: str, end_s: float, soc: float, bus: bool = True, o
 
 @pytest.fixture(scope="module")
 def runs():
-    """Each once, on the bus: pttr-hev from the SOC band's floor on a UDDS stretch and the US06's first
-    hill (SOC high: modes 1 and 4); pttr-phev charged; parallel-bas mid-band."""
+    """Each once: pttr-hev on the bus from the SOC band's floor on a UDDS stretch and the US06's first
+    hill (SOC high: modes 1 and 4); on the direct path (which tests/hil/runtime/test_direct.py holds to
+    the bus path), pttr-phev charged and parallel-bas mid-band."""
     return {("pttr-hev", "udds"): run_from("pttr-hev", "udds", 333.0, 0.51),
             ("pttr-hev", "us06"): run_from("pttr-hev", "us06", 128.0, 0.7),
-            ("pttr-phev", "udds"): run_from("pttr-phev", "udds", 333.0, 0.95),
-            ("parallel-bas", "udds"): run_from("parallel-bas", "udds", 333.0, 0.55)}
+            ("pttr-phev", "udds"): run_from("pttr-phev", "udds", 333.0, 0.95, bus=False),
+            ("parallel-bas", "udds"): run_from("parallel-bas", "udds", 333.0, 0.55, bus=False)}
 
 
 def test_runs_follow_the_trace_and_balance_energy(runs):
@@ -170,8 +171,13 @@ def test_j1711_plot_of_the_plug_in(tmp_path):
     pytest.importorskip("matplotlib")
     vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 0.5, "battery.r_int_ohm_kwh": 1.2 * 0.5 / 7.1})
     bench = Bench(vehicle, bus=False)
+    cycle = tmp_path / "short.csv"   # 2 km: up to 20 m/s, a minute's cruise, a stop
+    t = np.arange(0.0, 121.0)
+    v = np.interp(t, [0, 5, 30, 90, 115, 120], [0, 0, 20, 20, 0, 0])
+    cycle.write_text("time_s,speed_mps\n" + "".join(f"{a:g},{b:g}\n" for a, b in zip(t, v)))
     out = tmp_path / "j1711.png"
-    runs = vehicle.plot_j1711(bench, out, "udds")
+    runs = vehicle.plot_j1711(bench, out, str(cycle))
+    assert len(runs.repeats) >= 2
     assert runs.reached_floor and out.read_bytes()[:8] == PNG_SIGNATURE
 
 
