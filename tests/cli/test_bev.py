@@ -35,7 +35,7 @@ def write_cycle(path: Path, knots_t, knots_v) -> Path:
 
 
 @pytest.fixture
-def launch_cycle(tmp_path: Path) -> Path:
+def brisk_launch(tmp_path: Path) -> Path:
     """A brisk launch: 0 → 20 m/s in 12 s (1.67 m/s², about 75 kW at the wheels at the end), hold, stop."""
     return write_cycle(tmp_path / "launch.csv", [0, 2, 14, 25, 35, 40], [0, 0, 20, 20, 0, 0])
 
@@ -89,9 +89,9 @@ def test_regen_recovers_and_the_friction_brake_takes_about_the_rest(bev):
     assert 0.1 * braking_kj < m["losses_kj"]["friction_brake"] < 0.25 * braking_kj  # 15 % + low-speed cut-off
 
 
-def test_bms_discharge_limit_limits_motor_torque(launch_cycle):
-    full = Bench(load_vehicle("bev")).run(str(launch_cycle))
-    limited = Bench(load_vehicle("bev", {"battery.discharge_limit_kw": 30.0})).run(str(launch_cycle))
+def test_bms_discharge_limit_limits_motor_torque(brisk_launch):
+    full = Bench(load_vehicle("bev")).run(str(brisk_launch))
+    limited = Bench(load_vehicle("bev", {"battery.discharge_limit_kw": 30.0})).run(str(brisk_launch))
     assert full.trace_misses == 0 and limited.trace_misses > 0
     h, hf = limited.history, full.history
     assert h["BMS.discharge_limit_w"].max() == 30e3
@@ -106,8 +106,8 @@ def test_bms_discharge_limit_limits_motor_torque(launch_cycle):
     assert 0 < m["bms_over_limit_wh"] < 0.01 * m["battery_terminal_wh_per_km"] * m["distance_km"]
 
 
-def test_set_discharge_limit_on_the_command_line(hil, launch_cycle):
-    r = hil("run", "bev", "--cycle", launch_cycle, "--set", "battery.discharge_limit_kw=30", "--json")
+def test_set_discharge_limit_on_the_command_line(hil, brisk_launch):
+    r = hil("run", "bev", "--cycle", brisk_launch, "--set", "battery.discharge_limit_kw=30", "--json")
     assert r.code == 0, r.err
     assert r.json()["trace_misses"] > 0
 

@@ -38,18 +38,13 @@ SEGMENT_S = 16  # the `launch_cycle` of tests/conftest.py: 1600 ticks
 
 
 @pytest.fixture(scope="module")
-def segment(launch_cycle):
-    return launch_cycle
-
-
-@pytest.fixture(scope="module")
-def lockstep_segment(segment):
-    return hil_json("run", "conv-100kw", "--cycle", segment, "--json")
+def lockstep_segment(launch_cycle):
+    return hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json")
 
 
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
-def test_udp_multicast_in_a_netns_matches_lockstep(segment, lockstep_segment):
-    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json",
+def test_udp_multicast_in_a_netns_matches_lockstep(launch_cycle, lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json",
                   "--realtime", "--bus", "udp_multicast", netns=True)
     assert rt["mode"] == "realtime" and rt["timing"]["bus"] == "udp_multicast:239.74.163.2"
     assert rt["trace_misses"] == 0 and rt["timing"]["frames_lost"] == 0 and rt["timing"]["frames_rejected"] == 0
@@ -59,8 +54,8 @@ def test_udp_multicast_in_a_netns_matches_lockstep(segment, lockstep_segment):
     assert pedals["count"] == SEGMENT_S * 100 + 1 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
 
 
-def test_virtual_bus_realtime_run_reports_timing(segment, lockstep_segment):
-    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json", "--realtime", "--bus", "virtual")
+def test_virtual_bus_realtime_run_reports_timing(launch_cycle, lockstep_segment):
+    rt = hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json", "--realtime", "--bus", "virtual")
     timing = rt["timing"]
     assert {"messages", "deadline_misses", "frames_lost", "wall_s", "realtime_factor"} <= set(timing)
     assert timing["wall_s"] == pytest.approx(SEGMENT_S, rel=0.05)
@@ -80,9 +75,9 @@ def test_bad_bus_options(hil, args, fragment):
 
 
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
-def test_every_ecu_its_own_process_over_udp_multicast(segment, lockstep_segment, tmp_path):
+def test_every_ecu_its_own_process_over_udp_multicast(launch_cycle, lockstep_segment, tmp_path):
     log = tmp_path / "rt.log"
-    rt = hil_json("run", "conv-100kw", "--cycle", segment, "--json", "--realtime",
+    rt = hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json", "--realtime",
                   "--processes", "--bus", "udp_multicast", "--log", log, netns=True)
     timing = rt["timing"]
     assert timing["processes"] == 6  # DRIVER HVSC ECM TCM VDS + this BENCH process
