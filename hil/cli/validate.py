@@ -97,6 +97,34 @@ def _balance_lines(table: dict) -> list[str]:
     return ["Charge balance (net battery over fuel energy): " + ", ".join(cells) + ".", ""] if cells else []
 
 
+#: how closely the backward least-fuel model and the forward runs agree (tests/cli/test_parallel.py)
+BOUND_AGREEMENT = 0.02
+
+
+def _bound_lines(table: dict, target: dict) -> list[str]:
+    """The least charge-sustaining fuel of the car's components (``fuel_bound``) beside our CS fuel and
+    the study's; a study figure more than the models' agreement below the least fuel is flagged."""
+    bound = table.get("fuel_bound")
+    if not bound:
+        return []
+    ours, study = table.get("cs", table), target.get("cs", target)
+    lines = ["Least charge-sustaining fuel any strategy could reach with these components (`ecus/fuel_bound`: "
+             "dynamic programming over the SOC on the exact cycle in 1 s intervals, the 10 kW floor kept; it "
+             f"agrees with the forward runs' energy flows to about {100 * BOUND_AGREEMENT:g} %):", "",
+             "| cycle | least fuel (Wh/km) | its engine shaft energy (Wh/km) | ours | ours over least | study | "
+             "study over least | |", "|---" * 8 + "|"]
+    for cycle, b in bound.items():
+        least = b["fuel_wh_per_km"]
+        mine = ours.get(cycle, {}).get("fuel_wh_per_km")
+        ref = study.get(cycle, {}).get("fuel_wh_per_km")
+        rel = (lambda x: "—" if x is None else f"{100 * (x / least - 1):+.1f} %")
+        flag = "**study below the least fuel**" if ref is not None and ref < least * (1 - BOUND_AGREEMENT) else ""
+        shaft = b.get("engine_shaft_wh_per_km")
+        lines.append(f"| {cycle} | {least:.1f} | {_fmt(shaft)} | {_fmt(mine)} | {rel(mine)} | {_fmt(ref)} | "
+                     f"{rel(ref)} | {flag} |")
+    return lines + [""]
+
+
 def _runs_lines(runs: dict) -> list[str]:
     lines = ["| cycle | trace misses | max speed error (mph) | net tractive, run (Wh/km) | "
              "energy balance error | ", "|---|---|---|---|---|"]
@@ -140,7 +168,8 @@ def _do_validate(args) -> int:
         variants = [(label, compare(targets[name], variant_tables[(name, label)])) for label in res["variants"]]
         failures += sum(not r.ok for r in rows)
         out += [f"## {name}", "", f"{sum(r.ok for r in rows)} of {len(rows)} values within tolerance.", ""]
-        out += _comparison_lines(rows, variants) + [""] + _balance_lines(res["table"]) + ["Forward runs over CAN:", ""]
+        out += _comparison_lines(rows, variants) + [""] + _balance_lines(res["table"])
+        out += _bound_lines(res["table"], targets[name]) + ["Forward runs over CAN:", ""]
         out += _runs_lines(res["runs"]) + [""]
     missing = [n for n in targets if n not in vehicle_names()]
     if missing and not args.vehicles:

@@ -11,6 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ecus.fuel_bound import fuel_bound
+from ecus.fuel_bound import parallel as parallel_bound
+from ecus.plant.glider import interval_power
 from ecus.vehicles import Catalog, VehicleFileError, charge
 from ecus.vehicles.loader import load_file
 from hil.runner import Bench
@@ -104,6 +107,28 @@ def test_the_belted_machine_turns_with_the_engine(runs):
     engine_off = h["ECM.speed_rad_per_s"] == 0.0
     assert np.any(engine_off) and np.all(h["MCU.torque_nm"][1:][engine_off[:-1]] == 0.0)   # start/stop
     assert h["MCU.mech_neg_j"][-1] < 0.0 and h["MCU.mech_pos_j"][-1] > 0.0                 # regen and assist
+
+
+def test_the_fuel_bound_agrees_with_the_bench_and_lies_below_its_hvsc(runs):
+    """The backward least-fuel model (ecus.fuel_bound) against the forward runs on the same segments,
+    from the same start to the same end SOC: the electric drive's battery energy agrees to 2 % (the
+    1 s intervals and the driver's trace against the exact trace); the rule-based HVSC's charging
+    through the road costs fuel the optimum does not burn."""
+    hev, phev = runs[("pttr-hev", "udds")], runs[("pttr-phev", "udds")]
+    seg = segment(Bench(load_vehicle("pttr-hev")), "udds", 333.0)
+    p = load_vehicle("pttr-phev").params
+    dt, v, force, _ = interval_power(p.glider, seg.time_s, seg.speed_m_per_s, seg.grade)
+    steps, short = parallel_bound.cycle_options(p, seg.name, dt, v, force)
+    electric_dsoc = sum(o.dsoc[o.fuel_j == 0.0].max() if f < 0.0 else o.dsoc[o.fuel_j == 0.0][0]
+                        for o, f in zip(steps, force))
+    drawn = phev.metrics["soc_start"] - phev.metrics["soc_end"]
+    fuel_wh = phev.metrics["fuel_wh_per_km"] * phev.metrics["distance_km"]
+    assert short == 0 and fuel_wh < 0.01 * drawn * 7100.0  # the charged plug-in drove on its 7.1 kWh
+    assert -electric_dsoc == pytest.approx(drawn, rel=0.02)
+    m = hev.metrics
+    bound = fuel_bound(load_vehicle("pttr-hev").params, seg, m["soc_start"], m["soc_end"])
+    assert bound["soc_end"] >= m["soc_end"]
+    assert bound["fuel_wh_per_km"] * bound["distance_km"] < 0.95 * m["fuel_wh_per_km"] * m["distance_km"]
 
 
 def test_the_direct_path_gives_the_bus_path_results(runs):

@@ -1,0 +1,47 @@
+"""The least charge-sustaining fuel any supervisory strategy could reach with a powertrain on a cycle.
+
+``cs_fuel_bound(params, cycle)``: dynamic programming over the battery's SOC (``dp``) on the choices
+the components allow in each interval (``parallel``: through-the-road hybrids). It separates what a
+powertrain can do from what a rule-based HVSC makes of it, and it bounds from below any charge-
+sustaining result of the same components on the same cycle (the bench's forward runs included).
+"""
+
+from __future__ import annotations
+
+from ecus.fuel_bound import dp, parallel
+from ecus.plant import battery as bat
+from ecus.plant.glider import interval_power
+from ecus.units import J_PER_WH
+
+#: the SOC grid's step (fraction): 0.0005 of a 2.8 kWh pack is 1.4 Wh; the bound moves by < 0.3 %
+#: between this step and a step twice as coarse (tests/ecus/fuel_bound)
+SOC_STEP = 0.0005
+
+
+def cs_fuel_bound(params, cycle, soc_step: float = SOC_STEP, n_torques: int = 30) -> dict:
+    """Least fuel (Wh/km) over ``cycle`` (``time_s``, ``speed_m_per_s``, ``grade``, ``name``) ending at
+    or above the starting SOC, the middle of the battery's window (``fuel_bound``)."""
+    b = params.battery
+    return fuel_bound(params, cycle, 0.5 * (b.soc_min + b.soc_max), None, soc_step, n_torques)
+
+
+def fuel_bound(params, cycle, soc_start: float, soc_end: float | None = None, soc_step: float = SOC_STEP,
+               n_torques: int = 30) -> dict:
+    """Least fuel (Wh/km) over ``cycle`` from ``soc_start`` ending at or above ``soc_end`` (default: the
+    start), inside the battery's window; with the engine's shaft energy, its average efficiency, its
+    time on, and the intervals the powertrain could not meet."""
+    b = params.battery
+    dt, v, force, _ = interval_power(params.glider, cycle.time_s, cycle.speed_m_per_s, cycle.grade)
+    steps, short = parallel.cycle_options(params, cycle.name, dt, v, force, n_torques)
+    grid = dp.SocGrid(b.soc_min, b.soc_max, 1 + round((b.soc_max - b.soc_min) / soc_step))
+    sol = dp.solve(steps, soc_start, grid, soc_end)
+    km = float((v * dt).sum()) / 1000.0
+    on = sum(float(dt[k]) for k, c in enumerate(sol.choice) if steps[k].fuel_j[c] > 0.0)
+    net_wh = float(sol.soc[0] - sol.soc[-1]) * bat.energy_wh(b)
+    return {"fuel_wh_per_km": sol.fuel_j / J_PER_WH / km,
+            "engine_shaft_wh_per_km": sol.shaft_j / J_PER_WH / km,
+            "avg_engine_eff_pct": 100.0 * sol.shaft_j / sol.fuel_j if sol.fuel_j > 0.0 else 0.0,
+            "engine_on_pct": 100.0 * on / float(dt.sum()),
+            "net_battery_wh_per_km": net_wh / km,
+            "soc_start": float(sol.soc[0]), "soc_end": float(sol.soc[-1]),
+            "distance_km": km, "intervals_short": short}
