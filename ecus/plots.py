@@ -139,22 +139,26 @@ def efficiency_contours(ax: Axes, speed_rpm: np.ndarray, torque_nm: np.ndarray, 
 GROUP_COLOURS = ("tab:blue", "tab:orange", "tab:red", "magenta", "cyan", "tab:gray")
 
 
+def _scatter(ax: Axes, rpm: np.ndarray, torque: np.ndarray, name: str, colour: str, size: float,
+             alpha: float) -> None:
+    """One set of operating points, labelled with its name and sample count."""
+    ax.scatter(rpm, torque, s=size, color=colour, alpha=alpha, edgecolors="none",
+               label=f"{name} ({len(rpm)} samples)")
+
+
 def operating_points(ax: Axes, speed_rpm: np.ndarray, torque_nm: np.ndarray, groups: np.ndarray | None = None,
                      group_names: Mapping[int, str] | None = None) -> None:
     """Operating points (decimated), one colour, or one colour per value of ``groups`` (e.g. HVSC mode
     1-5: the same colour for the same value in every figure)."""
     rpm, torque = decimate(speed_rpm), decimate(torque_nm)
     if groups is None:
-        ax.scatter(rpm, torque, s=6, color="tab:red", alpha=0.35, edgecolors="none",
-                   label=f"operating points ({len(rpm)} samples)")
+        _scatter(ax, rpm, torque, "operating points", "tab:red", 6, 0.35)
         return
     g = decimate(groups)
     for k in np.unique(g):
         sel = g == k
         name = (group_names or {}).get(int(k), str(int(k)))
-        ax.scatter(rpm[sel], torque[sel], s=7, color=GROUP_COLOURS[(int(k) - 1) % len(GROUP_COLOURS)], alpha=0.6,
-                   edgecolors="none",
-                   label=f"{name} ({int(np.count_nonzero(sel))} samples)")
+        _scatter(ax, rpm[sel], torque[sel], name, GROUP_COLOURS[(int(k) - 1) % len(GROUP_COLOURS)], 7, 0.6)
 
 
 def operating_map(ax: Axes, p: eng.EngineParams, history: Mapping[str, np.ndarray], node: str = "ECM",

@@ -8,8 +8,7 @@ braking is all friction.
 from __future__ import annotations
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
-
-READY = 1
+from ecus.hvsc.monitor import READY
 
 
 class WheelTorqueHvsc:

@@ -141,6 +141,10 @@ class GearboxEcu:
         self.state = GearboxState()
         self._out = {"TCM_Status": {"ShiftInProgress": 0}}
 
+    def input_torque_nm(self, rx, engine_rad_per_s: float) -> float:
+        """Torque at the gearbox input (N·m): the engine's. A gearbox with a second input overrides this."""
+        return rx["ECM_Status"]["EngineTorque"]
+
     def step(self, t_s: float, rx) -> dict:
         s, dt = self.state, self.period_s
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
@@ -148,11 +152,11 @@ class GearboxEcu:
         s.kickdown = self.shifts.kickdown
         ratio = overall_ratio(self.p, gear)
         wheel = v / self.r
-        engine = rx["ECM_Status"]
-        t_e, w_e = engine["EngineTorque"], engine["EngineSpeed"] / RPM_PER_RAD_PER_S
-        k = launch_multiplication(self.p, w_e, wheel * ratio)
-        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_e * k, w_e / k) * ratio
-        s.input_j += t_e * w_e * dt
+        w_e = rx["ECM_Status"]["EngineSpeed"] / RPM_PER_RAD_PER_S
+        t_in = self.input_torque_nm(rx, w_e)
+        k = launch_multiplication(self.p, w_e, wheel * ratio)  # 1 with the engine off: input speed >= 0 = w_e
+        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_in * k, w_e / k) * ratio
+        s.input_j += t_in * w_e * dt
         s.output_j += t_wheel * wheel * dt
         out = self._out["TCM_Status"]
         out["GearActual"] = gear

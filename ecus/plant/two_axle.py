@@ -14,11 +14,10 @@ Two layouts (VEHICLES.md, Parallel):
 
 from __future__ import annotations
 
-from ecus.plant.driveline import output_torque_nm
-from ecus.plant.gearbox import GearboxEcu, GearboxParams, launch_multiplication, overall_ratio
+from ecus.plant.gearbox import GearboxEcu, GearboxParams
 from ecus.plant.motor import McuEcu, MotorParams, delivered_torque_nm, step, torque_max_nm
 from ecus.plant.reducer import ReducerEcu, ReducerParams
-from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
+from ecus.units import RPM_PER_RAD_PER_S
 
 class TwoAxleTcm:
     """TCM node of a through-the-road hybrid: front six-speed + rear single speed."""
@@ -62,25 +61,10 @@ class BeltedGearboxEcu(GearboxEcu):
         super().__init__(params, wheel_radius_m, idle_rad_per_s, redline_rad_per_s, cycle_name)
         self.belt_ratio = belt_ratio
 
-    def step(self, t_s: float, rx) -> dict:
-        s, dt = self.state, self.period_s
-        v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
-        gear = s.gear = self.shifts.update(v, rx["DRIVER_Pedals"]["AccelPedalPos"])
-        s.kickdown = self.shifts.kickdown
-        ratio = overall_ratio(self.p, gear)
-        wheel = v / self.r
-        engine = rx["ECM_Status"]
-        w_e = engine["EngineSpeed"] / RPM_PER_RAD_PER_S
-        t_in = engine["EngineTorque"] + (self.belt_ratio * rx["MCU_Status"]["MotorTorque"] if w_e > 0.0 else 0.0)
-        k = launch_multiplication(self.p, w_e, wheel * ratio) if w_e > 0.0 else 1.0
-        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_in * k, w_e / k) * ratio
-        s.input_j += t_in * w_e * dt
-        s.output_j += t_wheel * wheel * dt
-        out = self._out["TCM_Status"]
-        out["GearActual"] = gear
-        out["OutputTorque"] = t_wheel
-        out["InputSpeed"] = max(wheel * ratio, self.idle) * RPM_PER_RAD_PER_S
-        return self._out
+    def input_torque_nm(self, rx, engine_rad_per_s: float) -> float:
+        """The engine's torque plus ``belt_ratio`` × the machine's while the engine turns (N·m)."""
+        t_e = rx["ECM_Status"]["EngineTorque"]
+        return t_e + (self.belt_ratio * rx["MCU_Status"]["MotorTorque"] if engine_rad_per_s > 0.0 else 0.0)
 
 
 class BeltMcuEcu(McuEcu):

@@ -9,14 +9,13 @@ import numpy as np
 from ecus.driver.follower import CycleFollower
 from ecus.hvsc.conventional import ConventionalHvsc
 from ecus.plant import engine as eng
-from ecus.plant.driveline import output_torque_nm
 from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
-from ecus.plant.gearbox import GearboxEcu, overall_ratio
+from ecus.plant.gearbox import GearboxEcu
 from ecus.plant.glider import GliderEcu
 from ecus.units import J_PER_WH, M_PER_S_PER_MPH, mph_to_m_per_s
 from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
-from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+from ecus.vehicles.performance import engine_wot_wheel_force_n, gradeability_pct, top_speed_m_per_s
 
 
 ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
@@ -82,17 +81,8 @@ class ConventionalVehicle:
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Largest steady wheel force at a speed, over the gears that keep the engine under redline."""
-        p, e = self.params, self.params.engine
-        r = p.glider.wheel_radius_m
-        best = 0.0
-        for gear in range(1, len(p.gearbox.ratios) + 1):
-            ratio = overall_ratio(p.gearbox, gear)
-            omega = max(speed_m_per_s / r * ratio, e.idle_rad_per_s)
-            if omega > e.redline_rad_per_s:
-                continue
-            t_in = eng.wot_torque_nm(e, omega) - p.accessory_w / omega
-            best = max(best, output_torque_nm(p.gearbox.driveline, t_in, omega) * ratio / r)
-        return best
+        p = self.params
+        return engine_wot_wheel_force_n(p.engine, p.gearbox, p.glider.wheel_radius_m, speed_m_per_s, p.accessory_w)
 
     def performance(self, bench) -> dict:
         launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)

@@ -29,8 +29,6 @@ from ecus.hvsc.parallel_modes import BRAKING, ELECTRIC
 from ecus.plant import battery as bat
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
-from ecus.plant.driveline import output_torque_nm
-from ecus.plant.gearbox import overall_ratio
 from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import wheel_torque_nm
 from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
@@ -38,7 +36,7 @@ from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_
 from ecus.vehicles import charge
 from ecus.vehicles.hybrid import BatteryHybrid
 from ecus.vehicles.metrics import final, hybrid_metrics, time_to_speed_s, trace_misses, wheel_metrics
-from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+from ecus.vehicles.performance import engine_wot_wheel_force_n, gradeability_pct, top_speed_m_per_s
 
 ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH
 ACCEL_DURATION_S = 30.0
@@ -147,16 +145,10 @@ class ParallelVehicle(BatteryHybrid):
     # --- performance --------------------------------------------------------------------------
 
     def _engine_force_n(self, speed_m_per_s: float) -> float:
-        """Largest steady wheel force of the engine at WOT over the gears that keep it under redline."""
-        p, e = self.params, self.params.engine
-        r = p.glider.wheel_radius_m
-        best = 0.0
-        for gear in range(1, len(p.gearbox.ratios) + 1):
-            ratio = overall_ratio(p.gearbox, gear)
-            omega = max(speed_m_per_s / r * ratio, e.idle_rad_per_s)
-            if omega <= e.redline_rad_per_s:
-                best = max(best, output_torque_nm(p.gearbox.driveline, eng.wot_torque_nm(e, omega), omega) * ratio / r)
-        return best
+        """Largest steady wheel force of the engine at WOT over the gears that keep it under redline
+        (no mechanical accessory load: the accessories are on the DC/DC)."""
+        p = self.params
+        return engine_wot_wheel_force_n(p.engine, p.gearbox, p.glider.wheel_radius_m, speed_m_per_s, 0.0)
 
     def _machine_force_n(self, speed_m_per_s: float, dc_budget_w: float) -> float:
         """Wheel force of a rear-axle machine within a DC budget (the BAS machine is not counted: it

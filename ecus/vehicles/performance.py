@@ -6,9 +6,28 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ecus.plant.driveline import output_torque_nm
+from ecus.plant.engine import EngineParams, wot_torque_nm
+from ecus.plant.gearbox import GearboxParams, overall_ratio
 from ecus.plant.glider import GliderParams, resistance_force_n
 
 ForceAvailable = Callable[[float], float]  # speed (m/s) → largest steady wheel force (N), best gear
+
+
+def engine_wot_wheel_force_n(e: EngineParams, gearbox: GearboxParams, wheel_radius_m: float, speed_m_per_s: float,
+                             accessory_w: float) -> float:
+    """Largest steady wheel force (N) of the engine at WOT at ``speed_m_per_s`` (m/s), over the gears that keep
+    it under redline (the engine at least at idle), after the driveline loss. ``accessory_w`` (W) is a
+    mechanical load on the shaft, taken off the WOT torque (0 where the accessories are electric)."""
+    best = 0.0
+    for gear in range(1, len(gearbox.ratios) + 1):
+        ratio = overall_ratio(gearbox, gear)
+        omega = max(speed_m_per_s / wheel_radius_m * ratio, e.idle_rad_per_s)
+        if omega > e.redline_rad_per_s:
+            continue
+        t_in = wot_torque_nm(e, omega) - accessory_w / omega
+        best = max(best, output_torque_nm(gearbox.driveline, t_in, omega) * ratio / wheel_radius_m)
+    return best
 
 
 def top_speed_m_per_s(g: GliderParams, force_available: ForceAvailable, v_max_m_per_s: float = 120.0,
