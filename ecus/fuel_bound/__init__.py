@@ -1,14 +1,14 @@
 """The least charge-sustaining fuel any supervisory strategy could reach with a powertrain on a cycle.
 
 ``cs_fuel_bound(params, cycle)``: dynamic programming over the battery's SOC (``dp``) on the choices
-the components allow in each interval (``parallel``: through-the-road hybrids). It separates what a
+the components allow in each interval (``parallel``: through-the-road hybrids; ``series``). It separates what a
 powertrain can do from what a rule-based HVSC makes of it, and it bounds from below any charge-
 sustaining result of the same components on the same cycle (the bench's forward runs included).
 """
 
 from __future__ import annotations
 
-from ecus.fuel_bound import dp, parallel
+from ecus.fuel_bound import dp, parallel, series
 from ecus.plant import battery as bat
 from ecus.plant.glider import interval_power
 from ecus.units import J_PER_WH
@@ -18,9 +18,29 @@ from ecus.units import J_PER_WH
 SOC_STEP = 0.0005
 
 
+def has_bound(params) -> bool:
+    """Whether the fuel bound covers a vehicle: series and through-the-road parallel hybrids."""
+    if params.architecture == "parallel":
+        return params.parallel.coupling == "rear_axle"
+    return params.architecture == "series"
+
+
+def _require_bound(params) -> None:
+    if not has_bound(params):
+        raise ValueError(f"{params.name}: the fuel bound covers series and through-the-road parallel hybrids "
+                         "(parallel.coupling: rear_axle)")
+
+
+def _cycle_options(params, cycle_name: str, dt, v, force, n_torques: int):
+    if params.architecture == "series":
+        return series.cycle_options(params, cycle_name, dt, v, force)
+    return parallel.cycle_options(params, cycle_name, dt, v, force, n_torques)
+
+
 def cs_fuel_bound(params, cycle, soc_step: float = SOC_STEP, n_torques: int = 30) -> dict:
     """Least fuel (Wh/km) over ``cycle`` (``time_s``, ``speed_m_per_s``, ``grade``, ``name``) ending at
     or above the starting SOC, the middle of the battery's window (``fuel_bound``)."""
+    _require_bound(params)
     b = params.battery
     return fuel_bound(params, cycle, 0.5 * (b.soc_min + b.soc_max), None, soc_step, n_torques)
 
@@ -30,9 +50,10 @@ def fuel_bound(params, cycle, soc_start: float, soc_end: float | None = None, so
     """Least fuel (Wh/km) over ``cycle`` from ``soc_start`` ending at or above ``soc_end`` (default: the
     start), inside the battery's window; with the engine's shaft energy, its average efficiency, its
     time on, and the intervals the powertrain could not meet."""
+    _require_bound(params)
     b = params.battery
     dt, v, force, _ = interval_power(params.glider, cycle.time_s, cycle.speed_m_per_s, cycle.grade)
-    steps, short = parallel.cycle_options(params, cycle.name, dt, v, force, n_torques)
+    steps, short = _cycle_options(params, cycle.name, dt, v, force, n_torques)
     grid = dp.SocGrid(b.soc_min, b.soc_max, 1 + round((b.soc_max - b.soc_min) / soc_step))
     sol = dp.solve(steps, soc_start, grid, soc_end)
     km = float((v * dt).sum()) / 1000.0

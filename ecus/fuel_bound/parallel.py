@@ -22,63 +22,21 @@ is the least fuel of any strategy within the components' limits and the 10 kW fl
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from ecus.fuel_bound import machine as fbm
 from ecus.fuel_bound.dp import Options
 from ecus.hvsc.electric import regen_share
 from ecus.hvsc.parallel_modes import launch_speed_rad_per_s
-from ecus.plant import battery as bat
 from ecus.plant import engine as eng
-from ecus.plant import motor as mot
 from ecus.plant.driveline import output_torque_nm
 from ecus.plant.gearbox import launch_multiplication, overall_ratio, schedule_for, select_gear
 from ecus.units import KPH_PER_M_PER_S
 from ecus.vehicles.params import VehicleParams
 
 
-@dataclass(frozen=True)
-class Machine:
-    """The rear machine's side of one interval: speed, limits, the reducer and the battery."""
-
-    speed_rad_per_s: float
-    propel_nm: float          # torque magnitudes allowed by the envelope and the DC window
-    regen_nm: float
-    drag_nm: float            # the reducer's drag at the machine
-    ratio: float
-
-
-def _machine(p: VehicleParams, speed_m_per_s: float) -> Machine:
-    b, m, red = p.battery, p.motor, p.reducer
-    omega = speed_m_per_s / p.glider.wheel_radius_m * red.ratio
-    discharge, charge = bat.power_limits_w(b, 0.5 * (b.soc_min + b.soc_max))
-    propel, regen = mot.torque_limits_for_dc_nm(m, omega, discharge - p.accessory_w, charge + p.accessory_w)
-    return Machine(omega, propel, regen, red.loss_torque_fraction * m.torque_max_nm, red.ratio)
-
-
-def _machine_torque_nm(mc: Machine, rear_wheel_nm: float) -> float:
-    """Machine torque giving ``rear_wheel_nm`` at the wheels; 0 where the reducer's drag cannot be
-    overcome (a braking torque smaller than the drag is left to the engine's surplus or the road)."""
-    if rear_wheel_nm > 0.0:
-        return rear_wheel_nm / mc.ratio + mc.drag_nm
-    if rear_wheel_nm < -mc.drag_nm * mc.ratio:
-        return rear_wheel_nm / mc.ratio + mc.drag_nm
-    return 0.0
-
-
-def _rear_wheel_nm(mc: Machine, machine_nm: float) -> float:
-    if machine_nm > 0.0:
-        return max(machine_nm - mc.drag_nm, 0.0) * mc.ratio
-    return (machine_nm - mc.drag_nm) * mc.ratio if machine_nm < 0.0 else 0.0
-
-
-def _dsoc(p: VehicleParams, mc: Machine, machine_nm: float, dt_s: float) -> float:
-    """SOC change over the interval with the machine at ``machine_nm`` (disabled at 0: no loss)."""
-    b = p.battery
-    dc = float(mot.dc_power_w(p.motor, machine_nm, mc.speed_rad_per_s)) if machine_nm != 0.0 else 0.0
-    current = float(bat.current_a(b.voc_v, bat.r_int_ohm(b), dc + p.accessory_w))
-    return -b.voc_v * current * dt_s / (bat.energy_wh(b) * 3600.0)
+def _dsoc(p: VehicleParams, mc: fbm.Machine, machine_nm: float, dt_s: float) -> float:
+    return fbm.dsoc(p, fbm.dc_power_w(p, mc, machine_nm) + p.accessory_w, dt_s)
 
 
 def _engine_points(p: VehicleParams, schedule: str, speed_m_per_s: float, launch_rad_per_s: float,
@@ -102,7 +60,7 @@ def _engine_points(p: VehicleParams, schedule: str, speed_m_per_s: float, launch
     return points
 
 
-def _choices(p: VehicleParams, mc: Machine, speed_m_per_s: float, need_nm: float, dt_s: float,
+def _choices(p: VehicleParams, mc: fbm.Machine, speed_m_per_s: float, need_nm: float, dt_s: float,
              engine: list[tuple[float, float, float]]) -> list[tuple[float, float, float]]:
     """``(fuel J, dsoc, shaft J)`` of each way (engine off, or at one of its points) that meets
     ``need_nm`` at the wheels."""
@@ -112,9 +70,9 @@ def _choices(p: VehicleParams, mc: Machine, speed_m_per_s: float, need_nm: float
     for torque, w_e, front in [(0.0, 0.0, 0.0), *engine]:
         if need_nm < 0.0:  # braking: regen share of the demand plus the engine's push, friction the rest
             want = regen_share(p.hvsc, speed_m_per_s * KPH_PER_M_PER_S) * -need_nm + front
-            machine = max(_machine_torque_nm(mc, -want), -mc.regen_nm)
+            machine = fbm.regen_nm(mc, want)
         else:
-            machine = _machine_torque_nm(mc, need_nm - front)
+            machine = fbm.torque_for_wheel_nm(mc, need_nm - front)
             if not -mc.regen_nm <= machine <= mc.propel_nm:
                 continue
         fuel = eng.fuel_power_w(p.engine, torque, w_e, False) * dt_s if torque > 0.0 else 0.0
@@ -126,7 +84,7 @@ def interval_options(p: VehicleParams, schedule: str, speed_m_per_s: float, forc
                      launch_rad_per_s: float, n_torques: int) -> tuple[Options, bool]:
     """The interval's choices, and whether the demand could be met (if not, the one choice of the most
     wheel torque: WOT with the machine's full torque)."""
-    mc = _machine(p, speed_m_per_s)
+    mc = fbm.at_speed(p, speed_m_per_s)
     need = force_n * p.glider.wheel_radius_m
     engine = _engine_points(p, schedule, speed_m_per_s, launch_rad_per_s, n_torques)
     choices = _choices(p, mc, speed_m_per_s, need, dt_s, engine)
@@ -141,9 +99,6 @@ def interval_options(p: VehicleParams, schedule: str, speed_m_per_s: float, forc
 def cycle_options(p: VehicleParams, cycle_name: str, dt_s, speed_m_per_s, force_n,
                   n_torques: int = 30) -> tuple[list[Options], int]:
     """Every interval's choices, and how many intervals asked more than the powertrain can give."""
-    if p.architecture != "parallel" or p.parallel.coupling != "rear_axle":
-        raise ValueError(f"{p.name}: the fuel bound covers through-the-road parallel hybrids "
-                         "(parallel.coupling: rear_axle)")
     launch = launch_speed_rad_per_s(p.engine, 1000.0 * p.parallel.engine_min_power_kw)
     schedule = schedule_for(cycle_name)
     steps, short = [], 0

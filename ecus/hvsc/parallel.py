@@ -82,6 +82,7 @@ class ParallelHvsc(ElectricHvsc):
         self.floor_w = 1000.0 * control.engine_min_power_kw * FLOOR_MARGIN
         self.launch_rad_per_s = launch_speed_rad_per_s(engine, self.floor_w, belted)
         self.braking_s = 0.0
+        self.braking_engine_off_s = control.braking_engine_off_s
         self.soc_low = False
         self.mode = pm.ELECTRIC
         self.engine_nm = 0.0
@@ -153,7 +154,7 @@ class ParallelHvsc(ElectricHvsc):
         self.braking_s = self.braking_s + self.period_s if bpp > 0.0 else 0.0
         friction = 0.0
         if bpp > 0.0:
-            if self.braking_s > self.c.braking_engine_off_s:
+            if self.braking_s > self.braking_engine_off_s:
                 self.mode = pm.BRAKING
             engine = 0.0
             if self.mode != pm.BRAKING and self.engine_nm > 0.0 and (pm.engine_feasible(s) or self.belted):

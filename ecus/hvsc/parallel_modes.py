@@ -30,7 +30,7 @@ force per N·m of engine and of machine torque in the present gear.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +38,7 @@ from ecus.params import check_range
 from ecus.plant import engine as eng
 
 COUPLINGS = ("rear_axle", "engine_belt")
+STRATEGIES = ("five_modes", "ecms")
 ELECTRIC, BSFC_LOAD, ENGINE_FIRST, MOTOR_FIRST, BRAKING = 1, 2, 3, 4, 5
 
 
@@ -58,6 +59,23 @@ class DemandThresholds:
 
 
 @dataclass(frozen=True)
+class EcmsParams:
+    """Equivalent consumption minimisation (``strategy: ecms``, beyond MODELS.md §11): each tick the
+    engine torque (off, or floor to WOT) of least fuel power + ``equivalence`` × the machine's DC power,
+    the equivalence rising by ``soc_gain`` per unit of SOC below the band's middle."""
+
+    equivalence: float = 3.0   # fuel W per battery W: the fuel bound's costate (docs/validation_notes.md)
+    soc_gain: float = 10.0     # per unit of SOC
+    torques: int = 12          # engine torques tried between the floor and WOT
+
+    def __post_init__(self) -> None:
+        check_range("equivalence", self.equivalence, lo=0.0, lo_open=True)
+        check_range("soc_gain", self.soc_gain, lo=0.0)
+        if self.torques < 2:
+            raise ValueError(f"torques: expected at least 2, got {self.torques}")
+
+
+@dataclass(frozen=True)
 class ParallelControlParams:
     """The ``parallel`` section of a vehicle file: how the machine is coupled and the mode rules."""
 
@@ -68,10 +86,16 @@ class ParallelControlParams:
     belt_ratio: float = 1.0            # engine_belt: machine turns per engine turn
     engine_min_power_kw: float = 10.0  # the engine never runs below this when on
     braking_engine_off_s: float = 5.0  # mode 5 after braking for longer than this
+    strategy: str = "five_modes"       # five_modes (MODELS.md §11) or ecms (rear_axle only)
+    ecms: EcmsParams = field(default_factory=EcmsParams)
 
     def __post_init__(self) -> None:
         if self.coupling not in COUPLINGS:
             raise ValueError(f"coupling: expected one of {', '.join(COUPLINGS)}, got {self.coupling!r}")
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {self.strategy!r}")
+        if self.strategy == "ecms" and self.coupling != "rear_axle":
+            raise ValueError("strategy: ecms needs coupling: rear_axle (a belted machine cannot drive alone)")
         check_range("soc_low", self.soc_low, lo=0.0, hi=1.0)
         check_range("soc_high", self.soc_high, lo=self.soc_low, hi=1.0)
         check_range("belt_ratio", self.belt_ratio, lo=0.0, lo_open=True)

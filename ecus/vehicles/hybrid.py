@@ -11,6 +11,7 @@ names the history column of an engine whose start ends the CD range (None: the S
 
 from __future__ import annotations
 
+from ecus.fuel_bound import cs_fuel_bound, has_bound
 from ecus.plant.fuels import ENERGIES, fuel, mpgge, tank_range_km
 from ecus.vehicles import charge
 from ecus.vehicles.metrics import TABLE_CYCLES, combine
@@ -95,10 +96,19 @@ class BatteryHybrid:
         rows = {name: runs.metrics(self.params.charger_eff, grid, own) for name, runs in self.cd_runs.items()}
         return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combine(rows, CD_KEYS), "us06": rows["us06"]}
 
+    def fuel_bound(self, bench) -> dict:
+        """The least CS fuel of the car's components on each cycle (``ecus.fuel_bound``), and combined."""
+        rows = {name: cs_fuel_bound(self.params, bench.cycle(name)) for name in TABLE_CYCLES}
+        combined = combine(rows, ("fuel_wh_per_km", "engine_shaft_wh_per_km"))
+        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"]}
+
     def table(self, bench) -> dict:
+        """CS (and for a plug-in CD and UF-weighted) results, performance, and where it covers the car
+        the least CS fuel of its components (``fuel_bound``)."""
+        bound = {"fuel_bound": self.fuel_bound(bench)} if has_bound(self.params) else {}
         cs = self._cs_table(bench)
         if not self.params.plug_in:
-            return {**cs, "performance": self.performance(bench)}
+            return {**cs, "performance": self.performance(bench), **bound}
         cd = self._cd_table(bench)
         cs_c, cd_c = cs["combined"], cd["combined"]
         uf = charge.utility_factor(cd_c["cd_range_km"])
@@ -107,7 +117,7 @@ class BatteryHybrid:
         weighted = {"utility_factor": uf, "fuel_wh_per_km": fuel_w, "grid_ac_wh_per_km": grid_w,
                     "total_wh_per_km": fuel_w + grid_w,
                     "wtw_ghg_g_per_km": (1.0 - uf) * cs_c["wtw_ghg_g_per_km"] + uf * cd_c["wtw_ghg_g_per_km"]}
-        return {"cs": cs, "cd": cd, "uf_weighted": weighted, "performance": self.performance(bench)}
+        return {"cs": cs, "cd": cd, "uf_weighted": weighted, "performance": self.performance(bench), **bound}
 
     def plot_j1711(self, bench, out_path, cycle_name: str = "udds") -> charge.DepletingRuns:
         """J1711-style figure of a CD + CS sequence (fuel and electricity per repeat, SOC)."""

@@ -25,6 +25,7 @@ import numpy as np
 
 from ecus.driver.follower import CycleFollower
 from ecus.hvsc.parallel import FLOOR_MARGIN, ParallelHvsc, launch_speed_rad_per_s
+from ecus.hvsc.parallel_ecms import EcmsParallelHvsc
 from ecus.hvsc.parallel_modes import BRAKING, ELECTRIC
 from ecus.plant import battery as bat
 from ecus.plant import engine as eng
@@ -72,8 +73,9 @@ class ParallelVehicle(BatteryHybrid):
             # the launch device slips with the engine at the speed where WOT makes its floor (at least idle)
             launch = launch_speed_rad_per_s(e, 1000.0 * c.engine_min_power_kw * FLOOR_MARGIN, False)
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
+        hvsc = EcmsParallelHvsc if c.strategy == "ecms" else ParallelHvsc
         return [CycleFollower(p.driver, cycle),
-                ParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
+                hvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
                              None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor),
                 eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
@@ -98,10 +100,12 @@ class ParallelVehicle(BatteryHybrid):
         plot_parallel(self.params, result, out_path)
 
     def validation_variants(self) -> dict[str, dict]:
-        """The uncalibrated engine beside a calibrated one (E85 and B20 have no calibration)."""
-        if self.params.engine.calibration == "none":
-            return {}
-        return {"as published": {"engine.calibration": "none"}}
+        """Beside §11's five modes, a through-the-road car's ECMS HVSC (``ecus.hvsc.parallel_ecms``); the
+        uncalibrated engine beside a calibrated one (E85 and B20 have no calibration)."""
+        variants = {} if self.belted else {"ECMS": {"parallel.strategy": "ecms"}}
+        if self.params.engine.calibration != "none":
+            variants["as published"] = {"engine.calibration": "none"}
+        return variants
 
     # --- procedures (ecus.vehicles.hybrid) ---------------------------------------------------
 

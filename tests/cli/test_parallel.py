@@ -131,6 +131,22 @@ def test_the_fuel_bound_agrees_with_the_bench_and_lies_below_its_hvsc(runs):
     assert bound["fuel_wh_per_km"] * bound["distance_km"] < 0.95 * m["fuel_wh_per_km"] * m["distance_km"]
 
 
+def test_ecms_follows_the_trace_near_the_least_fuel():
+    """``parallel.strategy: ecms`` on the UDDS stretch: no trace miss, energy balance, the 10 kW floor,
+    the engine off whenever braking; its fuel within 5 % of the least fuel from the same start to the
+    same end SOC (measured: +2.2 %)."""
+    r = run_from("pttr-hev", "udds", 333.0, 0.51, bus=False, overrides={"parallel.strategy": "ecms"})
+    m, h = r.metrics, r.history
+    assert r.trace_misses == 0 and abs(m["energy_balance_error_pct"]) < 0.5
+    burning = h["ECM.speed_rad_per_s"] > 0.0
+    assert (h["ECM.torque_nm"][burning] * h["ECM.speed_rad_per_s"][burning]).min() >= 10_000.0
+    braking = h["HVSC.braking_s"] > 0.0
+    assert braking.any() and np.all(h["HVSC.mode"][braking] == 5) and not h["HVSC.engine_on"][braking].any()
+    seg = segment(Bench(load_vehicle("pttr-hev")), "udds", 333.0)
+    bound = fuel_bound(load_vehicle("pttr-hev").params, seg, m["soc_start"], m["soc_end"])
+    assert m["fuel_wh_per_km"] * m["distance_km"] < 1.05 * bound["fuel_wh_per_km"] * bound["distance_km"]
+
+
 def test_the_direct_path_gives_the_bus_path_results(runs):
     direct = run_from("pttr-hev", "us06", 128.0, 0.7, bus=False)
     bus = runs["pttr-hev", "us06"]

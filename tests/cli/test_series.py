@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ecus.fuel_bound import fuel_bound
 from ecus.vehicles import charge
 from hil.runner import Bench
 from hil.vehicles import load_vehicle
@@ -120,6 +121,17 @@ def test_thermostatic_runs_at_the_best_point_of_the_models(runs):
         assert np.median(h["HVSC.genset_power_cmd_w"][on]) == pytest.approx(line.best_power_w)
         eff = -h["GCU.dc_w"] / np.maximum(h["GCU.fuel_w"], 1.0)
         assert np.median(eff[h["GCU.on"] > 0]) == pytest.approx(max(line.efficiency), rel=0.01)
+
+
+def test_no_strategy_burns_less_than_the_fuel_bound(runs):
+    """The least fuel of the components from each run's start to its end SOC (ecus.fuel_bound) is at or
+    below what both strategies burned, to the backward model's 2 % agreement with the bench."""
+    for (car, strategy, cycle), r in runs.items():
+        m = r.metrics
+        seg = segment(Bench(load_vehicle(car)), cycle, 128.0 if cycle == "us06" else 333.0)
+        bound = fuel_bound(load_vehicle(car).params, seg, m["soc_start"], m["soc_end"])
+        burned = m["fuel_wh_per_km"] * m["distance_km"]
+        assert bound["fuel_wh_per_km"] * bound["distance_km"] <= 1.02 * burned, (car, strategy, cycle)
 
 
 def test_charge_balance_iteration_converges():

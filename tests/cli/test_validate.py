@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from hil.cli.validate import _balance_lines
+from hil.cli.validate import _balance_lines, _bound_lines
 
 
 def test_validate_writes_the_document_saves_the_tables_and_ends_with_the_verdict(hil, tmp_path):
@@ -35,3 +35,18 @@ def test_plug_in_cs_sections_are_read_and_a_car_without_balance_has_no_line():
     [line, _] = _balance_lines({"cs": {"us06": {"charge_balance_pct": 0.48}}, "cd": {"udds": {}}})
     assert line.endswith("cs.us06 +0.48 %.")
     assert _balance_lines({"udds": {"fuel_wh_per_km": 700.0, "charge_balance_pct": None}}) == []
+
+
+def test_the_fuel_bound_sits_beside_ours_and_the_study_and_a_study_figure_below_it_is_flagged():
+    table = {"cs": {"udds": {"fuel_wh_per_km": 500.0}},
+             "fuel_bound": {"udds": {"fuel_wh_per_km": 450.0, "engine_shaft_wh_per_km": 170.0},
+                            "hwfet": {"fuel_wh_per_km": 440.0}}}
+    variant = {"cs": {"udds": {"fuel_wh_per_km": 454.5}}}
+    lines = _bound_lines(table, {"cs": {"udds": {"fuel_wh_per_km": 396.0}, "hwfet": {"fuel_wh_per_km": 435.0}}},
+                         {"ECMS": variant})
+    assert "| cycle | least fuel (Wh/km) | its engine shaft energy (Wh/km) | ours | over least | ECMS | over least" \
+           " | study | over least | |" in lines
+    assert "| udds | 450.0 | 170 | 500 | +11.1 % | 454.5 | +1.0 % | 396 | -12.0 % | **study below the least fuel** |" \
+        in lines
+    assert "| hwfet | 440.0 | — | — | — | — | — | 435 | -1.1 % |  |" in lines  # within the models' 2 %
+    assert _bound_lines({"udds": {}}, {}) == []

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ecus.fuel_bound import cs_fuel_bound
+from ecus.fuel_bound import cs_fuel_bound, has_bound
 from ecus.fuel_bound.parallel import interval_options
 from ecus.hvsc.parallel_modes import launch_speed_rad_per_s
 from ecus.plant import battery as bat
@@ -73,8 +73,8 @@ def test_the_udds_bound_converges_and_is_charge_sustaining(hev):
     assert 30.0 < fine["avg_engine_eff_pct"] <= 100.0 * hev.engine.peak_eff + 1e-9
 
 
-def test_only_through_the_road_cars_have_a_bound():
-    with pytest.raises(ValueError, match="through-the-road"):
-        cs_fuel_bound(load_vehicle("parallel-bas").params, load_cycle("udds"))
-    with pytest.raises(ValueError, match="through-the-road"):
-        cs_fuel_bound(load_vehicle("series-base").params, load_cycle("udds"))
+@pytest.mark.parametrize("name", ["parallel-bas", "bev", "conv-100kw"])
+def test_cars_without_a_bound_are_refused(name):
+    assert not has_bound(load_vehicle(name).params)
+    with pytest.raises(ValueError, match="series and through-the-road"):
+        cs_fuel_bound(load_vehicle(name).params, load_cycle("udds"))

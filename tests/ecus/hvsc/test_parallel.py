@@ -1,8 +1,10 @@
-"""The parallel HVSC on frames made up here: mode 5 only after 5 s of braking, the engine's 10 kW
-floor, the modes of MODELS.md §11, the minimum-BSFC line."""
+"""The parallel HVSCs on frames made up here: mode 5 only after 5 s of braking, the engine's 10 kW
+floor, the modes of MODELS.md §11, the minimum-BSFC line; the ECMS HVSC (``parallel_ecms``): battery
+energy priced by the equivalence factor and the SOC, the floor, braking with the engine off at once."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -10,9 +12,11 @@ import pytest
 
 from ecus.hvsc import parallel_modes as pm
 from ecus.hvsc.parallel import ParallelHvsc
+from ecus.hvsc.parallel_ecms import EcmsParallelHvsc, equivalence
 from ecus.plant import engine as eng
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 from ecus.vehicles import catalog
+from ecus.vehicles.loader import VehicleFileError, build
 
 DT = 0.01
 
@@ -150,3 +154,74 @@ def test_bad_parallel_sections_are_rejected():
         pm.ParallelControlParams("front", pm.DemandThresholds(1, 1, 1), 0.4, 0.5)
     with pytest.raises(ValueError, match="soc_high"):
         pm.ParallelControlParams("rear_axle", pm.DemandThresholds(1, 1, 1), 0.5, 0.4)
+
+
+# --- ECMS -------------------------------------------------------------------------------------
+
+def ecms(name: str = "pttr-hev", **ecms_kw) -> EcmsParallelHvsc:
+    p = catalog.params(name)
+    c = dataclasses.replace(p.parallel, strategy="ecms", ecms=dataclasses.replace(p.parallel.ecms, **ecms_kw))
+    return EcmsParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, p.engine, p.gearbox, p.motor, p.reducer.ratio,
+                            p.glider.wheel_radius_m, p.accessory_w, "udds")
+
+
+def test_the_equivalence_rises_as_the_soc_falls_and_is_never_negative():
+    p = pm.EcmsParams(equivalence=3.0, soc_gain=10.0)
+    assert equivalence(p, 0.55, 0.55) == 3.0
+    assert equivalence(p, 0.45, 0.55) == pytest.approx(4.0)
+    assert equivalence(p, 0.95, 0.55) == 0.0
+
+
+def test_cheap_battery_energy_drives_electrically_and_dear_energy_charges():
+    cheap, dear = ecms(equivalence=0.5), ecms(equivalence=8.0)
+    drive(cheap, 0.5, speed_kph=50.0, app=10.0)
+    assert cheap.mode == pm.ELECTRIC and cheap.engine_nm == 0.0
+    drive(dear, 0.5, speed_kph=50.0, app=10.0)
+    out = dear.step(0.5, frames(50.0, app=10.0))
+    assert dear.mode == pm.BSFC_LOAD and out["HVSC_MotorCmd"]["MotorTorqueReq"] < 0.0  # the engine charges
+
+
+def test_ecms_meets_the_same_demand_whatever_the_split():
+    for h in (ecms(equivalence=0.5), ecms(equivalence=8.0)):
+        drive(h, 0.5, speed_kph=50.0, app=10.0)
+        s = h.situation(frames(50.0, app=10.0), 10.0)
+        out = h.step(0.5, frames(50.0, app=10.0))
+        wheel_n = s.k_e * out["HVSC_EngineCmd"]["EngineTorqueReq"] + s.k_m * out["HVSC_MotorCmd"]["MotorTorqueReq"]
+        assert wheel_n == pytest.approx(s.demand_n, rel=1e-9)
+
+
+def test_ecms_never_runs_the_engine_below_10_kw():
+    on = 0
+    for eq, kph, app, soc in itertools.product((1.0, 3.0, 8.0), (3.0, 20.0, 45.0, 80.0, 120.0),
+                                               (5.0, 20.0, 60.0, 100.0), (20.0, 55.0, 90.0)):
+        h = ecms(equivalence=eq)
+        out = h.step(0.0, frames(kph, app, 0.0, soc))
+        cmd = out["HVSC_EngineCmd"]
+        if cmd["EngineOnReq"]:
+            on += 1
+            v = kph / KPH_PER_M_PER_S
+            w = max(v / 0.32 * h.gearbox.ratios[h.gear - 1] * h.gearbox.final_drive, h.launch_rad_per_s)
+            assert cmd["EngineTorqueReq"] * w >= 10_000.0, (eq, kph, app, soc)
+            assert cmd["EngineTorqueReq"] <= eng.wot_torque_nm(h.engine, w) + 1e-9
+    assert on > 20
+
+
+def test_ecms_braking_switches_the_engine_off_at_once_regen_first():
+    h = ecms(equivalence=8.0)
+    drive(h, 1.0, speed_kph=50.0, app=20.0)
+    assert h.engine_nm > 0.0
+    out = h.step(1.0, frames(50.0, bpp=20.0))
+    assert h.mode == pm.BRAKING and out["HVSC_EngineCmd"]["EngineOnReq"] == 0
+    assert out["HVSC_MotorCmd"]["MotorTorqueReq"] < 0.0
+
+
+def test_ecms_needs_a_machine_that_can_drive_alone():
+    p = catalog.params("parallel-bas")
+    data = {f.name: getattr(p.parallel, f.name) for f in dataclasses.fields(p.parallel)}
+    with pytest.raises(ValueError, match="ecms needs coupling: rear_axle"):
+        dataclasses.replace(p.parallel, strategy="ecms")
+    with pytest.raises(ValueError, match="strategy: expected one of five_modes, ecms"):
+        dataclasses.replace(p.parallel, strategy="optimal")
+    assert data["strategy"] == "five_modes"
+    with pytest.raises(VehicleFileError, match="equivalence"):
+        build(pm.EcmsParams, {"equivalence": -1.0}, "parallel.ecms")

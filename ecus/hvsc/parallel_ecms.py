@@ -1,0 +1,77 @@
+"""A through-the-road hybrid's HVSC by equivalent consumption minimisation (ECMS), beside §11's modes.
+
+Each 10 ms tick while propelling, among the ways to meet the driver's demand (engine off and the
+machine alone; or the engine at one of ``ecms.torques`` torques from its 10 kW floor to WOT, or on
+its minimum-BSFC line, with the machine making up the rest, assist or charge, within its limits) the
+one of least
+
+    fuel power + s · machine DC power,     s = equivalence + soc_gain · (SOC_mid − SOC)
+
+(W; SOC_mid the middle of ``parallel.soc_low``/``soc_high``). The equivalence factor is the price of
+battery energy in fuel; 3.0 is the costate of the least-fuel solution (``ecus.fuel_bound``), which
+gives 2.8-3.1 for pttr-hev and pttr-phev on all three cycles. Braking: engine off at once, regen
+first (mode 5). Where no way meets the demand, the five-mode split takes over (mode 3: engine first,
+the machine the rest; mode 1 where the engine cannot run).
+
+This is not MODELS.md §11; it is what an optimal-control HVSC makes of the same components, reported
+beside the five modes (``--set parallel.strategy=ecms``). The mode on the bus is 1 (engine off),
+2 (engine on, machine charging), 3 (engine on, the machine assisting or idle) or 5 (braking).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ecus.hvsc import parallel_modes as pm
+from ecus.hvsc.parallel import ParallelHvsc
+from ecus.plant import engine as eng
+from ecus.plant import motor as mot
+
+
+def equivalence(p: pm.EcmsParams, soc: float, soc_mid: float) -> float:
+    """Fuel W per machine DC W at a SOC (never below zero)."""
+    return max(p.equivalence + p.soc_gain * (soc_mid - soc), 0.0)
+
+
+def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
+    """The engine's candidate torques: off, ``n`` from its floor to WOT, and its minimum-BSFC torque."""
+    if not pm.engine_feasible(s):
+        return [0.0]
+    line = min(max(s.bsfc_nm, s.floor_nm), s.engine_wot_nm)
+    return [0.0, *np.linspace(s.floor_nm, s.engine_wot_nm, n).tolist(), line]
+
+
+class EcmsParallelHvsc(ParallelHvsc):
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.soc = 0.5 * (self.c.soc_low + self.c.soc_high)
+        self.soc_mid = self.soc
+        self.braking_engine_off_s = 0.0  # engine off as soon as the brake is pressed
+
+    def step(self, t_s: float, rx) -> dict:
+        soc = rx["BMS_Status"]["SOC"] / 100.0
+        if soc > 0.0:  # the BMS has reported (0 is the DBC's start value)
+            self.soc = soc
+        return super().step(t_s, rx)
+
+    def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:
+        if s.demand_n <= 0.0:
+            return pm.ELECTRIC, 0.0, 0.0
+        price = equivalence(self.c.ecms, self.soc, self.soc_mid)
+        omega_m = s.speed_m_per_s * self.n_per_nm
+        best = None
+        for engine in engine_torques_nm(s, self.c.ecms.torques):
+            machine = (s.demand_n - s.k_e * engine) / s.k_m
+            if not -s.motor_regen_nm <= machine <= s.motor_propel_nm:
+                continue
+            fuel = eng.fuel_power_w(self.engine, engine, s.engine_rad_per_s, False) if engine > 0.0 else 0.0
+            dc = float(mot.dc_power_w(self.motor, machine, omega_m)) if machine != 0.0 else 0.0
+            cost = fuel + price * dc
+            if best is None or cost < best[0]:
+                best = (cost, engine, machine)
+        if best is None:
+            mode = pm.ENGINE_FIRST if pm.engine_feasible(s) else pm.ELECTRIC
+            return (mode, *pm.split_nm(mode, s))
+        _, engine, machine = best
+        mode = pm.ELECTRIC if engine == 0.0 else (pm.BSFC_LOAD if machine < 0.0 else pm.ENGINE_FIRST)
+        return mode, engine, machine
