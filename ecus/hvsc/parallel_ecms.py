@@ -5,9 +5,11 @@ machine alone; or the engine at one of ``ecms.torques`` torques from its 10 kW f
 its minimum-BSFC line, with the machine making up the rest, assist or charge, within its limits) the
 one of least
 
-    fuel power + s · machine DC power,     s = equivalence + soc_gain · (SOC_mid − SOC)
+    fuel power + s · machine DC power,     s = equivalence + soc_gain · (SOC_low − SOC)
 
-(W; SOC_mid the middle of ``parallel.soc_low``/``soc_high``). The equivalence factor is the price of
+(W; SOC_low is ``parallel.soc_low``: the charge-sustaining floor of a plug-in, so that charge
+depletion ends there as with the five modes). The wheel force of each way is priced with the
+gearbox's loss model and the reducer's drag, as the plant has them. The equivalence factor is the price of
 battery energy in fuel; 3.0 is the costate of the least-fuel solution (``ecus.fuel_bound``), which
 gives 2.8-3.1 for pttr-hev and pttr-phev on all three cycles. Braking: engine off at once, regen
 first (mode 5). Where no way meets the demand, the five-mode split takes over (mode 3: engine first,
@@ -26,11 +28,13 @@ from ecus.hvsc import parallel_modes as pm
 from ecus.hvsc.parallel import ParallelHvsc
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
+from ecus.plant.driveline import output_torque_nm
+from ecus.plant.gearbox import overall_ratio
 
 
-def equivalence(p: pm.EcmsParams, soc: float, soc_mid: float) -> float:
+def equivalence(p: pm.EcmsParams, soc: float, soc_target: float) -> float:
     """Fuel W per machine DC W at a SOC (never below zero)."""
-    return max(p.equivalence + p.soc_gain * (soc_mid - soc), 0.0)
+    return max(p.equivalence + p.soc_gain * (soc_target - soc), 0.0)
 
 
 def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
@@ -42,11 +46,27 @@ def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
 
 
 class EcmsParallelHvsc(ParallelHvsc):
-    def __init__(self, *args, **kwargs) -> None:
+    """``reducer_drag_nm``: the rear reducer's drag at the machine (MODELS.md §4), which the machine's
+    request includes; the engine's wheel force is priced through the gearbox's loss model."""
+
+    def __init__(self, *args, reducer_drag_nm: float = 0.0, **kwargs) -> None:
         super().__init__(*args, **kwargs)
-        self.soc = 0.5 * (self.c.soc_low + self.c.soc_high)
-        self.soc_mid = self.soc
+        self.drag_nm = reducer_drag_nm
+        self.soc = self.c.soc_low
         self.braking_engine_off_s = 0.0  # engine off as soon as the brake is pressed
+
+    def engine_wheel_n(self, s: pm.Situation, engine_nm: float) -> float:
+        """Wheel force of an engine torque in the present gear, after the gearbox's loss."""
+        ratio = overall_ratio(self.gearbox, self.gear)
+        k = s.k_e * self.r / ratio  # the launch device's torque multiplication
+        return output_torque_nm(self.gearbox.driveline, engine_nm * k, s.engine_rad_per_s / k) * ratio / self.r
+
+    def machine_nm(self, s: pm.Situation, wheel_n: float) -> float:
+        """Machine torque for a wheel force through the reducer (its drag against the power flow; a
+        braking force within the drag is left to the road)."""
+        if wheel_n > 0.0 or wheel_n < -self.drag_nm * s.k_m:
+            return wheel_n / s.k_m + self.drag_nm
+        return 0.0
 
     def step(self, t_s: float, rx) -> dict:
         soc = rx["BMS_Status"]["SOC"] / 100.0
@@ -57,11 +77,11 @@ class EcmsParallelHvsc(ParallelHvsc):
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:
         if s.demand_n <= 0.0:
             return pm.ELECTRIC, 0.0, 0.0
-        price = equivalence(self.c.ecms, self.soc, self.soc_mid)
+        price = equivalence(self.c.ecms, self.soc, self.c.soc_low)
         omega_m = s.speed_m_per_s * self.n_per_nm
         best = None
         for engine in engine_torques_nm(s, self.c.ecms.torques):
-            machine = (s.demand_n - s.k_e * engine) / s.k_m
+            machine = self.machine_nm(s, s.demand_n - (self.engine_wheel_n(s, engine) if engine > 0.0 else 0.0))
             if not -s.motor_regen_nm <= machine <= s.motor_propel_nm:
                 continue
             fuel = eng.fuel_power_w(self.engine, engine, s.engine_rad_per_s, False) if engine > 0.0 else 0.0

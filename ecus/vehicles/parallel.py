@@ -73,10 +73,11 @@ class ParallelVehicle(BatteryHybrid):
             # the launch device slips with the engine at the speed where WOT makes its floor (at least idle)
             launch = launch_speed_rad_per_s(e, 1000.0 * c.engine_min_power_kw * FLOOR_MARGIN, False)
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
-        hvsc = EcmsParallelHvsc if c.strategy == "ecms" else ParallelHvsc
-        return [CycleFollower(p.driver, cycle),
-                hvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
-                             None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor),
+        args = (p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
+                None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor)
+        hvsc = (EcmsParallelHvsc(*args, reducer_drag_nm=p.reducer.loss_torque_fraction * p.motor.torque_max_nm)
+                if c.strategy == "ecms" else ParallelHvsc(*args))
+        return [CycleFollower(p.driver, cycle), hvsc,
                 eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
 

@@ -134,7 +134,7 @@ def test_the_fuel_bound_agrees_with_the_bench_and_lies_below_its_hvsc(runs):
 def test_ecms_follows_the_trace_near_the_least_fuel():
     """``parallel.strategy: ecms`` on the UDDS stretch: no trace miss, energy balance, the 10 kW floor,
     the engine off whenever braking; its fuel within 5 % of the least fuel from the same start to the
-    same end SOC (measured: +2.2 %)."""
+    same end SOC (measured: 1 % below it, inside the backward model's 2 % agreement with the bench)."""
     r = run_from("pttr-hev", "udds", 333.0, 0.51, bus=False, overrides={"parallel.strategy": "ecms"})
     m, h = r.metrics, r.history
     assert r.trace_misses == 0 and abs(m["energy_balance_error_pct"]) < 0.5

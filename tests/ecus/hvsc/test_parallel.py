@@ -162,14 +162,15 @@ def ecms(name: str = "pttr-hev", **ecms_kw) -> EcmsParallelHvsc:
     p = catalog.params(name)
     c = dataclasses.replace(p.parallel, strategy="ecms", ecms=dataclasses.replace(p.parallel.ecms, **ecms_kw))
     return EcmsParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, p.engine, p.gearbox, p.motor, p.reducer.ratio,
-                            p.glider.wheel_radius_m, p.accessory_w, "udds")
+                            p.glider.wheel_radius_m, p.accessory_w, "udds",
+                            reducer_drag_nm=p.reducer.loss_torque_fraction * p.motor.torque_max_nm)
 
 
 def test_the_equivalence_rises_as_the_soc_falls_and_is_never_negative():
     p = pm.EcmsParams(equivalence=3.0, soc_gain=10.0)
-    assert equivalence(p, 0.55, 0.55) == 3.0
-    assert equivalence(p, 0.45, 0.55) == pytest.approx(4.0)
-    assert equivalence(p, 0.95, 0.55) == 0.0
+    assert equivalence(p, 0.50, 0.50) == 3.0
+    assert equivalence(p, 0.40, 0.50) == pytest.approx(4.0)
+    assert equivalence(p, 0.95, 0.50) == 0.0
 
 
 def test_cheap_battery_energy_drives_electrically_and_dear_energy_charges():
@@ -182,12 +183,17 @@ def test_cheap_battery_energy_drives_electrically_and_dear_energy_charges():
 
 
 def test_ecms_meets_the_same_demand_whatever_the_split():
+    """Priced as the plant has it: the engine's force after the gearbox's loss, the machine's torque
+    with the reducer's drag on top."""
     for h in (ecms(equivalence=0.5), ecms(equivalence=8.0)):
         drive(h, 0.5, speed_kph=50.0, app=10.0)
         s = h.situation(frames(50.0, app=10.0), 10.0)
         out = h.step(0.5, frames(50.0, app=10.0))
-        wheel_n = s.k_e * out["HVSC_EngineCmd"]["EngineTorqueReq"] + s.k_m * out["HVSC_MotorCmd"]["MotorTorqueReq"]
-        assert wheel_n == pytest.approx(s.demand_n, rel=1e-9)
+        engine, machine = out["HVSC_EngineCmd"]["EngineTorqueReq"], out["HVSC_MotorCmd"]["MotorTorqueReq"]
+        assert h.drag_nm == pytest.approx(0.012 * 130.0)
+        front = h.engine_wheel_n(s, engine) if engine > 0.0 else 0.0
+        assert front < s.k_e * engine or engine == 0.0                  # the gearbox loses some
+        assert front + (machine - h.drag_nm) * s.k_m == pytest.approx(s.demand_n, rel=1e-9)
 
 
 def test_ecms_never_runs_the_engine_below_10_kw():
