@@ -103,8 +103,9 @@ def _balance_lines(table: dict) -> list[str]:
     return ["Charge balance (net battery over fuel energy): " + ", ".join(cells) + ".", ""] if cells else []
 
 
-#: how closely the backward least-fuel model and the forward runs agree (tests/cli/test_parallel.py)
-BOUND_AGREEMENT = 0.02
+#: how closely the backward least-fuel model and the forward runs agree: the bound follows the cycle
+#: exactly, the bench's driver smooths it (pttr-phev's ECMS run, UDDS, comes 2.4 % below it)
+BOUND_AGREEMENT = 0.03
 
 
 def _over(x: float | None, least: float) -> str:
@@ -113,7 +114,8 @@ def _over(x: float | None, least: float) -> str:
 
 def _bound_lines(table: dict, target: dict, variants: dict[str, dict] | None = None) -> list[str]:
     """The least charge-sustaining fuel of the car's components (``fuel_bound``) beside our CS fuel, each
-    variant's and the study's; a study figure more than the models' agreement below it is flagged."""
+    variant's (over its own bound: a variant may change the components) and the study's; a study figure
+    more than the models' agreement below it is flagged."""
     bound = table.get("fuel_bound")
     if not bound:
         return []
@@ -122,15 +124,19 @@ def _bound_lines(table: dict, target: dict, variants: dict[str, dict] | None = N
     head = "| cycle | least fuel (Wh/km) | its engine shaft energy (Wh/km) | "
     head += "".join(f"{label} | over least | " for label, _ in columns) + "study | over least | |"
     lines = ["Least charge-sustaining fuel any strategy could reach with these components (`ecus/fuel_bound`: "
-             "dynamic programming over the SOC on the exact cycle in 1 s intervals, the 10 kW floor kept; it "
-             f"agrees with the forward runs' energy flows to about {100 * BOUND_AGREEMENT:g} %):", "",
+             "dynamic programming over the SOC on the exact cycle in 1 s intervals, the 10 kW floor kept). A "
+             f"forward run may come up to about {100 * BOUND_AGREEMENT:g} % below it (its driver smooths the "
+             "trace within the 2 mph), and a charge-balanced figure carries up to 1 % of its fuel energy in net "
+             "battery energy, about 3 % of fuel at the bound's costate; a study figure more than "
+             f"{100 * BOUND_AGREEMENT:g} % below is flagged:", "",
              head, "|---" * (6 + 2 * len(columns)) + "|"]
     for cycle, b in bound.items():
         least = b["fuel_wh_per_km"]
         cells = [cycle, f"{least:.1f}", _fmt(b.get("engine_shaft_wh_per_km"))]
-        for _, t in columns:
+        for _, t in columns:  # each against the bound of its own components (a variant may change them)
             mine = t.get("cs", t).get(cycle, {}).get("fuel_wh_per_km")
-            cells += [_fmt(mine), _over(mine, least)]
+            own = t.get("fuel_bound", bound).get(cycle, b)["fuel_wh_per_km"]
+            cells += [_fmt(mine), _over(mine, own)]
         ref = study.get(cycle, {}).get("fuel_wh_per_km")
         flag = "**study below the least fuel**" if ref is not None and ref < least * (1 - BOUND_AGREEMENT) else ""
         cells += [_fmt(ref), _over(ref, least), flag]

@@ -42,11 +42,12 @@ def test_the_fuel_bound_sits_beside_ours_and_the_study_and_a_study_figure_below_
              "fuel_bound": {"udds": {"fuel_wh_per_km": 450.0, "engine_shaft_wh_per_km": 170.0},
                             "hwfet": {"fuel_wh_per_km": 440.0}}}
     variant = {"cs": {"udds": {"fuel_wh_per_km": 454.5}}}
+    other_engine = {"cs": {"udds": {"fuel_wh_per_km": 520.0}}, "fuel_bound": {"udds": {"fuel_wh_per_km": 500.0}}}
     lines = _bound_lines(table, {"cs": {"udds": {"fuel_wh_per_km": 396.0}, "hwfet": {"fuel_wh_per_km": 435.0}}},
-                         {"ECMS": variant})
+                         {"ECMS": variant, "as published": other_engine})
     assert "| cycle | least fuel (Wh/km) | its engine shaft energy (Wh/km) | ours | over least | ECMS | over least" \
-           " | study | over least | |" in lines
-    assert "| udds | 450.0 | 170 | 500 | +11.1 % | 454.5 | +1.0 % | 396 | -12.0 % | **study below the least fuel** |" \
-        in lines
-    assert "| hwfet | 440.0 | — | — | — | — | — | 435 | -1.1 % |  |" in lines  # within the models' 2 %
+           " | as published | over least | study | over least | |" in lines
+    assert ("| udds | 450.0 | 170 | 500 | +11.1 % | 454.5 | +1.0 % | 520 | +4.0 % | 396 | -12.0 % | "
+            "**study below the least fuel** |") in lines     # a variant over its own components' bound
+    assert "| hwfet | 440.0 | — | — | — | — | — | — | — | 435 | -1.1 % |  |" in lines  # within the models' 3 %
     assert _bound_lines({"udds": {}}, {}) == []
