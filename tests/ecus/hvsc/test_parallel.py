@@ -198,9 +198,10 @@ def test_ecms_meets_the_same_demand_whatever_the_split():
 
 def test_ecms_never_runs_the_engine_below_10_kw():
     on = 0
-    for eq, kph, app, soc in itertools.product((1.0, 3.0, 8.0), (3.0, 20.0, 45.0, 80.0, 120.0),
+    cars = {eq: ecms(equivalence=eq) for eq in (1.0, 3.0, 8.0)}
+    for eq, kph, app, soc in itertools.product(cars, (3.0, 20.0, 45.0, 80.0, 120.0),
                                                (5.0, 20.0, 60.0, 100.0), (20.0, 55.0, 90.0)):
-        h = ecms(equivalence=eq)
+        h = cars[eq]
         out = h.step(0.0, frames(kph, app, 0.0, soc))
         cmd = out["HVSC_EngineCmd"]
         if cmd["EngineOnReq"]:
