@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from ecus.plant import battery as bat
 from ecus.plant import motor as mot
+from ecus.plant import reducer
 
 
 @dataclass(frozen=True)
@@ -28,15 +29,13 @@ def at_speed(p, speed_m_per_s: float) -> Machine:
     omega = speed_m_per_s / p.glider.wheel_radius_m * red.ratio
     discharge, charge = bat.power_limits_w(b, 0.5 * (b.soc_min + b.soc_max))
     propel, regen = mot.torque_limits_for_dc_nm(m, omega, discharge - p.accessory_w, charge + p.accessory_w)
-    return Machine(omega, propel, regen, red.loss_torque_fraction * m.torque_max_nm, red.ratio)
+    return Machine(omega, propel, regen, red.drag_nm(m.torque_max_nm), red.ratio)
 
 
 def torque_for_wheel_nm(mc: Machine, wheel_nm: float) -> float:
     """Machine torque giving ``wheel_nm`` at the wheels; 0 where the reducer's drag cannot be overcome
     (a braking torque smaller than the drag is left to the road or the friction brakes)."""
-    if wheel_nm > 0.0 or wheel_nm < -mc.drag_nm * mc.ratio:
-        return wheel_nm / mc.ratio + mc.drag_nm
-    return 0.0
+    return reducer.machine_torque_nm(wheel_nm, mc.drag_nm, mc.ratio)
 
 
 def regen_nm(mc: Machine, absorb_wheel_nm: float) -> float:

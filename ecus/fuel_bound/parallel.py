@@ -29,8 +29,7 @@ from ecus.fuel_bound.dp import Options
 from ecus.hvsc.electric import regen_share
 from ecus.hvsc.parallel_modes import launch_speed_rad_per_s
 from ecus.plant import engine as eng
-from ecus.plant.driveline import output_torque_nm
-from ecus.plant.gearbox import launch_multiplication, overall_ratio, schedule_for, select_gear
+from ecus.plant.gearbox import overall_ratio, schedule_for, select_gear, wheel_torque_nm
 from ecus.units import KPH_PER_M_PER_S
 from ecus.vehicles.params import VehicleParams
 
@@ -49,13 +48,11 @@ def _engine_points(p: VehicleParams, schedule: str, speed_m_per_s: float, launch
         return []
     points = []
     for gear in sorted({select_gear(g, s, speed_m_per_s, r, e.redline_rad_per_s) for s in (schedule, "acceleration")}):
-        ratio = overall_ratio(g, gear)
-        w_in = speed_m_per_s / r * ratio
+        w_in = speed_m_per_s / r * overall_ratio(g, gear)
         w_e = max(w_in, launch_rad_per_s)
-        k = launch_multiplication(g, w_e, w_in)
         wot = eng.wot_torque_nm(e, w_e)
         if wot * w_e >= floor_w:
-            points += [(float(t), w_e, output_torque_nm(g.driveline, t * k, w_e / k) * ratio)
+            points += [(float(t), w_e, wheel_torque_nm(g, gear, float(t), w_e, w_in))
                        for t in np.linspace(floor_w / w_e, wot, n_torques)]
     return points
 

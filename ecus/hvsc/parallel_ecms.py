@@ -28,8 +28,8 @@ from ecus.hvsc import parallel_modes as pm
 from ecus.hvsc.parallel import ParallelHvsc
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
-from ecus.plant.driveline import output_torque_nm
-from ecus.plant.gearbox import overall_ratio
+from ecus.plant import reducer
+from ecus.plant.gearbox import overall_ratio, wheel_torque_nm
 
 
 def equivalence(p: pm.EcmsParams, soc: float, soc_target: float) -> float:
@@ -57,16 +57,13 @@ class EcmsParallelHvsc(ParallelHvsc):
 
     def engine_wheel_n(self, s: pm.Situation, engine_nm: float) -> float:
         """Wheel force of an engine torque in the present gear, after the gearbox's loss."""
-        ratio = overall_ratio(self.gearbox, self.gear)
-        k = s.k_e * self.r / ratio  # the launch device's torque multiplication
-        return output_torque_nm(self.gearbox.driveline, engine_nm * k, s.engine_rad_per_s / k) * ratio / self.r
+        w_in = s.speed_m_per_s / self.r * overall_ratio(self.gearbox, self.gear)
+        return wheel_torque_nm(self.gearbox, self.gear, engine_nm, s.engine_rad_per_s, w_in) / self.r
 
     def machine_nm(self, s: pm.Situation, wheel_n: float) -> float:
         """Machine torque for a wheel force through the reducer (its drag against the power flow; a
         braking force within the drag is left to the road)."""
-        if wheel_n > 0.0 or wheel_n < -self.drag_nm * s.k_m:
-            return wheel_n / s.k_m + self.drag_nm
-        return 0.0
+        return reducer.machine_torque_nm(wheel_n * self.r, self.drag_nm, s.k_m * self.r)
 
     def step(self, t_s: float, rx) -> dict:
         soc = rx["BMS_Status"]["SOC"] / 100.0

@@ -81,6 +81,15 @@ def launch_multiplication(p: GearboxParams, engine_rad_per_s: float, input_rad_p
     return engine_rad_per_s / input_rad_per_s
 
 
+def wheel_torque_nm(p: GearboxParams, gear: int, engine_nm: float, engine_rad_per_s: float,
+                    input_rad_per_s: float) -> float:
+    """Torque at the wheels (N·m) for an engine torque at its speed in a gear, the gearbox input turning
+    at ``input_rad_per_s``: through the slipping launch device, less the driveline's loss."""
+    ratio = overall_ratio(p, gear)
+    k = launch_multiplication(p, engine_rad_per_s, input_rad_per_s)
+    return output_torque_nm(p.driveline, engine_nm * k, engine_rad_per_s / k) * ratio
+
+
 def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_radius_m: float,
                 redline_rad_per_s: float) -> int:
     """Gear from the speed windows, shifted up early where the engine would pass redline."""
@@ -154,8 +163,8 @@ class GearboxEcu:
         wheel = v / self.r
         w_e = rx["ECM_Status"]["EngineSpeed"] / RPM_PER_RAD_PER_S
         t_in = self.input_torque_nm(rx, w_e)
-        k = launch_multiplication(self.p, w_e, wheel * ratio)  # 1 with the engine off: input speed >= 0 = w_e
-        t_wheel = s.output_torque_nm = output_torque_nm(self.p.driveline, t_in * k, w_e / k) * ratio
+        # the launch device's multiplication is 1 with the engine off: input speed >= 0 = w_e
+        t_wheel = s.output_torque_nm = wheel_torque_nm(self.p, gear, t_in, w_e, wheel * ratio)
         s.input_j += t_in * w_e * dt
         s.output_j += t_wheel * wheel * dt
         out = self._out["TCM_Status"]

@@ -26,6 +26,10 @@ class ReducerParams:
         check_range("ratio", self.ratio, lo=0.0, lo_open=True)
         check_range("loss_torque_fraction", self.loss_torque_fraction, lo=0.0, hi=0.5)
 
+    def drag_nm(self, machine_torque_max_nm: float) -> float:
+        """The drag torque at the machine (N·m) for a machine of that maximum torque."""
+        return self.loss_torque_fraction * machine_torque_max_nm
+
 
 def wheel_torque_nm(machine_torque_nm: float, drag_nm: float, ratio: float) -> float:
     """Torque at the wheels (N·m) for a machine-side torque, the drag against the power flow."""
@@ -33,6 +37,14 @@ def wheel_torque_nm(machine_torque_nm: float, drag_nm: float, ratio: float) -> f
         return max(machine_torque_nm - drag_nm, 0.0) * ratio
     if machine_torque_nm < 0.0:
         return (machine_torque_nm - drag_nm) * ratio
+    return 0.0
+
+
+def machine_torque_nm(wheel_torque: float, drag_nm: float, ratio: float) -> float:
+    """The inverse of ``wheel_torque_nm``: the machine torque giving ``wheel_torque`` (N·m) at the
+    wheels; 0 where no machine torque can (a braking torque smaller than the drag)."""
+    if wheel_torque > 0.0 or wheel_torque < -drag_nm * ratio:
+        return wheel_torque / ratio + drag_nm
     return 0.0
 
 
@@ -60,7 +72,7 @@ class ReducerEcu:
     def __init__(self, params: ReducerParams, machine_torque_max_nm: float, wheel_radius_m: float,
                  book_where_acting: bool = True) -> None:
         self.p = params
-        self.drag_nm = params.loss_torque_fraction * machine_torque_max_nm
+        self.drag_nm = params.drag_nm(machine_torque_max_nm)
         self.r = wheel_radius_m
         self.state = ReducerState()
         self._pending = [(0.0, 0.0)] * 2 if book_where_acting else []

@@ -96,7 +96,7 @@ class ElectricVehicle:
         discharge_w, _ = bat.power_limits_w(p.battery, p.battery.soc_max)
         t_env, _ = mot.torque_limits_for_dc_nm(p.motor, omega, discharge_w - p.accessory_w, 0.0)
         torque = min(t_env, power_w / omega) if omega > 0.0 else t_env
-        drag = p.reducer.loss_torque_fraction * p.motor.torque_max_nm
+        drag = p.reducer.drag_nm(p.motor.torque_max_nm)
         return wheel_torque_nm(torque, drag, ratio) / r
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:

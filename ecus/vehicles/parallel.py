@@ -75,7 +75,7 @@ class ParallelVehicle(BatteryHybrid):
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
         args = (p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
                 None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor)
-        hvsc = (EcmsParallelHvsc(*args, reducer_drag_nm=p.reducer.loss_torque_fraction * p.motor.torque_max_nm)
+        hvsc = (EcmsParallelHvsc(*args, reducer_drag_nm=p.reducer.drag_nm(p.motor.torque_max_nm))
                 if c.strategy == "ecms" else ParallelHvsc(*args))
         return [CycleFollower(p.driver, cycle), hvsc,
                 eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
@@ -164,7 +164,7 @@ class ParallelVehicle(BatteryHybrid):
         r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
         omega = speed_m_per_s / r * ratio
         torque = mot.torque_limits_for_dc_nm(p.motor, omega, dc_budget_w, 0.0)[0]
-        return wheel_torque_nm(torque, p.reducer.loss_torque_fraction * p.motor.torque_max_nm, ratio) / r
+        return wheel_torque_nm(torque, p.reducer.drag_nm(p.motor.torque_max_nm), ratio) / r
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Peak: engine WOT plus the machine on the battery's discharge limit (less the accessory load)."""

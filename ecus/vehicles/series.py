@@ -97,7 +97,7 @@ class SeriesVehicle(BatteryHybrid):
         omega = speed_m_per_s / r * ratio
         t_dc = mot.torque_limits_for_dc_nm(p.motor, omega, dc_budget_w - p.accessory_w, 0.0)[0]
         torque = min(t_dc, mech_w / omega) if omega > 0.0 else t_dc
-        return wheel_torque_nm(torque, p.reducer.loss_torque_fraction * p.motor.torque_max_nm, ratio) / r
+        return wheel_torque_nm(torque, p.reducer.drag_nm(p.motor.torque_max_nm), ratio) / r
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Peak: the battery's discharge limit plus the genset's top power, the motor's peak curve."""

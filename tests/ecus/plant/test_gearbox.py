@@ -6,6 +6,7 @@ import math
 import pytest
 
 from ecus.plant import gearbox as gb
+from ecus.plant.driveline import output_torque_nm
 from ecus.vehicles import catalog
 
 MPH = 0.44704
@@ -56,3 +57,11 @@ def test_wrong_length_ratio_list(box):
 def test_decreasing_schedule_rejected():
     with pytest.raises(ValueError, match="increasing"):
         gb.ShiftSchedules((10, 5), (1, 2), (1, 2), (1, 2))
+
+
+def test_wheel_torque_through_the_slipping_launch_device_and_the_driveline():
+    g = catalog.params("conv-100kw").gearbox
+    locked = gb.wheel_torque_nm(g, 3, 100.0, 250.0, 250.0)
+    assert locked == pytest.approx(output_torque_nm(g.driveline, 100.0, 250.0) * gb.overall_ratio(g, 3))
+    slipping = gb.wheel_torque_nm(g, 1, 100.0, 120.0, 40.0)   # 3:1 slip, the stall ratio (2) caps it
+    assert slipping == pytest.approx(output_torque_nm(g.driveline, 200.0, 60.0) * gb.overall_ratio(g, 1))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from ecus.plant.reducer import ReducerEcu, ReducerParams, wheel_torque_nm
+from ecus.plant.reducer import ReducerEcu, ReducerParams, machine_torque_nm, wheel_torque_nm
 
 
 def test_drag_opposes_the_power_flow_and_never_flips_the_sign():
@@ -35,3 +35,11 @@ def test_tcm_books_the_torque_of_two_ticks_ago_at_the_latest_step_speed():
 def test_bad_ratio():
     with pytest.raises(ValueError, match="ratio: expected a value > 0"):
         ReducerParams(ratio=0.0)
+
+
+def test_machine_torque_is_the_inverse_of_the_wheel_torque():
+    drag, ratio = 1.56, 7.05
+    for wheel in (500.0, 20.0, -20.0 - drag * ratio, -900.0):
+        assert wheel_torque_nm(machine_torque_nm(wheel, drag, ratio), drag, ratio) == pytest.approx(wheel)
+    assert machine_torque_nm(-0.5 * drag * ratio, drag, ratio) == 0.0  # within the drag: no machine torque
+    assert machine_torque_nm(0.0, drag, ratio) == 0.0
