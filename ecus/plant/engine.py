@@ -7,11 +7,11 @@ Two fuel models share one WOT torque curve:
 Near-zero output (idle and deceleration, no fuel cut) burns the study's idle
 rate, 0.15 g/s of E10 for its 1.512 L engine, scaled with displacement, the
 same fuel energy rate for every fuel. ``calibration`` names a per-family correction of the
-torque-speed fuel model (``CALIBRATIONS``): ``none`` is the equations as
-published; ``e10_si`` adds a speed term to the friction mean effective
-pressure and a load derating above a fraction of WOT, fitted once on the
-study's conv-100kw fuel figures and used unchanged for every size and cycle
-(docs/calibration.md).
+torque-speed fuel model (``CALIBRATIONS``), a function of bmep only: ``none``
+is the equations as published; ``e10_si`` and ``b20_cidi`` add part-load
+friction and a full-load enrichment, each fitted once on its family's
+reference car (conv-100kw, diesel-78kw) and used unchanged for every size,
+vehicle and cycle (docs/calibration.md).
 """
 
 from __future__ import annotations
@@ -28,23 +28,26 @@ MODELS = ("power_loss", "torque_speed")
 
 @dataclass(frozen=True)
 class EngineCalibration:
-    """Correction of the torque-speed fuel model for one engine family.
+    """Correction of the torque-speed fuel model for one engine family, a function of bmep only
+    (the study, 3.3: "engine efficiency is only a function of torque and not speed").
 
-    fmep = fmep0 + c1·(rpm/1000) + c2·(rpm/1000)²; above ``derate_load_start``
-    (fraction of WOT torque) fuel rises linearly to ×(1 + ``derate_at_wot``)
-    at WOT (full-load enrichment; 0.3 is λ ≈ 0.77, the richest we allow).
+    Part load: ``fmep_offset_kpa`` is added to fmep0 (more friction; the plateau above the bmep of
+    peak efficiency is lowered by the same factor as its start). Full load: above
+    ``derate_bmep_start`` (a fraction of the bmep at peak torque, the same for every size of the
+    family) fuel rises linearly to ×(1 + ``derate_at_peak_bmep``) at peak-torque bmep (enrichment;
+    0.3, λ ≈ 0.77, is the richest we allow).
     """
 
-    fmep_c1_kpa_per_krpm: float = 0.0
-    fmep_c2_kpa_per_krpm2: float = 0.0
-    derate_load_start: float = 1.0
-    derate_at_wot: float = 0.0
+    fmep_offset_kpa: float = 0.0
+    derate_bmep_start: float = 1.0
+    derate_at_peak_bmep: float = 0.0
 
 
-#: fitted by docs/calibration/fit_engine.py on targets.yaml conv-100kw (fuel, three cycles)
+#: fitted by docs/calibration/fit_engine.py, each on its family's reference car in targets.yaml
 CALIBRATIONS: dict[str, EngineCalibration] = {
     "none": EngineCalibration(),
-    "e10_si": EngineCalibration(fmep_c1_kpa_per_krpm=-15.0, derate_load_start=0.4, derate_at_wot=0.3),
+    "e10_si": EngineCalibration(fmep_offset_kpa=30.0, derate_bmep_start=0.2, derate_at_peak_bmep=0.3),
+    "b20_cidi": EngineCalibration(fmep_offset_kpa=-100.0, derate_bmep_start=0.4, derate_at_peak_bmep=0.3),
 }
 
 
@@ -129,31 +132,32 @@ def wot_torque_nm(p: EngineParams, speed_rad_per_s: float) -> float:
     return max(0.0, power_w / speed_rad_per_s * (1.0 - (rpm - p.redline_rpm) / 100.0))
 
 
-def fmep_kpa(p: EngineParams, speed_rad_per_s: float, cal: EngineCalibration) -> float:
-    """Friction mean effective pressure with a calibration."""
-    krpm = speed_rad_per_s * RPM_PER_RAD_PER_S / 1000.0
-    return p.fmep0_kpa + cal.fmep_c1_kpa_per_krpm * krpm + cal.fmep_c2_kpa_per_krpm2 * krpm * krpm
-
-
 def bmep_kpa(p: EngineParams, torque_nm: float) -> float:
     """Brake mean effective pressure of a 4-stroke: 4π·T / V_d (kPa with T in N·m and V_d in L)."""
     return 4.0 * math.pi * torque_nm / p.displacement_scaled_l
 
 
+def _willans(p: EngineParams, bmep: float, fmep: float) -> float:
+    return p.eta_ind * bmep / (bmep + fmep)
+
+
 def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float,
                cal: EngineCalibration | None = None) -> float:
-    """Brake efficiency at a positive torque (torque-speed model), with the engine's calibration."""
+    """Brake efficiency at a positive torque (torque-speed model), with the engine's calibration; a
+    function of bmep alone (``speed_rad_per_s`` is kept for the callers' one signature)."""
     cal = CALIBRATIONS[p.calibration] if cal is None else cal
     bmep = bmep_kpa(p, torque_nm)
+    fmep = p.fmep0_kpa + cal.fmep_offset_kpa
     if bmep >= p.bmep_peak_eff_kpa:
-        eta = p.peak_eff
+        b = p.bmep_peak_eff_kpa
+        eta = p.peak_eff * _willans(p, b, fmep) / _willans(p, b, p.fmep0_kpa)
     else:
-        eta = min(p.peak_eff, p.eta_ind * bmep / (bmep + fmep_kpa(p, speed_rad_per_s, cal)))
-    if cal.derate_at_wot:
-        load = torque_nm / max(wot_torque_nm(p, speed_rad_per_s), 1e-9)
-        excess = (load - cal.derate_load_start) / (1.0 - cal.derate_load_start)
+        eta = min(p.peak_eff, _willans(p, bmep, fmep))
+    if cal.derate_at_peak_bmep:
+        load = torque_nm / (p.peak_torque_nm * p.scale)   # bmep / bmep at peak torque
+        excess = (load - cal.derate_bmep_start) / (1.0 - cal.derate_bmep_start)
         if excess > 0.0:
-            eta /= 1.0 + cal.derate_at_wot * min(excess, 1.0)
+            eta /= 1.0 + cal.derate_at_peak_bmep * min(excess, 1.0)
     return eta
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ecus.units import M_PER_MILE, WH_PER_GAL_GASOLINE_EQUIV
+from ecus.units import L_PER_US_GAL, M_PER_MILE, WH_PER_GAL_GASOLINE_EQUIV
 
 TANK_US_GAL = 10.0
 CHARGER_EFF = 0.87  # grid AC → battery DC
@@ -46,9 +46,15 @@ def wtw_ghg_g_per_km(energy_wh_per_km: float, carrier: Energy) -> float:
     return energy_wh_per_km / 1000.0 * carrier.wtw_ghg_g_per_kwh
 
 
-def tank_range_km(fuel_wh_per_km: float, tank_us_gal: float = TANK_US_GAL) -> float:
-    """The study counts the tank as gasoline-gallon equivalents, whatever the fuel (MODELS.md §9)."""
-    return tank_us_gal * WH_PER_GAL_GASOLINE_EQUIV / fuel_wh_per_km
+def tank_energy_wh(carrier: Energy, tank_us_gal: float = TANK_US_GAL) -> float:
+    """Energy of a full tank of the fuel itself (Wh): volume × density × lower heating value (MODELS.md §9
+    rev.; E10 323.1 kWh, E85 237.1 kWh, B20 373.8 kWh for 10 US gal)."""
+    return tank_us_gal * L_PER_US_GAL * carrier.density_kg_per_l * carrier.lhv_wh_per_kg
+
+
+def tank_range_km(fuel_wh_per_km: float, carrier: Energy, tank_us_gal: float = TANK_US_GAL) -> float:
+    """Range (km) on a full tank of the vehicle's own fuel at a consumption (Wh/km)."""
+    return tank_energy_wh(carrier, tank_us_gal) / fuel_wh_per_km
 
 
 def mpgge(fuel_wh_per_km: float) -> float:

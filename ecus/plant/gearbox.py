@@ -87,7 +87,7 @@ def wheel_torque_nm(p: GearboxParams, gear: int, engine_nm: float, engine_rad_pe
     at ``input_rad_per_s``: through the slipping launch device, less the driveline's loss."""
     ratio = overall_ratio(p, gear)
     k = launch_multiplication(p, engine_rad_per_s, input_rad_per_s)
-    return output_torque_nm(p.driveline, engine_nm * k, engine_rad_per_s / k) * ratio
+    return output_torque_nm(p.driveline, engine_nm * k, engine_rad_per_s / k, ratio)
 
 
 def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_radius_m: float,

@@ -7,8 +7,11 @@ by ``T_max·ω_max / (T_ref·ω_ref)``::
 
     P_loss = s · ( k_c·T_ref²·(T/T_max)² + k_i·ω_ref·(ω/ω_max) + k_w·ω_ref³·(ω/ω_max)³ + C )
 
-The constant ``C`` is the inverter's standby loss: drawn whenever the machine
-is enabled, at standstill and zero torque too (the equation as written).
+A machine asked for zero torque is off and loses nothing (MODELS.md §5 rev.:
+the study's map has "a valley when there is no power output demand. This
+indicates the motor is off"); any other torque pays the whole map, the
+constant ``C`` (inverter) and the spin terms included. The same rule holds
+for every machine (traction motors, the generator, the BAS and PTTR machines).
 Electrical (DC) power = T·ω + P_loss for either sign of T·ω, so in the regen
 corner, where the losses exceed the mechanical input, the machine draws from
 the bus while braking: that is modelled, not hidden. The functions are plain
@@ -94,9 +97,13 @@ def _loss_terms(p: MotorParams, speed_rad_per_s):
 
 
 def loss_w(p: MotorParams, torque_nm, speed_rad_per_s):
-    """Machine + inverter loss (W) at a shaft torque and speed (either sign of torque)."""
+    """Machine + inverter loss (W) at a shaft torque and speed (either sign of torque); 0 at zero torque
+    (the machine is off)."""
     a, b = _loss_terms(p, speed_rad_per_s)
-    return a * torque_nm * torque_nm + b
+    loss = a * torque_nm * torque_nm + b
+    if isinstance(loss, np.ndarray):
+        return np.where(np.asarray(torque_nm) != 0.0, loss, 0.0)
+    return loss if torque_nm != 0.0 else 0.0
 
 
 def dc_power_w(p: MotorParams, torque_nm, speed_rad_per_s):

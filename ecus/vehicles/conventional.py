@@ -56,7 +56,7 @@ class ConventionalVehicle:
             "fuel_wh_per_km": fuel_wh_per_km,
             "mpgge": mpgge(fuel_wh_per_km),
             "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, self.fuel),
-            "range_km": tank_range_km(fuel_wh_per_km),
+            "range_km": tank_range_km(fuel_wh_per_km, self.fuel),
             "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / fuel_wh_per_km,
             "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / fuel_wh_per_km,
             "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j,
@@ -96,6 +96,6 @@ class ConventionalVehicle:
         rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}
         combined = combine(rows, ("fuel_wh_per_km", "wtw_ghg_g_per_km", "net_tractive_wh_per_km"))
         combined["mpgge"] = mpgge(combined["fuel_wh_per_km"])
-        combined["range_km"] = tank_range_km(combined["fuel_wh_per_km"])
+        combined["range_km"] = tank_range_km(combined["fuel_wh_per_km"], self.fuel)
         return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"],
                 "performance": self.performance(bench)}

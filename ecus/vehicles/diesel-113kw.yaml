@@ -38,7 +38,7 @@ engine:
   # the same fuel energy rate for every fuel (MODELS.md §3); no fuel cut.
   idle_fuel_ref_g_per_s: 0.15
   idle_fuel_ref_displacement_l: 1.512
-  calibration: none
+  calibration: b20_cidi       # the B20 CIDI family calibration, fitted on diesel-78kw (docs/calibration.md); none = as published
 gearbox:                     # GM F40-6
   ratios: [4.15, 2.37, 1.56, 1.16, 0.86, 0.69]
   final_drive: 3.20

@@ -86,7 +86,7 @@ class BatteryHybrid:
         rows = {name: r.metrics for name, r in self.cs_runs.items()}
         combined = combine(rows, CS_KEYS)
         f = combined["fuel_wh_per_km"]
-        combined.update({"mpgge": mpgge(f), "range_km": tank_range_km(f),
+        combined.update({"mpgge": mpgge(f), "range_km": tank_range_km(f, self.fuel),
                          "road_load_powertrain_eff_pct": 100.0 * combined["net_tractive_wh_per_km"] / f})
         return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"]}
 

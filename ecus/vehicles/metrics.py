@@ -105,7 +105,7 @@ def hybrid_metrics(history: Mapping[str, np.ndarray], m: Mapping[str, float], fu
         "fuel_wh_per_km": fuel_wh_per_km,
         "mpgge": mpgge(fuel_wh_per_km) if burnt else None,
         "wtw_ghg_g_per_km": wtw_ghg_g_per_km(fuel_wh_per_km, fuel),
-        "range_km": tank_range_km(fuel_wh_per_km) if burnt else None,
+        "range_km": tank_range_km(fuel_wh_per_km, fuel) if burnt else None,
         **side,
         "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / e_in if e_in > 0.0 else None,
         "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / e_in if e_in > 0.0 else None,

@@ -38,7 +38,7 @@ engine:                  # improved SI (E85), the 1.8 L base curve: 100 kW, 170 
   bmep_peak_eff_kpa: 960.0
   idle_fuel_ref_g_per_s: 0.15        # near-zero output: the study's idle rate, scaled with displacement
   idle_fuel_ref_displacement_l: 1.512
-  calibration: none      # no E85 family calibration exists (docs/calibration.md): the equations as published
+  calibration: none      # the E85 family needs none (docs/calibration.md): the equations as published
 gearbox:                 # GM 6T30
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87

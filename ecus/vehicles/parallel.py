@@ -102,7 +102,7 @@ class ParallelVehicle(BatteryHybrid):
 
     def validation_variants(self) -> dict[str, dict]:
         """Beside §11's five modes, a through-the-road car's ECMS HVSC (``ecus.hvsc.parallel_ecms``); the
-        uncalibrated engine beside a calibrated one (E85 and B20 have no calibration)."""
+        uncalibrated engine beside a calibrated one (the E85 family needs none; B20 has b20_cidi)."""
         variants = {} if self.belted else {"ECMS": {"parallel.strategy": "ecms"}}
         if self.params.engine.calibration != "none":
             variants["as published"] = {"engine.calibration": "none"}

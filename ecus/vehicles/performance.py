@@ -26,7 +26,7 @@ def engine_wot_wheel_force_n(e: EngineParams, gearbox: GearboxParams, wheel_radi
         if omega > e.redline_rad_per_s:
             continue
         t_in = wot_torque_nm(e, omega) - accessory_w / omega
-        best = max(best, output_torque_nm(gearbox.driveline, t_in, omega) * ratio / wheel_radius_m)
+        best = max(best, output_torque_nm(gearbox.driveline, t_in, omega, ratio) / wheel_radius_m)
     return best
 
 

@@ -40,7 +40,7 @@ engine:                  # CIDI 2.0 L turbo diesel (B20) scaled 84/95 = 0.884: 8
   bmep_peak_eff_kpa: 1650.0
   idle_fuel_ref_g_per_s: 0.15        # near-zero output: the study's idle rate, scaled with displacement
   idle_fuel_ref_displacement_l: 1.512
-  calibration: none      # no B20 family calibration exists (docs/calibration.md), as the diesel cars
+  calibration: b20_cidi  # the B20 CIDI family calibration (docs/calibration.md), as the diesel cars
 gearbox:                 # GM F40-6, front axle
   ratios: [4.15, 2.37, 1.56, 1.16, 0.86, 0.69]
   final_drive: 3.20

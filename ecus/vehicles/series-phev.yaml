@@ -40,7 +40,7 @@ engine:                  # improved SI (E85), the 1.8 L base curve scaled 0.84: 
   bmep_peak_eff_kpa: 960.0
   idle_fuel_ref_g_per_s: 0.15
   idle_fuel_ref_displacement_l: 1.512
-  calibration: none      # no E85 family calibration (docs/calibration.md)
+  calibration: none      # the E85 family needs none (docs/calibration.md)
 generator:
   torque_max_nm: 240.0
   power_max_kw: 75.0

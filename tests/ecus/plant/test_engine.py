@@ -59,19 +59,37 @@ def test_power_loss_fuel_polynomial():
     assert eng.fuel_power_w(p, 100.0, w, near_zero=False) == pytest.approx(1000 * (kw + 5.4 + 1.5 * kw + 0.006 * kw * kw))
 
 
-def test_calibration_changes_fuel_only_where_it_says(si, si_raw):
+def test_calibrated_efficiency_is_a_function_of_bmep_only(si):
+    for torque in (5.0, 40.0, 120.0, 165.0):
+        etas = {eng.efficiency(si, torque, rpm * RPM) for rpm in (1000.0, 2500.0, 4000.0, 6000.0)}
+        assert len(etas) == 1, torque
+
+
+def test_calibration_form(si_raw):
+    cal = eng.EngineCalibration(fmep_offset_kpa=30.0, derate_bmep_start=0.2, derate_at_peak_bmep=0.3)
     w = 2000 * RPM
-    assert eng.fuel_power_w(si, 20.0, w, False) < eng.fuel_power_w(si_raw, 20.0, w, False)  # fmep lower at 2000 rpm
-    wot = eng.wot_torque_nm(si, w)
-    full, raw_full = eng.fuel_power_w(si, wot, w, False), eng.fuel_power_w(si_raw, wot, w, False)
-    assert full == pytest.approx(raw_full * 1.3, rel=0.02)  # ×1.3 at WOT, fmep already at peak η
+    bmep = eng.bmep_kpa(si_raw, 20.0)  # part load, below the enrichment: Willans with fmep0 + 30 kPa
+    assert eng.efficiency(si_raw, 20.0, w, cal) == pytest.approx(0.4 * bmep / (bmep + 175.0))
+    t_pk = si_raw.peak_torque_nm
+    plateau = 0.35 * (0.4 * 1000 / 1175) / (0.4 * 1000 / 1145)   # the plateau lowered as its start
+    assert eng.efficiency(si_raw, t_pk, w, cal) == pytest.approx(plateau / 1.3)   # x1.3 fuel at peak bmep
+    half = 0.2 + 0.5 * 0.8
+    b = eng.bmep_kpa(si_raw, half * t_pk)
+    assert eng.efficiency(si_raw, half * t_pk, w, cal) == pytest.approx(0.4 * b / (b + 175.0) / 1.15)
+    assert eng.efficiency(si_raw, 20.0, w, eng.CALIBRATIONS["none"]) == eng.efficiency(si_raw, 20.0, w)
+
+
+def test_every_family_calibration_is_bounded():
+    for name, cal in eng.CALIBRATIONS.items():
+        assert 0.0 <= cal.derate_at_peak_bmep <= 0.3, name   # lambda >= 0.77
+        assert 0.0 <= cal.derate_bmep_start <= 1.0, name
 
 
 @pytest.mark.parametrize("field,value,match", [
     ("displacement_l", -1.8, "displacement_l: expected a value > 0"),
     ("fuel", "E99", "fuel: expected one of E10, E85, B20"),
     ("model", "rotary", "model: expected one of power_loss, torque_speed"),
-    ("calibration", "magic", "calibration: expected one of none, e10_si"),
+    ("calibration", "magic", "calibration: expected one of none, e10_si, b20_cidi"),
     ("peak_torque_rpm", 700.0, "idle_rpm < peak_torque_rpm"),
 ])
 def test_params_reject_bad_values(si, field, value, match):

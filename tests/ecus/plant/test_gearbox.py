@@ -62,6 +62,6 @@ def test_decreasing_schedule_rejected():
 def test_wheel_torque_through_the_slipping_launch_device_and_the_driveline():
     g = catalog.params("conv-100kw").gearbox
     locked = gb.wheel_torque_nm(g, 3, 100.0, 250.0, 250.0)
-    assert locked == pytest.approx(output_torque_nm(g.driveline, 100.0, 250.0) * gb.overall_ratio(g, 3))
+    assert locked == pytest.approx(output_torque_nm(g.driveline, 100.0, 250.0, gb.overall_ratio(g, 3)))
     slipping = gb.wheel_torque_nm(g, 1, 100.0, 120.0, 40.0)   # 3:1 slip, the stall ratio (2) caps it
-    assert slipping == pytest.approx(output_torque_nm(g.driveline, 200.0, 60.0) * gb.overall_ratio(g, 1))
+    assert slipping == pytest.approx(output_torque_nm(g.driveline, 200.0, 60.0, gb.overall_ratio(g, 1)))
