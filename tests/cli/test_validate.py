@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from hil.cli.validate import _balance_lines, _bound_lines
+from hil.cli.validate import _balance_lines, _bound_lines, _size_lines
 
 
 def test_validate_writes_the_document_saves_the_tables_and_ends_with_the_verdict(hil, tmp_path):
@@ -51,3 +51,15 @@ def test_the_fuel_bound_sits_beside_ours_and_the_study_and_a_study_figure_below_
             "**study below the least fuel** |") in lines     # a variant over its own components' bound
     assert "| hwfet | 440.0 | — | — | — | — | — | — | — | 435 | -1.1 % |  |" in lines  # within the models' 3 %
     assert _bound_lines({"udds": {}}, {}) == []
+
+
+def test_size_section_reports_the_trend_and_flags_a_reversal():
+    def res(fuel):
+        return {"table": {c: {"fuel_wh_per_km": f} for c, f in zip(("udds", "hwfet", "us06", "combined"), fuel)}}
+    results = {"conv-84kw": res((700, 470, 690, 600)), "conv-100kw": res((770, 500, 720, 650)),
+               "conv-116kw": res((840, 540, 700, 700))}
+    text = "\n".join(_size_lines(results))
+    assert "## Engine size" in text and "E10 base SI" in text and "B20" not in text
+    assert "| udds | 700 | 770 | 840 | +20.0 % | +37.4 % | yes |" in text
+    assert "| us06 | 690 | 720 | 700 | +1.4 % | — | **no** |" in text
+    assert _size_lines({"conv-84kw": res((1, 2, 3, 4))}) == []
