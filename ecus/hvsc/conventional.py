@@ -2,7 +2,12 @@
 
 It sees the plant only through frames: ``ECM_Limits.EngineTorqueMax`` is the
 torque the engine can deliver now (WOT at its speed, accessory load taken).
-No fuel cut: the engine stays on and idles when no torque is asked.
+Where the vehicle states its tyres' adhesion (``TractionLimit``), what the
+powertrain can deliver is also what the tyres transmit: the HVSC reads the
+gear and the launch device's slip (``TCM_Status``, ``ECM_Status.EngineSpeed``)
+and the pedal scales the smaller of the two (MODELS.md §7: APP × the torque
+the powertrain can deliver now). No fuel cut: the engine stays on and idles
+when no torque is asked.
 
 Input monitoring (``ecus.hvsc.monitor``, on unless the vehicle file says
 ``monitor.enabled: false``): timeouts and E2E errors of every input, the
@@ -16,12 +21,30 @@ brake and accelerator pressed together → no torque request (Degraded,
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
+from ecus.plant.gearbox import GearboxParams, launch_multiplication, overall_ratio
+from ecus.units import RPM_PER_RAD_PER_S
 from ecus.hvsc.monitor import (DEGRADED, DIAG_BRAKE_OVERRIDE, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE,
                                InputMonitor, MonitorParams)
 
 #: requests kept for the torque plausibility check (the ECM answers two steps later; margin for real time)
 REQUEST_HISTORY = 4
+
+
+@dataclass(frozen=True)
+class TractionLimit:
+    """The tyres' limit at the wheels (N·m) and the gearbox that reaches them."""
+
+    gearbox: GearboxParams
+    wheel_torque_max_nm: float
+
+    def engine_torque_nm(self, gear: int, engine_rpm: float, input_rpm: float) -> float:
+        """The engine torque (N·m) that brings the wheels to the limit in ``gear``, through the slipping
+        launch device."""
+        k = launch_multiplication(self.gearbox, engine_rpm / RPM_PER_RAD_PER_S, input_rpm / RPM_PER_RAD_PER_S)
+        return self.wheel_torque_max_nm / (overall_ratio(self.gearbox, gear) * k)
 
 
 class ConventionalHvsc:
@@ -34,8 +57,13 @@ class ConventionalHvsc:
           "ECM_Limits": ("EngineTorqueMax",),
           "ECM_Status": ("EngineTorque",)}
 
-    def __init__(self, brakes: BrakeParams, mass_kg: float, monitor: MonitorParams | None = None) -> None:
+    def __init__(self, brakes: BrakeParams, mass_kg: float, monitor: MonitorParams | None = None,
+                 traction: TractionLimit | None = None) -> None:
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
+        self.traction = traction
+        if traction is not None:
+            self.rx = {**type(self).rx, "ECM_Status": ("EngineTorque", "EngineSpeed"),
+                       "TCM_Status": ("GearActual", "InputSpeed")}
         self.mp = monitor or MonitorParams()
         self.monitor = InputMonitor(self.mp, self.rx, PEDAL_RANGES) if self.mp.enabled else None
         self._requests = [0.0] * REQUEST_HISTORY
@@ -62,7 +90,13 @@ class ConventionalHvsc:
         pedals = rx["DRIVER_Pedals"]
         app, bpp = pedals["AccelPedalPos"], pedals["BrakePedalPos"]
         cmd, status = self._out["HVSC_EngineCmd"], self._out["HVSC_Status"]
-        torque = app / 100.0 * rx["ECM_Limits"]["EngineTorqueMax"]
+        available = rx["ECM_Limits"]["EngineTorqueMax"]
+        if self.traction is not None:
+            tcm = rx["TCM_Status"]
+            gear = min(max(int(tcm["GearActual"]), 1), len(self.traction.gearbox.ratios))
+            available = min(available, self.traction.engine_torque_nm(gear, rx["ECM_Status"]["EngineSpeed"],
+                                                                       tcm["InputSpeed"]))
+        torque = app / 100.0 * available
         state, diag = READY, 0
         if self.monitor is not None:
             state = self.monitor.check(t_s, rx, {"ECM_Status": self.torque_plausible(t_s, rx)})

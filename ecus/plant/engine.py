@@ -162,7 +162,11 @@ def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float,
 
 
 def idle_fuel_w(p: EngineParams) -> float:
-    """The study's idle/deceleration fuel power (W): same energy rate for every fuel."""
+    """Fuel power at near-zero output (W): a power-loss engine's C0 (MODELS.md §2: "with zero output the
+    engine still burns C0"); a torque-speed engine the study's idle/deceleration rate, the same energy
+    rate for every fuel."""
+    if p.model == "power_loss":
+        return 1000.0 * p.pl_c0_kw
     e10 = fuel("E10")
     rate_g_per_s = p.idle_fuel_ref_g_per_s * p.displacement_scaled_l / p.idle_fuel_ref_displacement_l
     return rate_g_per_s * e10.lhv_wh_per_kg * 3.6

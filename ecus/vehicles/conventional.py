@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 
 from ecus.driver.follower import CycleFollower
-from ecus.hvsc.conventional import ConventionalHvsc
+from ecus.hvsc.conventional import ConventionalHvsc, TractionLimit
 from ecus.plant import engine as eng
 from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.plant.gearbox import GearboxEcu
@@ -33,11 +34,18 @@ class ConventionalVehicle:
         e = p.engine
         r = p.glider.wheel_radius_m
         return [CycleFollower(p.driver, cycle),
-                ConventionalHvsc(p.brakes, p.glider.mass_kg, p.monitor),
+                ConventionalHvsc(p.brakes, p.glider.mass_kg, p.monitor, self.traction_limit()),
                 eng.EngineEcu(e, p.accessory_w),
                 GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name,
                            traction_limit_n(p.glider) * r),
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+
+    def traction_limit(self) -> TractionLimit | None:
+        """The tyres' limit for the HVSC, where the vehicle file states their adhesion."""
+        wheel_max_n = traction_limit_n(self.params.glider)
+        if not math.isfinite(wheel_max_n):
+            return None
+        return TractionLimit(self.params.gearbox, wheel_max_n * self.params.glider.wheel_radius_m)
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)

@@ -46,7 +46,7 @@ def test_bmep_and_efficiency_as_published(si_raw):
 
 
 def test_idle_rate_is_the_studys_scaled_with_displacement(si, si_raw):
-    for p in (si, si_raw, dataclasses.replace(si, fuel="B20", scale=2.0 / 1.8)):
+    for p in (si, si_raw, dataclasses.replace(si, fuel="B20", scale=2.0 / 1.8)):  # torque-speed engines
         watts = eng.fuel_power_w(p, 5.0, 800 * RPM, near_zero=True)
         assert watts == pytest.approx(0.15 * p.displacement_scaled_l / 1.512 * 11.44 * 3600)
     assert eng.fuel_rate_g_per_s(si, eng.idle_fuel_w(si)) == pytest.approx(0.15 * 1.8 / 1.512)
@@ -57,6 +57,14 @@ def test_power_loss_fuel_polynomial():
     w = 3000 * RPM
     kw = 100.0 * w / 1000
     assert eng.fuel_power_w(p, 100.0, w, near_zero=False) == pytest.approx(1000 * (kw + 5.4 + 1.5 * kw + 0.006 * kw * kw))
+    assert eng.fuel_power_w(p, 0.0, w, near_zero=True) == pytest.approx(5400.0)  # zero output burns C0 (§2)
+
+
+def test_power_loss_engine_has_no_torque_curve():
+    p = catalog.params("conv-100kw-pl").engine
+    for rpm in (800.0, 2000.0, 4000.0, 6000.0):
+        assert eng.wot_torque_nm(p, rpm * RPM) * rpm * RPM == pytest.approx(100e3)  # peak power at any speed
+    assert eng.wot_torque_nm(p, 500 * RPM) == pytest.approx(100e3 / (800 * RPM))    # at least idle's torque
 
 
 def test_calibrated_efficiency_is_a_function_of_bmep_only(si):

@@ -65,3 +65,13 @@ def test_wheel_torque_through_the_slipping_launch_device_and_the_driveline():
     assert locked == pytest.approx(output_torque_nm(g.driveline, 100.0, 250.0, gb.overall_ratio(g, 3)))
     slipping = gb.wheel_torque_nm(g, 1, 100.0, 120.0, 40.0)   # 3:1 slip, the stall ratio (2) caps it
     assert slipping == pytest.approx(output_torque_nm(g.driveline, 200.0, 60.0, gb.overall_ratio(g, 1)))
+
+
+def test_the_tyres_cap_the_wheel_torque_and_the_slip_is_driveline_loss(box):
+    free = gb.GearboxEcu(box, 0.32, 800 * RPM, 6500 * RPM, "udds")
+    capped = gb.GearboxEcu(box, 0.32, 800 * RPM, 6500 * RPM, "udds", wheel_torque_max_nm=1000.0)
+    rx = {"ECM_Status": {"EngineSpeed": 2000.0, "EngineTorque": 150.0}, "VDS_Status": {"VehicleSpeed": 15.0},
+          "DRIVER_Pedals": {"AccelPedalPos": 50.0}}
+    t_free = free.step(0.0, rx)["TCM_Status"]["OutputTorque"]
+    assert t_free > 1000.0 and capped.step(0.0, rx)["TCM_Status"]["OutputTorque"] == 1000.0
+    assert capped.state.input_j == free.state.input_j and capped.state.output_j < free.state.output_j

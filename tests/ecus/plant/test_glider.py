@@ -1,10 +1,13 @@
 """Road load, the backward table convention, and the forward body step."""
 
+import dataclasses
+import math
+
 import numpy as np
 import pytest
 
 from ecus.plant.glider import (GliderParams, GliderState, interval_power, launch_power_kw, resistance_force_n,
-                               steady_power_kw, step, wheel_energy)
+                               steady_power_kw, step, traction_limit_n, wheel_energy)
 
 BASE = GliderParams(mass_kg=1500.0, gvwr_kg=2000.0, cda_m2=0.75, crr=0.009, f_rot=1.04, wheel_radius_m=0.32)
 
@@ -93,3 +96,13 @@ def test_params_reject_out_of_range(field, value):
     kwargs = {**BASE.__dict__, field: value}
     with pytest.raises(ValueError, match=field):
         GliderParams(**kwargs)
+
+
+def test_traction_limit_is_mu_times_the_driven_axles_weight():
+    assert traction_limit_n(BASE) == math.inf  # no tyre_mu stated: the tyres never limit
+    fwd = dataclasses.replace(BASE, tyre_mu=0.9, driven_axle_share=0.6)
+    assert traction_limit_n(fwd) == pytest.approx(0.9 * 0.6 * 1500 * 9.81)  # 7.9 kN, MODELS.md §10
+    with pytest.raises(ValueError, match="tyre_mu"):
+        dataclasses.replace(BASE, tyre_mu=-0.5)
+    with pytest.raises(ValueError, match="driven_axle_share"):
+        dataclasses.replace(BASE, tyre_mu=0.9, driven_axle_share=1.5)

@@ -19,9 +19,10 @@ TOLERANCE = 0.005
 NET_BATTERY = ("net_battery_wh_per_km", "battery_dc_wh_per_km", "charge_balance_pct")
 
 
-#: tick counts of the engine at near-zero output (a pedal threshold crossed a tick earlier or later moves
-#: them by 10 ms a crossing); the fuel they stand for, ``idle_decel_fuel_wh_per_km``, is compared
-TICK_COUNTS = ("idle_s", "decel_s")
+#: tick counts of the engine at near-zero output, and the fuel breakdown priced from them (a pedal threshold
+#: crossed a tick earlier or later moves them by 10 ms a crossing; the power-loss car crosses it some 300
+#: times a UDDS): the fuel itself, ``fuel_wh_per_km``, is compared
+TICK_COUNTS = ("idle_s", "decel_s", "idle_decel_fuel_wh_per_km")
 
 
 def comparable(metrics: dict) -> dict[str, float]:
