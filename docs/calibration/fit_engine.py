@@ -8,8 +8,10 @@ fraction of the bmep at peak torque. The engine's operating points do not
 depend on its fuel model (the HVSC sees only torque limits, the driver only
 speed), so one uncalibrated direct run per car and cycle records the shaft
 torque and speed every 10 ms; each candidate then re-prices that fuel. The
-grid is bounded to physically plausible values: fmep offset −100..+100 kPa,
-enrichment start 0–90 % of peak-torque bmep (or none), fuel at peak bmep at
+grid is bounded to physically plausible values that keep the family's stated
+peak efficiency: fmep offset at zero load −150..+300 kPa (fading to nothing at
+the bmep of peak efficiency), enrichment starting at or above the bmep of peak
+efficiency (84–96 % of peak-torque bmep, or none), fuel at peak-torque bmep at
 most ×1.3 (λ ≈ 0.77). The objective is the sum of squared relative errors of
 the reference car's UDDS, HWFET and US06 fuel (targets.yaml); the family's
 other sizes are priced too, and a candidate that breaks the study's size
@@ -23,7 +25,7 @@ import itertools
 import json
 import sys
 
-from ecus.plant.engine import EngineCalibration, fuel_power_w
+from ecus.plant.engine import EngineCalibration, bmep_kpa, fuel_power_w
 from hil.runner import Bench
 from hil.validation import load_targets
 from hil.vehicles import load_vehicle
@@ -32,8 +34,8 @@ CYCLES = ("udds", "hwfet", "us06")
 #: family → (reference car, the family's sizes in increasing engine size)
 FAMILIES = {"e10_si": ("conv-100kw", ("conv-84kw", "conv-100kw", "conv-116kw")),
             "b20_cidi": ("diesel-78kw", ("diesel-78kw", "diesel-95kw", "diesel-113kw"))}
-GRID = {"fmep_offset_kpa": [-100.0 + 10 * i for i in range(21)],
-        "derate_bmep_start": [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
+GRID = {"fmep_offset_kpa": [-150.0 + 10 * i for i in range(46)],
+        "derate_bmep_start": [0.84, 0.86, 0.88, 0.9, 0.92, 0.94, 0.96],
         "derate_at_peak_bmep": [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3]}
 
 
@@ -71,8 +73,10 @@ def fit(family: str, decimate: int = 20) -> dict:
         fuel = fuel_wh_per_km(*priced[reference], cal, dt_s)
         return sum(((fuel[c] - target[c]) / target[c]) ** 2 for c in CYCLES)
 
+    engine = priced[reference][0]
+    first = engine.bmep_peak_eff_kpa / bmep_kpa(engine, engine.peak_torque_nm * engine.scale)
     candidates = [EngineCalibration(**dict(zip(GRID, values))) for values in itertools.product(*GRID.values())
-                  if values[2] > 0.0 or values[1] == 0.9]  # no enrichment: one start is enough
+                  if values[1] >= first and (values[2] > 0.0 or values[1] == GRID["derate_bmep_start"][-1])]
     ranked = sorted(candidates, key=error)
     best = next(cal for cal in ranked
                 if trend_holds([fuel_wh_per_km(*priced[name], cal, dt_s) for name in sizes]))

@@ -29,13 +29,14 @@ MODELS = ("power_loss", "torque_speed")
 @dataclass(frozen=True)
 class EngineCalibration:
     """Correction of the torque-speed fuel model for one engine family, a function of bmep only
-    (the study, 3.3: "engine efficiency is only a function of torque and not speed").
+    (the study, 3.3: "engine efficiency is only a function of torque and not speed") that keeps the
+    family's stated peak efficiency (Tables 3-3, 5-2) at and above the bmep of peak efficiency.
 
-    Part load: ``fmep_offset_kpa`` is added to fmep0 (more friction; the plateau above the bmep of
-    peak efficiency is lowered by the same factor as its start). Full load: above
-    ``derate_bmep_start`` (a fraction of the bmep at peak torque, the same for every size of the
-    family) fuel rises linearly to ×(1 + ``derate_at_peak_bmep``) at peak-torque bmep (enrichment;
-    0.3, λ ≈ 0.77, is the richest we allow).
+    Part load: ``fmep_offset_kpa`` is added to fmep0 at zero load, fading linearly to nothing at the bmep
+    of peak efficiency (the study's idle fuel is 1.7 × the equation's, MODELS.md §3). Full load: above
+    ``derate_bmep_start`` (a fraction of the bmep at peak torque, the same for every size of the family;
+    no lower than the bmep of peak efficiency, so the peak survives) fuel rises linearly to
+    ×(1 + ``derate_at_peak_bmep``) at peak-torque bmep (enrichment; 0.3, λ ≈ 0.77, the richest we allow).
     """
 
     fmep_offset_kpa: float = 0.0
@@ -46,8 +47,8 @@ class EngineCalibration:
 #: fitted by docs/calibration/fit_engine.py, each on its family's reference car in targets.yaml
 CALIBRATIONS: dict[str, EngineCalibration] = {
     "none": EngineCalibration(),
-    "e10_si": EngineCalibration(fmep_offset_kpa=30.0, derate_bmep_start=0.2, derate_at_peak_bmep=0.3),
-    "b20_cidi": EngineCalibration(fmep_offset_kpa=-100.0, derate_bmep_start=0.4, derate_at_peak_bmep=0.3),
+    "e10_si": EngineCalibration(fmep_offset_kpa=80.0, derate_bmep_start=0.86, derate_at_peak_bmep=0.3),
+    "b20_cidi": EngineCalibration(fmep_offset_kpa=-130.0, derate_bmep_start=0.94, derate_at_peak_bmep=0.05),
 }
 
 
@@ -115,8 +116,12 @@ class EngineParams:
 
 def wot_torque_nm(p: EngineParams, speed_rad_per_s: float) -> float:
     """Wide-open-throttle torque: linear from ``idle_torque_fraction``·T_pk at idle to T_pk at its speed,
-    linear to T(P_pk) at peak-power speed, constant power to redline, zero 100 rpm above it."""
+    linear to T(P_pk) at peak-power speed, constant power to redline, zero 100 rpm above it. A power-loss
+    engine has no torque curve: constant peak power from idle (at least the idle torque) to redline."""
     rpm = speed_rad_per_s * RPM_PER_RAD_PER_S
+    if p.model == "power_loss" and rpm <= p.redline_rpm:
+        # no torque curve: the maximum power at any speed (MODELS.md §10 rev., the study's power-loss car)
+        return p.peak_power_kw * 1000.0 * p.scale / max(speed_rad_per_s, p.idle_rad_per_s)
     t_pk = p.peak_torque_nm * p.scale
     t_ppk = p.peak_power_kw * 1000.0 * p.scale / (p.peak_power_rpm / RPM_PER_RAD_PER_S)
     if rpm <= p.idle_rpm:
@@ -137,22 +142,17 @@ def bmep_kpa(p: EngineParams, torque_nm: float) -> float:
     return 4.0 * math.pi * torque_nm / p.displacement_scaled_l
 
 
-def _willans(p: EngineParams, bmep: float, fmep: float) -> float:
-    return p.eta_ind * bmep / (bmep + fmep)
-
-
 def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float,
                cal: EngineCalibration | None = None) -> float:
     """Brake efficiency at a positive torque (torque-speed model), with the engine's calibration; a
     function of bmep alone (``speed_rad_per_s`` is kept for the callers' one signature)."""
     cal = CALIBRATIONS[p.calibration] if cal is None else cal
     bmep = bmep_kpa(p, torque_nm)
-    fmep = p.fmep0_kpa + cal.fmep_offset_kpa
     if bmep >= p.bmep_peak_eff_kpa:
-        b = p.bmep_peak_eff_kpa
-        eta = p.peak_eff * _willans(p, b, fmep) / _willans(p, b, p.fmep0_kpa)
+        eta = p.peak_eff
     else:
-        eta = min(p.peak_eff, _willans(p, bmep, fmep))
+        fmep = p.fmep0_kpa + cal.fmep_offset_kpa * (1.0 - bmep / p.bmep_peak_eff_kpa)
+        eta = min(p.peak_eff, p.eta_ind * bmep / (bmep + fmep))
     if cal.derate_at_peak_bmep:
         load = torque_nm / (p.peak_torque_nm * p.scale)   # bmep / bmep at peak torque
         excess = (load - cal.derate_bmep_start) / (1.0 - cal.derate_bmep_start)

@@ -15,6 +15,7 @@ cap does slip dissipate, and that is counted as driveline loss.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ecus.params import check_range
@@ -141,8 +142,11 @@ class GearboxEcu:
           "DRIVER_Pedals": ("AccelPedalPos",)}
 
     def __init__(self, params: GearboxParams, wheel_radius_m: float, idle_rad_per_s: float,
-                 redline_rad_per_s: float, cycle_name: str) -> None:
+                 redline_rad_per_s: float, cycle_name: str, wheel_torque_max_nm: float = math.inf) -> None:
+        """``wheel_torque_max_nm``: what the tyres transmit (N·m at the wheels); the excess slips and is
+        booked as driveline loss (its input is counted, its output is not)."""
         self.p = params
+        self.wheel_max = wheel_torque_max_nm
         self.r = wheel_radius_m
         self.idle = idle_rad_per_s
         self.redline = redline_rad_per_s
@@ -164,7 +168,8 @@ class GearboxEcu:
         w_e = rx["ECM_Status"]["EngineSpeed"] / RPM_PER_RAD_PER_S
         t_in = self.input_torque_nm(rx, w_e)
         # the launch device's multiplication is 1 with the engine off: input speed >= 0 = w_e
-        t_wheel = s.output_torque_nm = wheel_torque_nm(self.p, gear, t_in, w_e, wheel * ratio)
+        t_wheel = wheel_torque_nm(self.p, gear, t_in, w_e, wheel * ratio)
+        t_wheel = s.output_torque_nm = max(min(t_wheel, self.wheel_max), -self.wheel_max)
         s.input_j += t_in * w_e * dt
         s.output_j += t_wheel * wheel * dt
         out = self._out["TCM_Status"]

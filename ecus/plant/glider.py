@@ -25,12 +25,25 @@ class GliderParams:
     crr: float
     f_rot: float
     wheel_radius_m: float
+    tyre_mu: float | None = None     # adhesion of the driven tyres; None: the tyres never limit the drive
+    driven_axle_share: float = 0.6   # the driven axle's share of the weight (front-wheel drive)
 
     def __post_init__(self) -> None:
         for name in ("mass_kg", "gvwr_kg", "cda_m2", "wheel_radius_m"):
             check_range(name, getattr(self, name), lo=0.0, lo_open=True)
         check_range("crr", self.crr, lo=0.0, hi=0.1)
         check_range("f_rot", self.f_rot, lo=1.0, hi=2.0)
+        if self.tyre_mu is not None:
+            check_range("tyre_mu", self.tyre_mu, lo=0.0, hi=2.0, lo_open=True)
+        check_range("driven_axle_share", self.driven_axle_share, lo=0.0, hi=1.0, lo_open=True)
+
+
+def traction_limit_n(p: GliderParams) -> float:
+    """The largest drive force (N) the driven tyres transmit: μ × the driven axle's share of m·g at
+    test mass (MODELS.md §10 rev.); infinite where the vehicle states no ``tyre_mu``."""
+    if p.tyre_mu is None:
+        return math.inf
+    return p.tyre_mu * p.driven_axle_share * p.mass_kg * G_M_PER_S2
 
 
 def resistance_force_n(p: GliderParams, v_m_per_s, grade=0.0, mass_kg: float | None = None):

@@ -9,6 +9,10 @@ glider:
   crr: 0.009
   f_rot: 1.04
   wheel_radius_m: 0.32
+  # The power-loss driveline's "force limitations" (the study, 3.4) taken from the tyres (MODELS.md §10 rev.):
+  # dry asphalt, front-wheel drive carrying 60 % of the weight: 0.9 x 0.6 x 1500 kg x g = 7.9 kN.
+  tyre_mu: 0.9
+  driven_axle_share: 0.6
 driver:
   kp: 250.0
   ki: 10.0
@@ -45,5 +49,8 @@ gearbox:                     # GM 6T30
     hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
     us06: [15.0, 30.0, 45.0, 55.0, 60.0]
     acceleration: [25.0, 42.0, 65.0, 87.0, 89.0]
+  # our choice: the power-loss model has no launch device, its engine's power reaches the wheels at any
+  # speed (CVT-like, MODELS.md §10 rev.), so the launch slip conserves power up to a 20:1 multiplication
+  launch_torque_ratio: 20.0
   driveline:
     model: power_loss

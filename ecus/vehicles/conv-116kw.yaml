@@ -9,6 +9,10 @@ glider:
   crr: 0.009
   f_rot: 1.04
   wheel_radius_m: 0.32
+  # Tyre adhesion, as for the power-loss car (MODELS.md §10 rev.): dry asphalt, front-wheel drive with
+  # 60 % of the weight, 0.9 x 0.6 x m x g = 7.9 kN; it limits the launch in first gear.
+  tyre_mu: 0.9
+  driven_axle_share: 0.6
 driver:
   kp: 250.0
   ki: 10.0

@@ -11,7 +11,7 @@ from ecus.hvsc.conventional import ConventionalHvsc
 from ecus.plant import engine as eng
 from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.plant.gearbox import GearboxEcu
-from ecus.plant.glider import GliderEcu
+from ecus.plant.glider import GliderEcu, traction_limit_n
 from ecus.units import J_PER_WH, M_PER_S_PER_MPH, mph_to_m_per_s
 from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
@@ -35,7 +35,8 @@ class ConventionalVehicle:
         return [CycleFollower(p.driver, cycle),
                 ConventionalHvsc(p.brakes, p.glider.mass_kg, p.monitor),
                 eng.EngineEcu(e, p.accessory_w),
-                GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name),
+                GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name,
+                           traction_limit_n(p.glider) * r),
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:

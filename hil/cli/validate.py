@@ -13,6 +13,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from hil import __version__, design_targets
 from hil.cli.targets import save_table
 from hil.network import Network
@@ -154,6 +156,36 @@ def _runs_lines(runs: dict) -> list[str]:
     return lines
 
 
+def _size_lines(results: dict[str, dict]) -> list[str]:
+    """Fuel against engine size per family (docs/size_trend.yaml): ours per cycle, the change from the
+    smallest to the largest engine, the study's, and whether fuel rises with size."""
+    path = ROOT / "docs" / "size_trend.yaml"
+    if not path.is_file():
+        return []
+    lines = ["## Engine size", "",
+             "Fuel (Wh/km) of each family's sizes, calibrated as shipped; the change from the smallest to the "
+             "largest engine beside the study's. The study's sensitivity is beyond any Willans engine "
+             "(MODELS.md §3 rev.): the direction is reproduced, the size is reported.", ""]
+    for family in yaml.safe_load(path.read_text()).values():
+        sizes = [n for n in family["sizes"] if n in results]
+        if len(sizes) < 2:
+            continue
+        lines += [f"**{family['title']}** (study: {family['source']})", "",
+                  "| cycle | " + " | ".join(sizes) + " | ours, smallest → largest | study | rises with size |",
+                  "|---" * (len(sizes) + 4) + "|"]
+        for cycle in ("udds", "hwfet", "us06", "combined"):
+            fuel = [results[n]["table"].get(cycle, {}).get("fuel_wh_per_km") for n in sizes]
+            if any(f is None for f in fuel):
+                continue
+            study = family.get("study_change_pct", {}).get(cycle)
+            rises = all(a < b for a, b in zip(fuel, fuel[1:]))
+            lines.append(f"| {cycle} | " + " | ".join(_fmt(f) for f in fuel)
+                         + f" | {100 * (fuel[-1] - fuel[0]) / fuel[0]:+.1f} % | "
+                         + (f"{study:+.1f} %" if study is not None else "—") + f" | {'yes' if rises else '**no**'} |")
+        lines.append("")
+    return lines
+
+
 def _summary_lines(results: dict[str, dict]) -> list[str]:
     head = "| vehicle | " + " | ".join(f"{s} {m}" for s, m in SUMMARY) + " |"
     lines = [head, "|---" * (len(SUMMARY) + 1) + "|"]
@@ -178,7 +210,7 @@ def _do_validate(args) -> int:
            "do not edit by hand. Every figure of ours is a lockstep run over CAN (`hil table NAME --json`); "
            "the variant columns run on the direct path (`hil table NAME --no-bus --set ...`)."
            + _sources(), "",
-           "## All shipped vehicles", ""] + _summary_lines(results) + [""]
+           "## All shipped vehicles", ""] + _summary_lines(results) + [""] + _size_lines(results)
     failures = 0
     for name in names:
         if name not in targets:

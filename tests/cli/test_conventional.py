@@ -63,12 +63,20 @@ def test_power_loss_car_reproduces_the_study_without_calibration(tables):
         assert m["road_load_powertrain_eff_pct"] == pytest.approx(100 * m["net_tractive_wh_per_km"] / m["fuel_wh_per_km"])
 
 
-def test_the_studys_road_load_efficiency_rows_contradict_its_own_table():
-    """docs/validation_notes.md: the published η rows of conv-100kw-pl are not net/fuel of the same table."""
-    ref = load_targets()["conv-100kw-pl"]
-    for cycle in ("hwfet", "us06"):
-        own = 100 * ref[cycle]["net_tractive_wh_per_km"] / ref[cycle]["fuel_wh_per_km"]
-        assert abs(own - ref[cycle]["road_load_powertrain_eff_pct"]) > 0.04 * own
+def test_every_road_load_efficiency_reference_is_its_own_tables_net_over_energy():
+    """The revised references leave out the rows that contradict their own table (docs/validation_notes.md):
+    each row kept is net tractive over fuel (or battery DC) energy of that row, within rounding."""
+    checked = 0
+    for name, ref in load_targets().items():
+        for section in (ref, ref.get("cs", {})):
+            for cycle, row in section.items():
+                if not isinstance(row, dict) or "road_load_powertrain_eff_pct" not in row:
+                    continue
+                energy = row.get("fuel_wh_per_km") or row.get("battery_dc_wh_per_km")
+                own = 100 * row["net_tractive_wh_per_km"] / energy
+                assert abs(own - row["road_load_powertrain_eff_pct"]) < 0.03 * own, (name, cycle)
+                checked += 1
+    assert checked >= 10
 
 
 def test_calibration_brings_conv_100kw_fuel_to_the_study_on_udds_and_hwfet(tables):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import subprocess
 import sys
 
@@ -26,8 +28,10 @@ def test_map_is_efficiency_below_wot_and_masked_above(name: str) -> None:
     assert len(values) == np.count_nonzero(~above) - len(speed_rpm)
     ceiling = p.peak_eff if p.model == "torque_speed" else 1.0
     assert np.all(values > 0.0) and np.all(values <= ceiling)
-    if p.model == "torque_speed":
-        assert values.max() == pytest.approx(p.peak_eff)
+    if p.model == "torque_speed":  # the calibration lowers the map; as published it reaches the peak
+        assert values.max() < p.peak_eff
+        raw = efficiency_map(dataclasses.replace(p, calibration="none"), n_speed=40, n_torque=30)[2]
+        assert raw.compressed().max() == pytest.approx(p.peak_eff)
 
 
 def test_decimate_keeps_at_most_max_points() -> None:

@@ -66,23 +66,25 @@ def test_calibrated_efficiency_is_a_function_of_bmep_only(si):
 
 
 def test_calibration_form(si_raw):
-    cal = eng.EngineCalibration(fmep_offset_kpa=30.0, derate_bmep_start=0.2, derate_at_peak_bmep=0.3)
+    cal = eng.EngineCalibration(fmep_offset_kpa=80.0, derate_bmep_start=0.9, derate_at_peak_bmep=0.3)
     w = 2000 * RPM
-    bmep = eng.bmep_kpa(si_raw, 20.0)  # part load, below the enrichment: Willans with fmep0 + 30 kPa
-    assert eng.efficiency(si_raw, 20.0, w, cal) == pytest.approx(0.4 * bmep / (bmep + 175.0))
+    bmep = eng.bmep_kpa(si_raw, 20.0)  # part load: Willans with the offset faded by bmep / 1000 kPa
+    assert eng.efficiency(si_raw, 20.0, w, cal) == pytest.approx(0.4 * bmep / (bmep + 145.0 + 80.0 * (1 - bmep / 1000)))
+    t_peak_eff = 1000.0 * 1.8 / (4 * math.pi)    # the stated peak efficiency survives the calibration
+    assert eng.efficiency(si_raw, t_peak_eff, w, cal) == 0.35
     t_pk = si_raw.peak_torque_nm
-    plateau = 0.35 * (0.4 * 1000 / 1175) / (0.4 * 1000 / 1145)   # the plateau lowered as its start
-    assert eng.efficiency(si_raw, t_pk, w, cal) == pytest.approx(plateau / 1.3)   # x1.3 fuel at peak bmep
-    half = 0.2 + 0.5 * 0.8
-    b = eng.bmep_kpa(si_raw, half * t_pk)
-    assert eng.efficiency(si_raw, half * t_pk, w, cal) == pytest.approx(0.4 * b / (b + 175.0) / 1.15)
+    assert eng.efficiency(si_raw, t_pk, w, cal) == pytest.approx(0.35 / 1.3)   # x1.3 fuel at peak-torque bmep
+    assert eng.efficiency(si_raw, 0.95 * t_pk, w, cal) == pytest.approx(0.35 / 1.15)
     assert eng.efficiency(si_raw, 20.0, w, eng.CALIBRATIONS["none"]) == eng.efficiency(si_raw, 20.0, w)
 
 
-def test_every_family_calibration_is_bounded():
+def test_every_family_calibration_is_bounded_and_keeps_its_peak_efficiency():
     for name, cal in eng.CALIBRATIONS.items():
         assert 0.0 <= cal.derate_at_peak_bmep <= 0.3, name   # lambda >= 0.77
-        assert 0.0 <= cal.derate_bmep_start <= 1.0, name
+    for car in ("conv-100kw", "diesel-78kw"):
+        e = catalog.params(car).engine
+        t = e.bmep_peak_eff_kpa * e.displacement_scaled_l / (4 * math.pi)
+        assert eng.efficiency(e, t, 2000 * RPM) == e.peak_eff, car
 
 
 @pytest.mark.parametrize("field,value,match", [

@@ -38,7 +38,10 @@ def test_loss_map_is_the_published_one_for_the_reference_machine(uqm):
     expected = 0.12 * 300**2 * (t / 300) ** 2 + 0.01 * 838 * (w / 838) + 1.2e-5 * 838**3 * (w / 838) ** 3 + 600
     assert mot.loss_w(uqm, t, w) == pytest.approx(expected)
     assert mot.loss_w(uqm, -t, w) == mot.loss_w(uqm, t, w)
-    assert mot.loss_w(uqm, 0.0, 0.0) == 600.0  # standby, whenever enabled
+    assert mot.loss_w(uqm, 1e-9, 0.0) == pytest.approx(600.0)  # the inverter's C whenever it carries torque
+    assert mot.loss_w(uqm, 0.0, w) == 0.0  # asked for zero torque the machine is off (MODELS.md §5 rev.)
+    both = mot.loss_w(uqm, np.array([0.0, t]), np.array([w, w]))
+    assert both[0] == 0.0 and both[1] == pytest.approx(expected)
 
 
 def test_loss_map_scales_with_torque_max(uqm, bev):
@@ -69,7 +72,8 @@ def test_power_to_torque_inverts_dc_power(bev, w):
         if math.isfinite(r):
             assert mot.dc_power_w(bev, -r, w) == pytest.approx(-budget)
         else:  # the machine can never return that much at this speed
-            assert w * w < 4 * (mot.loss_w(bev, 1.0, w) - mot.loss_w(bev, 0.0, w)) * (mot.loss_w(bev, 0.0, w) + budget)
+            a, b = mot.loss_w(bev, 1.0, w) - mot.loss_w(bev, 1e-12, w), mot.loss_w(bev, 1e-12, w)
+            assert w * w < 4 * a * (b + budget)
     assert mot.propel_torque_for_dc_nm(bev, w, -600.0) == 0.0  # budget below standby: no propulsion
 
 

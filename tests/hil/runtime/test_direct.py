@@ -19,11 +19,17 @@ TOLERANCE = 0.005
 NET_BATTERY = ("net_battery_wh_per_km", "battery_dc_wh_per_km", "charge_balance_pct")
 
 
+#: tick counts of the engine at near-zero output (a pedal threshold crossed a tick earlier or later moves
+#: them by 10 ms a crossing); the fuel they stand for, ``idle_decel_fuel_wh_per_km``, is compared
+TICK_COUNTS = ("idle_s", "decel_s")
+
+
 def comparable(metrics: dict) -> dict[str, float]:
     """Per-km results worth comparing; error figures (near zero by design) are compared absolutely."""
     hybrid = (metrics.get("fuel_wh_per_km") or 0.0) > 0.0
     return {k: v for k, v in metrics.items() if isinstance(v, float) and not k.endswith("_error_pct")
-            and k != "max_speed_error_mph" and abs(v) > 1e-9 and not (hybrid and k in NET_BATTERY)}
+            and k != "max_speed_error_mph" and k not in TICK_COUNTS and abs(v) > 1e-9
+            and not (hybrid and k in NET_BATTERY)}
 
 
 @pytest.fixture(scope="module")
