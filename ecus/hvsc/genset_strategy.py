@@ -2,15 +2,20 @@
 
 - ``thermostatic``: on at or below ``soc_on``, off above ``soc_off``; when on,
   one constant electrical power, the genset's point of best combined
-  efficiency (or more: what the battery cannot give). Beyond MODELS.md, also
+  efficiency. A cycle may have its own band (``bands``, ``GensetControlParams.
+  for_cycle``): the study's remedy for series-base on the US06, "restricting
+  the allowable SOC window to be ±3 %" (its 7.1; MODELS.md §11 (rev.)).
+  Beyond MODELS.md, an option (``shortfall_assist``, off by default): the
+  power is topped up to what the battery cannot give, the genset is also
   on while the battery falls short (below), and then, above ``soc_off``
   (where §11 has it off), it makes only what the battery cannot give, at least
   ``min_power_kw``: at the best power it would charge the battery into the top
   of its window, where regen is lost to the friction brake (series-base US06:
-  1.7 MJ of friction braking against 0.4 MJ). Without the shortfall rule a
-  series car whose battery is smaller than its motor (series-base: 50 kW for
-  an 80 kW motor) cannot follow the US06 (5.4 mph behind), nor reach its
-  0–60 mph time.
+  1.7 MJ of friction braking against 0.4 MJ). Without it series-base (50 kW
+  battery, 80 kW motor, a 38 kW genset) cannot follow the US06, with the
+  study's ±3 % band too (4.9 mph behind): the band starts the genset more
+  often but still stops it above the band while the motor asks for more than
+  the battery's 50 kW. series-base's US06 band therefore keeps it on.
 - ``load_following``: on if SOC < ``soc_on`` (SOC_min) or the battery cannot
   meet the bus demand; off only when SOC > SOC_min and the battery meets it.
   When on: demand − battery discharge limit (SOC above the minimum), or
@@ -31,11 +36,40 @@ gaps of up to 112 s).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 from ecus.params import check_range
 
 STRATEGIES = ("thermostatic", "load_following")
+
+
+@dataclass(frozen=True)
+class SocBand:
+    """A thermostatic band (SOC, 0–1): on at or below ``soc_on``, off above ``soc_off``; and on
+    that cycle the shortfall rule on or off (None: the strategy's ``shortfall_assist``)."""
+
+    soc_on: float
+    soc_off: float
+    shortfall_assist: bool | None = None
+
+    def __post_init__(self) -> None:
+        check_range("soc_on", self.soc_on, lo=0.0, hi=1.0)
+        check_range("soc_off", self.soc_off, lo=self.soc_on, hi=1.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class CycleBands:
+    """Per-cycle thermostatic bands, by the cycle's name; None: the strategy's own band."""
+
+    udds: SocBand | None = None
+    hwfet: SocBand | None = None
+    us06: SocBand | None = None
+
+    def get(self, cycle_name: str) -> SocBand | None:
+        return getattr(self, cycle_name, None) if cycle_name in CYCLE_BAND_NAMES else None
+
+
+CYCLE_BAND_NAMES = ("udds", "hwfet", "us06")
 
 
 @dataclass(frozen=True)
@@ -50,6 +84,8 @@ class GensetControlParams:
     min_on_s: float = 30.0
     min_off_s: float = 30.0
     assist_hold_s: float = 120.0      # the battery "falls short" this long after it last did
+    bands: CycleBands = field(default_factory=CycleBands)  # thermostatic: a cycle's own band instead of soc_on/soc_off
+    shortfall_assist: bool = False    # thermostatic: the shortfall rule (beyond MODELS.md §11)
 
     def __post_init__(self) -> None:
         check_range("soc_on", self.soc_on, lo=0.0, hi=1.0)
@@ -57,6 +93,16 @@ class GensetControlParams:
         check_range("soc_target", self.soc_target, lo=self.soc_on, hi=1.0)
         for name in ("soc_gain_kw_per_pct", "min_power_kw", "min_on_s", "min_off_s", "assist_hold_s"):
             check_range(name, getattr(self, name), lo=0.0)
+
+    def for_cycle(self, cycle_name: str) -> GensetControlParams:
+        """The thermostatic parameters on a cycle: its own band (``bands``) if it has one. The
+        load-following strategy's SOC_min (``soc_on``) and target are not a band: unchanged."""
+        band = self.bands.get(cycle_name)
+        if band is None:
+            return self
+        assist = self.shortfall_assist if band.shortfall_assist is None else band.shortfall_assist
+        return replace(self, soc_on=band.soc_on, soc_off=band.soc_off, shortfall_assist=assist,
+                       soc_target=min(max(self.soc_target, band.soc_on), 1.0), bands=CycleBands())
 
 
 @dataclass
@@ -89,13 +135,18 @@ class Shortfall:
 
 
 def thermostatic_wants_on(p: GensetControlParams, on: bool, soc: float, battery_short: bool) -> bool:
-    return battery_short or (soc <= p.soc_off if on else soc <= p.soc_on)
+    """Hysteresis between ``soc_on`` and ``soc_off``; with ``shortfall_assist`` also on while the
+    battery falls short."""
+    return (p.shortfall_assist and battery_short) or (soc <= p.soc_off if on else soc <= p.soc_on)
 
 
 def thermostatic_power_w(p: GensetControlParams, soc: float, best_power_w: float, demand_w: float,
                          discharge_w: float, max_power_w: float) -> float:
-    """The constant best power, or what the battery cannot give if that is more; above
-    ``soc_off`` (on only for the battery's shortfall) that shortfall, at least ``min_power_kw``."""
+    """The constant best power (MODELS.md §11). With ``shortfall_assist``: what the battery cannot
+    give if that is more, and above ``soc_off`` (on only for the battery's shortfall) that
+    shortfall, at least ``min_power_kw``."""
+    if not p.shortfall_assist:
+        return min(best_power_w, max_power_w)
     floor = best_power_w if soc <= p.soc_off else 1000.0 * p.min_power_kw
     return min(max(floor, demand_w - discharge_w), max_power_w)
 

@@ -81,6 +81,7 @@ class SeriesHvsc(ElectricHvsc):
         if discharge_w == 0.0 and charge_w == 0.0:  # no BMS report yet (the DBC's start values): hold
             return 0.0
         short = self.shortfall.update(t_s, demand_w, discharge_w, (soc - c.soc_on) * self.battery_j, c)
+        # (thermostatic: the shortfall counts only with c.shortfall_assist; genset_strategy)
         if self.thermostatic:
             want = thermostatic_wants_on(c, self.switch.on, soc, short)
         else:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from ecus.driver.follower import DriverParams
 from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvscParams
+from ecus.hvsc.genset_strategy import CYCLE_BAND_NAMES
 from ecus.hvsc.monitor import MonitorParams
 from ecus.hvsc.parallel_modes import ParallelControlParams
 from ecus.params import check_range
@@ -60,6 +61,21 @@ class VehicleParams:
         if self.hvsc is not None and (self.hvsc.strategy is None) == (self.architecture == "series"):
             raise ValueError(f"hvsc.strategy: {'needed' if self.architecture == 'series' else 'not used'} "
                              f"by architecture {self.architecture!r}")
+        if self.architecture == "series" and self.hvsc is not None and self.battery is not None:
+            self._check_bands()
         if self.architecture == "parallel" and self.parallel.coupling == "rear_axle" and self.reducer is None:
             raise ValueError("reducer: missing section, needed by a rear-axle (through-the-road) machine")
         check_range("charger_eff", self.charger_eff, lo=0.0, hi=1.0, lo_open=True)
+
+    def _check_bands(self) -> None:
+        """A cycle's genset band (hvsc.genset.bands) inside the battery's window (battery.soc_min–soc_max)."""
+        b = self.battery
+        for name in CYCLE_BAND_NAMES:
+            band = self.hvsc.genset.bands.get(name)
+            if band is None:
+                continue
+            for key in ("soc_on", "soc_off"):
+                value = getattr(band, key)
+                if not b.soc_min <= value <= b.soc_max:
+                    raise ValueError(f"hvsc.genset.bands.{name}.{key}: expected a value within the battery's "
+                                     f"window {b.soc_min:g}–{b.soc_max:g}, got {value:g}")

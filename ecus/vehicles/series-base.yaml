@@ -91,3 +91,13 @@ hvsc:
     min_on_s: 30.0
     min_off_s: 30.0
     assist_hold_s: 120.0 # the battery "cannot meet the demand" for 2 min after it last could not
+    # The study's remedy on the US06 (thesis 7.1): "the US06 case experiences moments of high power
+    # demand unable to be supplied solely by the battery ... the issue is resolved by restricting the
+    # allowable SOC window to be ±3 % as opposed to the 20 % as for the other cycles" (MODELS.md §11
+    # (rev.)): ±3 points around the middle of the 80 % → 40 % band (±20 points around 60 %).
+    # The band alone does not follow the US06 on this bench (4.9 mph behind, 955 samples outside
+    # 2 mph: above 63 % the genset stops while the motor asks for more than the battery's 50 kW),
+    # so on the US06 the shortfall rule stays on (docs/validation.md has the band alone beside it).
+    bands:
+      us06: {soc_on: 0.57, soc_off: 0.63, shortfall_assist: true}
+    shortfall_assist: false  # the shortfall rule (beyond §11; ecus/hvsc/genset_strategy.py): off elsewhere

@@ -1,8 +1,9 @@
 # The study's plug-in series hybrid (VEHICLES.md): an 84 kW improved SI genset (E85) on a 75 / 41 kW
 # generator, a 100 kW / 320 N·m motor through 7.05:1, a 7.1 kWh power battery charged from the grid:
-# charge depleting from 95 % SOC down to the CS floor of 10 %, then charge sustaining above it.
+# charge depleting from 90 % SOC down to the CS floor of 10 % (5.7 kWh usable), then charge
+# sustaining above it.
 name: series-phev
-description: 1692 kg plug-in series hybrid, 84 kW E85 genset, 75/41 kW generator, 100 kW motor, 7.1 kWh power battery
+description: 1692 kg plug-in series hybrid, 84 kW E85 genset, 75/41 kW generator, 100 kW motor, 7.1 kWh power battery (5.7 kWh usable)
 architecture: series
 plug_in: true
 glider:
@@ -72,11 +73,13 @@ battery:
   ess_mass_kg: 109.0
   energy_kwh: 7.1
   power_kw: 114.0
-  # CD from the top of the window (95 %) to the CS floor (10 %, the strategy's soc_on below); the
-  # BMS's hard floor is 5 points lower, so at the CS floor the battery can still help the genset.
-  soc_max: 0.95
+  # 5.7 kWh usable (thesis Table 7-3; VEHICLES.md: "CD from 90 %, CS floor 10 %"): 0.80 × 7.1 kWh
+  # = 5.68 kWh. CD runs from the top of the window (MODELS.md §9), so soc_max is the CD start, 90 %,
+  # down to the CS floor (10 %, the strategy's soc_on below); the BMS's hard floor is 5 points
+  # lower, so at the CS floor the battery can still help the genset.
+  soc_max: 0.90
   soc_min: 0.05
-  initial_soc: 0.95      # `hil run`: a charged car (`hil table` sets the start of each procedure)
+  initial_soc: 0.90      # `hil run`: a charged car, at the CD start (`hil table` sets each procedure's start)
   voc_v: 350.0
   r_int_ohm_kwh: 1.2
 hvsc:
@@ -93,3 +96,4 @@ hvsc:
     min_on_s: 30.0
     min_off_s: 30.0
     assist_hold_s: 120.0 # the battery "cannot meet the demand" for 2 min after it last could not
+    shortfall_assist: false  # the shortfall rule (beyond MODELS.md §11): not needed, 114 kW battery for a 100 kW motor

@@ -44,8 +44,11 @@ class SeriesVehicle(BatteryHybrid):
         p = self.params
         r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
         battery = dataclasses.replace(p.battery, initial_soc=self.soc_start_for(cycle))
+        hvsc = p.hvsc   # thermostatic: the cycle's own band if the file gives one (hvsc.genset.bands)
+        if hvsc.strategy == "thermostatic":
+            hvsc = dataclasses.replace(hvsc, genset=hvsc.genset.for_cycle(cycle.name))
         return [CycleFollower(p.driver, cycle),
-                SeriesHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.engine,
+                SeriesHvsc(hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.engine,
                            p.generator, bat.energy_wh(p.battery), p.monitor),
                 mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
                 GcuEcu(p.engine, p.generator),
@@ -72,12 +75,25 @@ class SeriesVehicle(BatteryHybrid):
         plot_series(self.params, result, out_path)
 
     def validation_variants(self) -> dict[str, dict]:
-        """The uncalibrated engine beside the calibrated one; the other strategy beside this one."""
+        """The uncalibrated engine beside the calibrated one; the other strategy beside this one; the
+        thermostat's remedies beside the default: a US06 band alone (without the shortfall rule), the
+        shortfall rule alone (the strategy's own band), or the rule where the car goes without it."""
         out = {}
         if self.params.engine.calibration != "none":
             out["as published"] = {"engine.calibration": "none"}
         other = "load_following" if self.params.hvsc.strategy == "thermostatic" else "thermostatic"
         out[other.replace("_", "-")] = {"hvsc.strategy": other}
+        g = self.params.hvsc.genset
+        if self.params.hvsc.strategy == "thermostatic":
+            band = g.bands.us06
+            if band is not None and band.shortfall_assist:
+                out["US06 band alone"] = {"hvsc.genset.bands.us06.shortfall_assist": False}
+            if band is not None:
+                out["shortfall rule, no band"] = {"hvsc.genset.shortfall_assist": True,
+                                                  "hvsc.genset.bands.us06.soc_on": g.soc_on,
+                                                  "hvsc.genset.bands.us06.soc_off": g.soc_off}
+            elif not g.shortfall_assist:
+                out["shortfall rule"] = {"hvsc.genset.shortfall_assist": True}
         return out
 
     def cs_soc_guess(self) -> float:

@@ -28,25 +28,32 @@ def segment(bench: Bench, name: str, end_s: float, label: str | None = None):
     return bench.make_cycle(label or f"{name}-{end_s:g}", c.time_s[keep], c.speed_m_per_s[keep])
 
 
-def run_from(car: str, cycle: str, end_s: float, soc: float, overrides: dict | None = None, bus: bool = True):
+def run_from(car: str, cycle: str, end_s: float, soc: float, overrides: dict | None = None, bus: bool = True,
+             label: str | None = None):
     bench = Bench(load_vehicle(car, {**(overrides or {}), "battery.initial_soc": soc}), bus=bus)
-    return bench.run(segment(bench, cycle, end_s))
+    return bench.run(segment(bench, cycle, end_s, label))
+
+
+def cycle_floor(vehicle, cycle: str) -> float:
+    """The CS band's floor on a cycle: thermostatic, the cycle's own band if the file has one."""
+    g = vehicle.params.hvsc.genset
+    return (g.for_cycle(cycle) if vehicle.params.hvsc.strategy == "thermostatic" else g).soc_on
 
 
 @pytest.fixture(scope="module")
 def runs():
-    """Short runs, each once: both strategies on a US06 and a UDDS stretch from the CS band's floor;
-    series-base's thermostatic runs over CAN, the others on the direct path (which tests/hil/runtime/
-    test_direct.py holds to the bus path)."""
+    """Short runs, each once: both strategies on a US06 and a UDDS stretch from the CS band's floor,
+    each stretch named after its cycle so that the cycle's own parameters apply (series-base's US06
+    band and shortfall rule); series-base's thermostatic runs over CAN, the others on the direct path
+    (which tests/hil/runtime/test_direct.py holds to the bus path)."""
     out = {}
     for car in CARS:
         for strategy in ("thermostatic", "load_following"):
             vehicle = load_vehicle(car, {"hvsc.strategy": strategy})
-            floor = vehicle.params.hvsc.genset.soc_on
             for cycle, end_s in (("us06", 128.0), ("udds", 333.0)):
                 over_can = (car, strategy) == ("series-base", "thermostatic")
-                out[car, strategy, cycle] = run_from(car, cycle, end_s, floor + 0.02, {"hvsc.strategy": strategy},
-                                                     bus=over_can)
+                out[car, strategy, cycle] = run_from(car, cycle, end_s, cycle_floor(vehicle, cycle) + 0.02,
+                                                     {"hvsc.strategy": strategy}, bus=over_can, label=cycle)
     return out
 
 
@@ -134,6 +141,47 @@ def test_no_strategy_burns_less_than_the_fuel_bound(runs):
         assert bound["fuel_wh_per_km"] * bound["distance_km"] <= 1.02 * burned, (car, strategy, cycle)
 
 
+def us06_run(end_s: float, label: str, overrides: dict | None = None):
+    """series-base from 0.60 over the US06's first ``end_s`` s on the direct path; the band of the
+    vehicle file applies to a cycle named ``us06`` only, so ``label`` chooses it or not."""
+    bench = Bench(load_vehicle("series-base", {**(overrides or {}), "battery.initial_soc": 0.60}), bus=False)
+    return bench.run(segment(bench, "us06", end_s, label))
+
+
+BAND_ALONE = {"hvsc.genset.bands.us06.shortfall_assist": False}
+
+
+def test_the_us06_band_is_the_studys_and_switches_the_genset_within_it():
+    """The study's ±3 % (7.1) around the 80 % → 40 % band's middle, on the US06 only: over its first 130 s
+    (to the stop) the band alone starts the genset at or below 57 % and stops it only above 63 %,
+    and the car follows the trace; the same trace under another name (the 40–80 % band, no
+    shortfall rule) never starts it, the SOC sinks toward 40 % and the 50 kW battery alone falls behind."""
+    g = load_vehicle("series-base").params.hvsc.genset
+    assert (g.bands.us06.soc_on, g.bands.us06.soc_off) == (0.57, 0.63) and g.bands.udds is g.bands.hwfet is None
+    assert not g.shortfall_assist and g.bands.us06.shortfall_assist
+    banded = us06_run(130.0, "us06", BAND_ALONE)
+    h = banded.history
+    on, soc = h["HVSC.genset_on"], h["BMS.soc"]
+    turns = np.nonzero(np.diff(on))[0] + 1
+    ons, offs = turns[on[turns] > 0], turns[on[turns] == 0]
+    assert len(ons) >= 2 and len(offs) >= 2
+    assert np.all(soc[ons] <= 0.57) and np.all(soc[offs] > 0.63)
+    assert 0.55 < soc.min() and soc.max() < 0.66
+    assert banded.trace_misses == 0
+    wide = us06_run(130.0, "us06-130")
+    assert not np.any(wide.history["HVSC.genset_on"]) and wide.history["BMS.soc"].min() < 0.45
+    assert wide.trace_misses > 0
+
+
+def test_the_us06_needs_the_shortfall_rule_beside_the_band():
+    """Over the US06's first 250 s the band alone falls behind (the genset stops above 63 % while the
+    motor asks for more than the battery's 50 kW); the default (band + shortfall rule) follows."""
+    assert us06_run(250.0, "us06", BAND_ALONE).trace_misses > 0
+    default = us06_run(250.0, "us06")
+    assert default.trace_misses == 0 and abs(default.metrics["energy_balance_error_pct"]) < 0.5
+    assert default.history["HVSC.genset_on"][-1] > 0
+
+
 def test_charge_balance_iteration_converges():
     vehicle = load_vehicle("series-base", {"hvsc.strategy": "load_following"})
     bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
@@ -152,20 +200,21 @@ def test_charge_balance_iteration_converges():
 
 
 def test_charge_depleting_sequence_reaches_the_floor():
-    """A 2 kWh pack instead of 7.1 kWh (the same resistance) empties within three repeats of the UDDS's
-    first 333 s; then one CS repeat."""
-    vehicle = load_vehicle("series-phev", small_pack(2.0))
+    """A 2.125 kWh pack instead of 7.1 kWh (the same resistance; 1.7 kWh from the CD start, 90 %, to the
+    CS floor, 10 %) empties within three repeats of the UDDS's first 333 s; then one CS repeat."""
+    vehicle = load_vehicle("series-phev", small_pack(2.125))
+    b = vehicle.params.battery
+    assert (b.soc_max, vehicle.cd_floor()) == (0.90, 0.10)   # VEHICLES.md: CD from 90 %, CS floor 10 %
     bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
     cycle = segment(bench, "udds", 333.0)
 
     def run(soc):
         return vehicle._run_from(bench, cycle, soc)
-    cd = charge.charge_depleting(run, 0.95, 0.10, extra_repeats=1)
+    cd = charge.charge_depleting(run, b.soc_max, vehicle.cd_floor(), extra_repeats=1)
     assert cd.reached_floor and len(cd.repeats) == 4
     first = cd.repeats[0].metrics
-    assert first["fuel_wh_per_km"] == 0.0 and first["soc_start"] == pytest.approx(0.95, abs=1e-4)
-    # 95 % → 10 % of 2 kWh at most; the genset may start a little above the floor when the energy left
-    # would not carry the demand for the 30 s it must then stay on
+    assert first["fuel_wh_per_km"] == 0.0 and first["soc_start"] == pytest.approx(0.90, abs=1e-4)
+    # 90 % → 10 % of 2.125 kWh at most; without the shortfall rule the genset starts at the floor
     assert 0.8 * 1700.0 < cd.battery_dc_wh <= 1700.0 * 1.001
     third = cd.repeats[2].history
     end = int(np.argmax((third["BMS.soc"] <= 0.10) | (third["GCU.on"] > 0)))   # the end, in repeat 3
@@ -200,6 +249,11 @@ def test_set_strategy_on_the_command_line(hil, tmp_path):
     ("hvsc.strategy=greedy", "hvsc.strategy: expected one of thermostatic, load_following, got 'greedy'"),
     ("hvsc.genset.soc_off=0.2", "hvsc.genset.soc_off: expected a value > 0.4, got 0.2"),
     ("generator.torque_max_nm=-1", "generator.torque_max_nm: expected a value > 0, got -1"),
+    ("hvsc.genset.bands.us06.soc_off=0.5", "hvsc.genset.bands.us06.soc_off: expected a value > 0.57, got 0.5"),
+    ("hvsc.genset.bands.us06.soc_on=1.5", "hvsc.genset.bands.us06.soc_on: expected a value <= 1, got 1.5"),
+    ("hvsc.genset.bands.us06.soc_on=0.2",
+     "hvsc.genset.bands.us06.soc_on: expected a value within the battery's window 0.35–0.85, got 0.2"),
+    ("hvsc.genset.bands.us06.shortfall_assist=maybe", "hvsc.genset.bands.us06.shortfall_assist: expected bool"),
 ])
 def test_bad_values_name_the_file_and_key(hil, setting, fragment):
     r = hil("run", "series-base", "--cycle", "udds", "--set", setting)

@@ -4,7 +4,11 @@ import pytest
 
 from ecus.hvsc import genset_strategy as st
 
-P = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45, soc_gain_kw_per_pct=4.0)
+P = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45, soc_gain_kw_per_pct=4.0,
+                           shortfall_assist=True)
+PLAIN = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45)   # MODELS.md §11 as written
+BANDED = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45,
+                                bands=st.CycleBands(us06=st.SocBand(0.57, 0.63, shortfall_assist=True)))
 
 
 def test_thermostatic_hysteresis():
@@ -13,6 +17,42 @@ def test_thermostatic_hysteresis():
     assert wants(False, 0.40) and not wants(False, 0.41)
     assert wants(True, 0.79) and wants(True, 0.80) and not wants(True, 0.801)
     assert wants(False, 0.60, short=True)   # the battery cannot meet the demand
+
+
+def test_without_the_shortfall_rule_the_thermostat_is_the_spec():
+    assert not PLAIN.shortfall_assist                        # off unless asked for
+    assert not st.thermostatic_wants_on(PLAIN, False, 0.60, True)
+    assert not st.thermostatic_wants_on(PLAIN, True, 0.81, True)
+    assert st.thermostatic_wants_on(PLAIN, True, 0.80, False)
+    # one constant power whatever the demand, capped at the top of the operating line
+    assert st.thermostatic_power_w(PLAIN, 0.6, 33e3, 86e3, 50e3, 38e3) == 33e3
+    assert st.thermostatic_power_w(PLAIN, 0.81, 33e3, 65e3, 50e3, 38e3) == 33e3
+    assert st.thermostatic_power_w(PLAIN, 0.6, 40e3, 20e3, 50e3, 38e3) == 38e3
+
+
+def test_a_cycle_band_replaces_the_thresholds_on_that_cycle_only():
+    us06 = BANDED.for_cycle("us06")
+    assert (us06.soc_on, us06.soc_off, us06.shortfall_assist) == (0.57, 0.63, True)
+    assert us06.soc_target == 0.57 and us06.bands == st.CycleBands()
+    for other in ("udds", "hwfet", "us06-128", "acceleration", "bands"):
+        assert BANDED.for_cycle(other) is BANDED
+    # inside the band's hysteresis: 0.58 starts nothing with the US06 band, a 0.565 start does;
+    # on, it runs to 0.63 and stops above (where the 40–80 % band would keep it on)
+    assert not st.thermostatic_wants_on(us06, False, 0.58, False)
+    assert st.thermostatic_wants_on(us06, False, 0.57, False)
+    assert st.thermostatic_wants_on(us06, True, 0.63, False) and not st.thermostatic_wants_on(us06, True, 0.631, False)
+    assert st.thermostatic_wants_on(BANDED, True, 0.631, False)
+    # the band's own shortfall setting: None keeps the strategy's
+    inherit = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45, shortfall_assist=True,
+                                     bands=st.CycleBands(us06=st.SocBand(0.57, 0.63)))
+    assert inherit.for_cycle("us06").shortfall_assist is True
+
+
+@pytest.mark.parametrize("on,off,key", [(0.63, 0.57, "soc_off"), (0.6, 0.6, "soc_off"), (-0.1, 0.6, "soc_on"),
+                                         (0.57, 1.2, "soc_off"), (float("nan"), 0.6, "soc_on")])
+def test_bad_bands_name_the_key(on, off, key):
+    with pytest.raises(ValueError, match=f"^{key}: expected"):
+        st.SocBand(on, off)
 
 
 def test_shortfall_holds_for_two_minutes():
