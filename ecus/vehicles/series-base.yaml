@@ -95,9 +95,10 @@ hvsc:
     # demand unable to be supplied solely by the battery ... the issue is resolved by restricting the
     # allowable SOC window to be ±3 % as opposed to the 20 % as for the other cycles" (MODELS.md §11
     # (rev.)): ±3 points around the middle of the 80 % → 40 % band (±20 points around 60 %).
-    # The band alone does not follow the US06 on this bench (4.9 mph behind, 955 samples outside
-    # 2 mph: above 63 % the genset stops while the motor asks for more than the battery's 50 kW),
-    # so on the US06 the shortfall rule stays on (docs/validation.md has the band alone beside it).
+    # The band alone does not follow the US06 on this bench (charge balanced: 4.8 mph behind, 958
+    # samples outside 2 mph: above 63 % the genset stops while the motor asks for more than the
+    # battery's 50 kW), so on the US06 the shortfall rule stays on; `hil validate` reports the band
+    # alone and the rule alone beside it (validation_variants; docs/validation_notes.md).
     bands:
       us06: {soc_on: 0.57, soc_off: 0.63, shortfall_assist: true}
     shortfall_assist: false  # the shortfall rule (beyond §11; ecus/hvsc/genset_strategy.py): off elsewhere
