@@ -11,11 +11,12 @@
   (where §11 has it off), it makes only what the battery cannot give, at least
   ``min_power_kw``: at the best power it would charge the battery into the top
   of its window, where regen is lost to the friction brake (series-base US06:
-  1.7 MJ of friction braking against 0.4 MJ). Without it series-base (50 kW
+  1.8 MJ of friction braking against 0.4 MJ). Without it series-base (50 kW
   battery, 80 kW motor, a 37–38 kW genset) cannot follow the US06, with the
   study's ±3 % band too (4.8 mph behind): the band starts the genset more
   often but still stops it above the band while the motor asks for more than
-  the battery's 50 kW. series-base's US06 band therefore keeps it on.
+  the battery's 50 kW. series-base's US06 band therefore turns the rule on
+  (``SocBand.shortfall_assist``).
 - ``load_following``: on if SOC < ``soc_on`` (SOC_min) or the battery cannot
   meet the bus demand; off only when SOC > SOC_min and the battery meets it.
   When on: demand − battery discharge limit (SOC above the minimum), or

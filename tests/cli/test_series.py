@@ -182,6 +182,18 @@ def test_the_us06_needs_the_shortfall_rule_beside_the_band():
     assert default.history["HVSC.genset_on"][-1] > 0
 
 
+def test_the_remedies_are_reported_beside_the_default():
+    """hil validate runs each variant's table: series-base's US06 band alone and the shortfall rule
+    alone (the 40–80 % band on the US06 too); series-phev (no band, no rule) with the rule."""
+    base = load_vehicle("series-base").validation_variants()
+    assert base["US06 band alone"] == {"hvsc.genset.bands.us06.shortfall_assist": False}
+    rule = load_vehicle("series-base", base["shortfall rule, no band"]).params.hvsc.genset.for_cycle("us06")
+    assert (rule.soc_on, rule.soc_off, rule.shortfall_assist) == (0.40, 0.80, True)
+    alone = load_vehicle("series-base", base["US06 band alone"]).params.hvsc.genset.for_cycle("us06")
+    assert (alone.soc_on, alone.soc_off, alone.shortfall_assist) == (0.57, 0.63, False)
+    assert load_vehicle("series-phev").validation_variants()["shortfall rule"] == {"hvsc.genset.shortfall_assist": True}
+
+
 def test_charge_balance_iteration_converges():
     vehicle = load_vehicle("series-base", {"hvsc.strategy": "load_following"})
     bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
