@@ -16,8 +16,9 @@ def car():
 
 def test_at_rest_first_gear_at_idle_gives_the_most_force(car):
     e, box, r = car.engine, car.gearbox, car.glider.wheel_radius_m
-    first = output_torque_nm(box.driveline, wot_torque_nm(e, e.idle_rad_per_s), e.idle_rad_per_s)
-    assert engine_wot_wheel_force_n(e, box, r, 0.0, 0.0) == first * overall_ratio(box, 1) / r
+    ratio = overall_ratio(box, 1)
+    first = output_torque_nm(box.driveline, wot_torque_nm(e, e.idle_rad_per_s), e.idle_rad_per_s, ratio)
+    assert engine_wot_wheel_force_n(e, box, r, 0.0, 0.0) == first / r
 
 
 def test_the_accessory_load_comes_off_the_wot_torque(car):
