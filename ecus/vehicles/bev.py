@@ -21,16 +21,12 @@ from ecus.plant import battery as bat
 from ecus.plant import motor as mot
 from ecus.plant.fuels import ENERGIES, wtw_ghg_g_per_km
 from ecus.plant.glider import GliderEcu
-from ecus.plant.reducer import ReducerEcu, wheel_torque_nm
-from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
-from ecus.vehicles.metrics import (TABLE_CYCLES, combine, electric_side, final, time_to_speed_s, trace_misses,
-                                  wheel_metrics)
+from ecus.plant.reducer import ReducerEcu
+from ecus.units import J_PER_WH
+from ecus.vehicles.metrics import TABLE_CYCLES, combine, electric_side, final, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
-from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
+from ecus.vehicles.performance import hold_power_w, machine_wheel_force_n, performance
 
-ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
-ACCEL_DURATION_S = 30.0
-GRADE_HOLD_S = 20.0 * 60.0                      # gradeability: 20 minutes on the grade (MODELS.md §10)
 COMBINED_KEYS = ("battery_dc_wh_per_km", "net_battery_wh_per_km", "grid_ac_wh_per_km", "wtw_ghg_g_per_km",
                  "net_tractive_wh_per_km", "regen_recovered_wh_per_km")
 
@@ -91,13 +87,9 @@ class ElectricVehicle:
         """Steady wheel force at a speed with the motor's envelope, ``power_w`` of shaft power at most,
         and the battery's discharge limit (less the accessory load) on its DC power."""
         p = self.params
-        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
-        omega = speed_m_per_s / r * ratio
         discharge_w, _ = bat.power_limits_w(p.battery, p.battery.soc_max)
-        t_env, _ = mot.torque_limits_for_dc_nm(p.motor, omega, discharge_w - p.accessory_w, 0.0)
-        torque = min(t_env, power_w / omega) if omega > 0.0 else t_env
-        drag = p.reducer.drag_nm(p.motor.torque_max_nm)
-        return wheel_torque_nm(torque, drag, ratio) / r
+        return machine_wheel_force_n(p.motor, p.reducer, p.glider.wheel_radius_m, speed_m_per_s,
+                                     discharge_w - p.accessory_w, power_w)
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Largest steady wheel force at a speed (peak machine curve, battery limit)."""
@@ -109,17 +101,13 @@ class ElectricVehicle:
         p = self.params
         mech_w = 1000.0 * (p.motor.continuous_power_kw or p.motor.power_max_kw)
         omega = speed_m_per_s / p.glider.wheel_radius_m * p.reducer.ratio
-        budget_w = bat.usable_energy_wh(p.battery) * J_PER_WH / GRADE_HOLD_S - p.accessory_w
+        budget_w = hold_power_w(bat.usable_energy_wh(p.battery)) - p.accessory_w
         t_energy = mot.propel_torque_for_dc_nm(p.motor, omega, budget_w)
         return self._wheel_force_n(speed_m_per_s, min(mech_w, t_energy * omega))
 
     def performance(self, bench) -> dict:
-        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
-        result = bench.run(launch)
-        g = self.params.glider
-        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
-                "top_speed_kph": KPH_PER_M_PER_S * top_speed_m_per_s(g, self.wheel_force_available_n),
-                "gradeability_pct": gradeability_pct(g, self.wheel_force_continuous_n, mph_to_m_per_s(60.0))}
+        """0–60 mph from the file's SOC; top speed on the peak force, gradeability on the 20-minute one."""
+        return performance(bench, self.params.glider, self.wheel_force_available_n, self.wheel_force_continuous_n)
 
     def table(self, bench) -> dict:
         rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}

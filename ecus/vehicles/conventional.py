@@ -12,17 +12,15 @@ from ecus.plant import engine as eng
 from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.plant.gearbox import GearboxEcu
 from ecus.plant.glider import GliderEcu
-from ecus.units import J_PER_WH, M_PER_S_PER_MPH, mph_to_m_per_s
-from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, time_to_speed_s, trace_misses, wheel_metrics
+from ecus.units import J_PER_WH
+from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
-from ecus.vehicles.performance import engine_wot_wheel_force_n, gradeability_pct, top_speed_m_per_s
-
-
-ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
-ACCEL_DURATION_S = 40.0
+from ecus.vehicles.performance import engine_wot_wheel_force_n, performance
 
 
 class ConventionalVehicle:
+    ACCEL_DURATION_S = 40.0  # the launch run (s): longer than the electrified cars' 30 s
+
     def __init__(self, params: VehicleParams) -> None:
         self.params = params
         self.name = params.name
@@ -85,12 +83,8 @@ class ConventionalVehicle:
         return engine_wot_wheel_force_n(p.engine, p.gearbox, p.glider.wheel_radius_m, speed_m_per_s, p.accessory_w)
 
     def performance(self, bench) -> dict:
-        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
-        result = bench.run(launch)
-        g = self.params.glider
-        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
-                "top_speed_kph": 3.6 * top_speed_m_per_s(g, self.wheel_force_available_n),
-                "gradeability_pct": gradeability_pct(g, self.wheel_force_available_n, mph_to_m_per_s(60.0))}
+        """0–60 mph, top speed and gradeability, all on the engine's WOT force (``performance``)."""
+        return performance(bench, self.params.glider, self.wheel_force_available_n, duration_s=self.ACCEL_DURATION_S)
 
     def table(self, bench) -> dict:
         rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}

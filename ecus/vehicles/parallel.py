@@ -31,17 +31,12 @@ from ecus.plant import battery as bat
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
 from ecus.plant.glider import GliderEcu
-from ecus.plant.reducer import wheel_torque_nm
 from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
-from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
 from ecus.vehicles import charge
 from ecus.vehicles.hybrid import BatteryHybrid
-from ecus.vehicles.metrics import final, hybrid_metrics, time_to_speed_s, trace_misses, wheel_metrics
-from ecus.vehicles.performance import engine_wot_wheel_force_n, gradeability_pct, top_speed_m_per_s
+from ecus.vehicles.metrics import final, hybrid_metrics, trace_misses, wheel_metrics
+from ecus.vehicles.performance import engine_wot_wheel_force_n, hold_power_w, machine_wheel_force_n, performance
 
-ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH
-ACCEL_DURATION_S = 30.0
-GRADE_HOLD_S = 20.0 * 60.0
 MODES = range(ELECTRIC, BRAKING + 1)
 
 
@@ -161,10 +156,7 @@ class ParallelVehicle(BatteryHybrid):
         p = self.params
         if self.belted:
             return 0.0
-        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
-        omega = speed_m_per_s / r * ratio
-        torque = mot.torque_limits_for_dc_nm(p.motor, omega, dc_budget_w, 0.0)[0]
-        return wheel_torque_nm(torque, p.reducer.drag_nm(p.motor.torque_max_nm), ratio) / r
+        return machine_wheel_force_n(p.motor, p.reducer, p.glider.wheel_radius_m, speed_m_per_s, dc_budget_w)
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Peak: engine WOT plus the machine on the battery's discharge limit (less the accessory load)."""
@@ -176,14 +168,10 @@ class ParallelVehicle(BatteryHybrid):
     def wheel_force_continuous_n(self, speed_m_per_s: float) -> float:
         """20 minutes: engine WOT plus the machine on the usable battery energy spread over the time."""
         p = self.params
-        budget_w = bat.usable_energy_wh(p.battery) * J_PER_WH / GRADE_HOLD_S - p.accessory_w
+        budget_w = hold_power_w(bat.usable_energy_wh(p.battery)) - p.accessory_w
         return self._engine_force_n(speed_m_per_s) + self._machine_force_n(speed_m_per_s, budget_w)
 
     def performance(self, bench) -> dict:
         """0–60 mph from the file's starting SOC (full pedal: mode 4, or 3 at low SOC)."""
-        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
-        result = self._run_from(bench, launch, self.soc_initial)
-        g = self.params.glider
-        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
-                "top_speed_kph": KPH_PER_M_PER_S * top_speed_m_per_s(g, self.wheel_force_available_n),
-                "gradeability_pct": gradeability_pct(g, self.wheel_force_continuous_n, mph_to_m_per_s(60.0))}
+        return performance(bench, self.params.glider, self.wheel_force_available_n, self.wheel_force_continuous_n,
+                           run=lambda launch: self._run_from(bench, launch, self.soc_initial))

@@ -28,15 +28,10 @@ from ecus.plant import battery as bat
 from ecus.plant import motor as mot
 from ecus.plant.genset import GcuEcu, operating_line
 from ecus.plant.glider import GliderEcu
-from ecus.plant.reducer import ReducerEcu, wheel_torque_nm
-from ecus.units import J_PER_WH, KPH_PER_M_PER_S, M_PER_S_PER_MPH, mph_to_m_per_s
+from ecus.plant.reducer import ReducerEcu
 from ecus.vehicles.hybrid import BatteryHybrid
-from ecus.vehicles.metrics import final, hybrid_metrics, time_to_speed_s, trace_misses, wheel_metrics
-from ecus.vehicles.performance import gradeability_pct, top_speed_m_per_s
-
-ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH
-ACCEL_DURATION_S = 30.0
-GRADE_HOLD_S = 20.0 * 60.0
+from ecus.vehicles.metrics import final, hybrid_metrics, trace_misses, wheel_metrics
+from ecus.vehicles.performance import hold_power_w, machine_wheel_force_n, performance
 
 
 class SeriesVehicle(BatteryHybrid):
@@ -92,12 +87,10 @@ class SeriesVehicle(BatteryHybrid):
     # --- tables -------------------------------------------------------------------------------
 
     def _force_n(self, speed_m_per_s: float, dc_budget_w: float, mech_w: float) -> float:
+        """Traction motor's wheel force (N) on ``dc_budget_w`` (W, less the accessory load), ``mech_w`` (W) at most."""
         p = self.params
-        r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
-        omega = speed_m_per_s / r * ratio
-        t_dc = mot.torque_limits_for_dc_nm(p.motor, omega, dc_budget_w - p.accessory_w, 0.0)[0]
-        torque = min(t_dc, mech_w / omega) if omega > 0.0 else t_dc
-        return wheel_torque_nm(torque, p.reducer.drag_nm(p.motor.torque_max_nm), ratio) / r
+        return machine_wheel_force_n(p.motor, p.reducer, p.glider.wheel_radius_m, speed_m_per_s,
+                                     dc_budget_w - p.accessory_w, mech_w)
 
     def wheel_force_available_n(self, speed_m_per_s: float) -> float:
         """Peak: the battery's discharge limit plus the genset's top power, the motor's peak curve."""
@@ -110,7 +103,7 @@ class SeriesVehicle(BatteryHybrid):
         """20 minutes: the genset at its continuous rating plus the CS band's energy spread over the time."""
         p = self.params
         c = p.hvsc.genset
-        band_w = bat.energy_wh(p.battery) * (c.soc_off - c.soc_on) * J_PER_WH / GRADE_HOLD_S
+        band_w = hold_power_w(bat.energy_wh(p.battery) * (c.soc_off - c.soc_on))
         line = operating_line(p.engine, p.generator)
         mech_w = 1000.0 * (p.motor.continuous_power_kw or p.motor.power_max_kw)
         return self._force_n(speed_m_per_s, line.max_power_w + band_w, mech_w)
@@ -118,9 +111,6 @@ class SeriesVehicle(BatteryHybrid):
     def performance(self, bench) -> dict:
         """0–60 mph with the genset running from the start: the launch begins at the strategy's lower
         SOC limit, where either strategy starts it (the battery's window reaches below it)."""
-        launch = bench.make_cycle("acceleration", [0.0, ACCEL_DURATION_S], [ACCEL_TARGET_M_PER_S] * 2)
-        result = self._run_from(bench, launch, self.params.hvsc.genset.soc_on)
-        g = self.params.glider
-        return {"zero_to_60_s": time_to_speed_s(result.history, mph_to_m_per_s(60.0)),
-                "top_speed_kph": KPH_PER_M_PER_S * top_speed_m_per_s(g, self.wheel_force_available_n),
-                "gradeability_pct": gradeability_pct(g, self.wheel_force_continuous_n, mph_to_m_per_s(60.0))}
+        soc_on = self.params.hvsc.genset.soc_on
+        return performance(bench, self.params.glider, self.wheel_force_available_n, self.wheel_force_continuous_n,
+                           run=lambda launch: self._run_from(bench, launch, soc_on))
