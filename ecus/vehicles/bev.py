@@ -23,7 +23,8 @@ from ecus.plant.fuels import ENERGIES, wtw_ghg_g_per_km
 from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import ReducerEcu
 from ecus.units import J_PER_WH
-from ecus.vehicles.metrics import TABLE_CYCLES, combine, electric_side, final, trace_misses, wheel_metrics
+from ecus.vehicles.metrics import (combine, cycle_rows, cycle_table, electric_side, final, trace_misses,
+                                  wheel_metrics)
 from ecus.vehicles.params import VehicleParams
 from ecus.vehicles.performance import hold_power_w, machine_wheel_force_n, performance
 
@@ -110,10 +111,9 @@ class ElectricVehicle:
         return performance(bench, self.params.glider, self.wheel_force_available_n, self.wheel_force_continuous_n)
 
     def table(self, bench) -> dict:
-        rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}
+        rows = cycle_rows(lambda name: bench.run(name).metrics)
         combined = combine(rows, COMBINED_KEYS)
         dc = combined["battery_dc_wh_per_km"]
         combined["range_km"] = bat.usable_energy_wh(self.params.battery) / dc
         combined["road_load_powertrain_eff_pct"] = 100.0 * combined["net_tractive_wh_per_km"] / dc
-        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"],
-                "performance": self.performance(bench)}
+        return {**cycle_table(rows, combined), "performance": self.performance(bench)}

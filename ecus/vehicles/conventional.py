@@ -13,7 +13,7 @@ from ecus.plant.fuels import fuel, mpgge, tank_range_km, wtw_ghg_g_per_km
 from ecus.plant.gearbox import GearboxEcu
 from ecus.plant.glider import GliderEcu
 from ecus.units import J_PER_WH
-from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, trace_misses, wheel_metrics
+from ecus.vehicles.metrics import combine, cycle_rows, cycle_table, final, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
 from ecus.vehicles.performance import engine_wot_wheel_force_n, performance
 
@@ -87,9 +87,8 @@ class ConventionalVehicle:
         return performance(bench, self.params.glider, self.wheel_force_available_n, duration_s=self.ACCEL_DURATION_S)
 
     def table(self, bench) -> dict:
-        rows = {name: bench.run(name).metrics for name in TABLE_CYCLES}
+        rows = cycle_rows(lambda name: bench.run(name).metrics)
         combined = combine(rows, ("fuel_wh_per_km", "wtw_ghg_g_per_km", "net_tractive_wh_per_km"))
         combined["mpgge"] = mpgge(combined["fuel_wh_per_km"])
         combined["range_km"] = tank_range_km(combined["fuel_wh_per_km"], self.fuel)
-        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"],
-                "performance": self.performance(bench)}
+        return {**cycle_table(rows, combined), "performance": self.performance(bench)}

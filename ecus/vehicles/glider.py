@@ -13,7 +13,7 @@ from ecus.hvsc.wheel_torque import WheelTorqueHvsc
 from ecus.plant.glider import GliderEcu, launch_power_kw, steady_power_kw, wheel_energy
 from ecus.plant.ideal_drive import IdealDriveEcu
 from ecus.units import mph_to_m_per_s
-from ecus.vehicles.metrics import TABLE_CYCLES, combine, final, trace_misses, wheel_metrics
+from ecus.vehicles.metrics import combine, cycle_rows, cycle_table, final, trace_misses, wheel_metrics
 from ecus.vehicles.params import VehicleParams
 
 PER_KM = ("positive_wh_per_km", "braking_wh_per_km", "net_tractive_wh_per_km")
@@ -43,15 +43,16 @@ class GliderVehicle:
         from ecus.plots import plot_glider
         plot_glider(result, out_path)
 
+    def _wheel_energy(self, c) -> dict[str, float]:
+        """The backward wheel-energy row of a cycle (``ecus.plant.glider.wheel_energy``)."""
+        return wheel_energy(self.params.glider, c.time_s, c.speed_m_per_s, c.grade)
+
     def table(self, bench) -> dict:
         g = self.params.glider
-        rows = {}
-        for name in TABLE_CYCLES:
-            c = bench.cycle(name)
-            rows[name] = wheel_energy(g, c.time_s, c.speed_m_per_s, c.grade)
+        rows = cycle_rows(lambda name: self._wheel_energy(bench.cycle(name)))
         v60 = mph_to_m_per_s(60.0)
         return {
-            "udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combine(rows, PER_KM), "us06": rows["us06"],
+            **cycle_table(rows, combine(rows, PER_KM)),
             "power_requirements": {
                 "accel_11s_1500kg_kw": launch_power_kw(g, 11.0, v60, g.mass_kg),
                 "accel_8s_1500kg_kw": launch_power_kw(g, 8.0, v60, g.mass_kg),

@@ -14,7 +14,7 @@ from __future__ import annotations
 from ecus.fuel_bound import cs_fuel_bound, has_bound
 from ecus.plant.fuels import ENERGIES, fuel, mpgge, tank_range_km
 from ecus.vehicles import charge
-from ecus.vehicles.metrics import TABLE_CYCLES, combine
+from ecus.vehicles.metrics import combine, cycle_rows, cycle_table
 from ecus.vehicles.params import VehicleParams
 
 CS_KEYS = ("fuel_wh_per_km", "wtw_ghg_g_per_km", "net_tractive_wh_per_km", "net_battery_wh_per_km")
@@ -82,25 +82,24 @@ class BatteryHybrid:
     # --- tables -------------------------------------------------------------------------------
 
     def _cs_table(self, bench) -> dict:
-        self.cs_runs = {name: self.charge_balanced_run(bench, name) for name in TABLE_CYCLES}
+        self.cs_runs = cycle_rows(lambda name: self.charge_balanced_run(bench, name))
         rows = {name: r.metrics for name, r in self.cs_runs.items()}
         combined = combine(rows, CS_KEYS)
         f = combined["fuel_wh_per_km"]
         combined.update({"mpgge": mpgge(f), "range_km": tank_range_km(f, self.fuel),
                          "road_load_powertrain_eff_pct": 100.0 * combined["net_tractive_wh_per_km"] / f})
-        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"]}
+        return cycle_table(rows, combined)
 
     def _cd_table(self, bench) -> dict:
         grid, own = ENERGIES["grid"].wtw_ghg_g_per_kwh, self.fuel.wtw_ghg_g_per_kwh
-        self.cd_runs = {name: self.charge_depleting_runs(bench, name) for name in TABLE_CYCLES}
+        self.cd_runs = cycle_rows(lambda name: self.charge_depleting_runs(bench, name))
         rows = {name: runs.metrics(self.params.charger_eff, grid, own) for name, runs in self.cd_runs.items()}
-        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combine(rows, CD_KEYS), "us06": rows["us06"]}
+        return cycle_table(rows, combine(rows, CD_KEYS))
 
     def fuel_bound(self, bench) -> dict:
         """The least CS fuel of the car's components on each cycle (``ecus.fuel_bound``), and combined."""
-        rows = {name: cs_fuel_bound(self.params, bench.cycle(name)) for name in TABLE_CYCLES}
-        combined = combine(rows, ("fuel_wh_per_km", "engine_shaft_wh_per_km"))
-        return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"]}
+        rows = cycle_rows(lambda name: cs_fuel_bound(self.params, bench.cycle(name)))
+        return cycle_table(rows, combine(rows, ("fuel_wh_per_km", "engine_shaft_wh_per_km")))
 
     def table(self, bench) -> dict:
         """CS (and for a plug-in CD and UF-weighted) results, performance, and where it covers the car

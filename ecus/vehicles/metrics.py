@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from typing import TypeVar
 
 import numpy as np
 
@@ -12,6 +13,18 @@ from ecus.units import J_PER_WH, M_PER_S_PER_MPH
 TABLE_CYCLES = ("udds", "hwfet", "us06")
 COMBINED_WEIGHTS = {"udds": 0.55, "hwfet": 0.45}
 TRACE_MISS_M_PER_S = 2.0 * M_PER_S_PER_MPH
+
+Row = TypeVar("Row")
+
+
+def cycle_rows(row: Callable[[str], Row]) -> dict[str, Row]:
+    """``row(name)`` of each of the ``TABLE_CYCLES``, by cycle name, in that order."""
+    return {name: row(name) for name in TABLE_CYCLES}
+
+
+def cycle_table(rows: Mapping[str, Mapping], combined: Mapping) -> dict:
+    """A table's per-cycle part: UDDS, HWFET, their ``combined`` figure, then US06."""
+    return {"udds": rows["udds"], "hwfet": rows["hwfet"], "combined": combined, "us06": rows["us06"]}
 
 
 def combine(rows: Mapping[str, Mapping[str, float]], keys: Iterable[str]) -> dict[str, float]:
