@@ -11,8 +11,7 @@ Results (MODELS.md §9): CS figures are charge balanced (``charge.charge_balance
 the starting SOC iterated until |net battery energy| < 1 % of the fuel energy);
 a plug-in adds CD runs from the top of the SOC window down to the CS floor
 (``charge.charge_depleting``) and the SAE J2841 utility-factor weighting.
-``range_km`` is the 10 gal tank counted as 10 gasoline-gallon equivalents
-(MODELS.md §9), whatever the fuel.
+``range_km`` is the energy of the 10 gal tank of the car's own fuel (MODELS.md §9 rev.).
 """
 
 from __future__ import annotations
