@@ -13,11 +13,14 @@ Each 10 ms tick:
 2. braking (brake pedal pressed): for the first ``braking_engine_off_s`` (5 s) the mode of the
    propelling phase goes on (an engine that is on stays at its floor, its power regenerated with
    the brake demand); after that mode 5: engine off, regen first, friction the rest;
-3. propelling: the mode from the latched SOC state (held until the BMS has reported: both its
-   limits at zero and SOC 0 are the DBC's start values, which no pack in its window reports) and
-   the demand (high above the cycle's wheel-power threshold), and its torque split; a mode whose
-   engine cannot run at 10 kW or more here (too slow, or its surplus cannot be absorbed) is driven
-   electrically and reported as mode 1.
+3. propelling: the mode from the latched SOC state first (held until the BMS has reported: both its
+   limits at zero and SOC 0 are the DBC's start values, which no pack in its window reports), then
+   the demand (``parallel_modes``: ``five_modes_high`` or, strategy ``demand_assist``,
+   ``demand_is_high``), and its torque split; a mode whose engine cannot run at 10 kW or more here
+   (too slow, or its surplus cannot be absorbed) is driven electrically and reported as mode 1.
+   ``engine_min_on_s`` (the plug-in's 30 s engine-on timer; 0 = none): an engine started less than
+   that long ago is not switched off by mode 1, which becomes mode 2 (on its line) where it can run;
+   mode 5 still switches it off.
 
 The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
 standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as
@@ -78,10 +81,13 @@ class ParallelHvsc(ElectricHvsc):
         self.line = pm.min_bsfc_line(engine)
         self.shifts = ShiftLogic(gearbox, wheel_radius_m, engine.redline_rad_per_s, cycle_name)
         self.gear = 1
-        self.threshold_w = control.demand_high_kw.for_cycle(cycle_name)
+        assist = control.strategy == "demand_assist"  # the rule before the revision: no timer, the machine's power
+        self.threshold_w = 1000.0 * motor.power_max_kw if assist else control.demand_high_kw.for_cycle(cycle_name)
+        self.engine_min_on_s = 0.0 if assist else control.engine_min_on_s
         self.floor_w = 1000.0 * control.engine_min_power_kw * FLOOR_MARGIN
         self.launch_rad_per_s = launch_speed_rad_per_s(engine, self.floor_w, belted)
         self.braking_s = 0.0
+        self.engine_on_s = 0.0
         self.braking_engine_off_s = control.braking_engine_off_s
         self.soc_low = False
         self.mode = pm.ELECTRIC
@@ -124,12 +130,19 @@ class ParallelHvsc(ElectricHvsc):
                             engine_rad_per_s=w_e, k_e=k_e, k_m=k_m, engine_wot_nm=wot, motor_propel_nm=propel,
                             motor_regen_nm=regen, bsfc_nm=self.line.torque_at(w_e), floor_nm=floor)
 
+    def _high_demand(self, s: pm.Situation) -> bool:
+        """Whether the demand is high (``parallel_modes``; never with ``high_demand: false``)."""
+        if self.c.strategy == "demand_assist":
+            return pm.demand_is_high(s, self.threshold_w, self.c.electric_drive)
+        return self.c.high_demand and pm.five_modes_high(s, self.threshold_w, self.soc_low, self.c.electric_drive)
+
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:
         """``(mode, engine, machine)`` while propelling (or coasting)."""
         if self.belted and s.speed_m_per_s <= 0.0 and app_pct <= 0.0:
             return pm.ELECTRIC, 0.0, 0.0  # start/stop: at rest with nothing asked, the engine is off
-        high = pm.demand_is_high(s, self.threshold_w, self.c.electric_drive)
-        mode = pm.choose_mode(self.soc_low, high)
+        mode = pm.choose_mode(self.soc_low, self._high_demand(s))
+        if mode == pm.ELECTRIC and 0.0 < self.engine_on_s < self.engine_min_on_s:
+            mode = pm.BSFC_LOAD  # the engine-on timer: it stays on, on its line
         if self.belted and mode == pm.ELECTRIC:
             mode = pm.MOTOR_FIRST
         if mode == pm.ELECTRIC:
@@ -166,6 +179,7 @@ class ParallelHvsc(ElectricHvsc):
             self.mode, engine, machine = self._propel(s, app)
         if state == SAFE_STATE:  # no propulsion, no regeneration: the engine off, friction takes the braking
             engine, machine, friction = 0.0, 0.0, brake_n
+        self.engine_on_s = self.engine_on_s + self.period_s if engine > 0.0 else 0.0
         self.engine_nm = engine
         self.demand_w = (s.demand_n - brake_n) * s.speed_m_per_s
         on = engine > 0.0

@@ -14,9 +14,15 @@ mode  when                         engine / machine
 5     braking for more than 5 s    engine off, regenerative braking first, friction the rest
 ====  ===========================  =================================================================
 
-"Demand" is the driver's wheel power (accelerator pedal × the wheel force all sources could give now,
-times the speed); it is high above the cycle's threshold (``DemandThresholds``), or where the machine
-alone could not give the wheel force. The engine, when on, never makes less than
+"Demand" is the driver's wheel force: the accelerator pedal × the summed engine (WOT) + machine torque
+curves at the wheels now (the study's Figure 3-31, every mode). Strategy ``five_modes`` (the study's
+3.8 and 9.2-9.3, MODELS.md §11 rev.): the demand is high above the cycle's wheel-power threshold
+(``DemandThresholds``) or where the low-demand mode of the SOC state cannot meet it: SOC low, the
+engine on its minimum-BSFC line with the machine assisting to its limit (mode 2); SOC high, the
+machine alone (mode 1). ``high_demand: false`` (a machine that meets every demand, pttr-phev in CS):
+no high-demand state, the engine on its line or off. Strategy ``demand_assist`` (the rule before the
+revision, a validation variant): high above the machine's peak shaft power or where the machine alone
+could not give the wheel force. The engine, when on, never makes less than
 ``engine_min_power_kw`` (10 kW): where its floor cannot be absorbed (the machine's charging torque
 and the battery's charge limit are too small at that speed) or it cannot make that power at its speed
 (WOT short of 10 kW), it stays off and the machine drives alone (mode 1). A through-the-road car's
@@ -38,7 +44,7 @@ from ecus.params import check_range
 from ecus.plant import engine as eng
 
 COUPLINGS = ("rear_axle", "engine_belt")
-STRATEGIES = ("five_modes", "ecms")
+STRATEGIES = ("five_modes", "demand_assist", "ecms")
 ELECTRIC, BSFC_LOAD, ENGINE_FIRST, MOTOR_FIRST, BRAKING = 1, 2, 3, 4, 5
 
 
@@ -86,7 +92,9 @@ class ParallelControlParams:
     belt_ratio: float = 1.0            # engine_belt: machine turns per engine turn
     engine_min_power_kw: float = 10.0  # the engine never runs below this when on
     braking_engine_off_s: float = 5.0  # mode 5 after braking for longer than this
-    strategy: str = "five_modes"       # five_modes (MODELS.md §11) or ecms (rear_axle only)
+    engine_min_on_s: float = 0.0       # once started the engine runs at least this long (0: no timer)
+    high_demand: bool = True           # five_modes: whether there is a high-demand state (modes 3, 4)
+    strategy: str = "five_modes"       # five_modes, demand_assist (MODELS.md §11) or ecms (rear_axle only)
     ecms: EcmsParams = field(default_factory=EcmsParams)
 
     def __post_init__(self) -> None:
@@ -101,6 +109,7 @@ class ParallelControlParams:
         check_range("belt_ratio", self.belt_ratio, lo=0.0, lo_open=True)
         check_range("engine_min_power_kw", self.engine_min_power_kw, lo=0.0)
         check_range("braking_engine_off_s", self.braking_engine_off_s, lo=0.0)
+        check_range("engine_min_on_s", self.engine_min_on_s, lo=0.0)
 
     @property
     def electric_drive(self) -> bool:
@@ -160,10 +169,29 @@ class Situation:
 
 
 def demand_is_high(s: Situation, threshold_w: float, electric_drive: bool) -> bool:
-    """Above the cycle's wheel-power threshold, or more force than the machine alone could give."""
+    """``demand_assist``: above the wheel-power threshold (the machine's peak shaft power), or more
+    force than the machine alone could give."""
     if s.demand_n * s.speed_m_per_s > threshold_w:
         return True
     return electric_drive and s.demand_n > s.k_m * s.motor_propel_nm
+
+
+def bsfc_line_short(s: Situation) -> bool:
+    """The demand cannot be met with the engine on its minimum-BSFC line (at least its floor, at most
+    WOT) and the machine assisting to its limit (the study's 3.8: "a high demand state is entered")."""
+    engine = _clip(s.bsfc_nm, s.floor_nm, s.engine_wot_nm) if engine_feasible(s) else 0.0
+    return s.demand_n > s.k_e * engine + s.k_m * s.motor_propel_nm + 1e-6
+
+
+def five_modes_high(s: Situation, threshold_w: float, soc_low: bool, electric_drive: bool) -> bool:
+    """``five_modes``: above the cycle's wheel-power threshold, or where the low-demand mode of the SOC
+    state cannot meet the demand (SOC low: the engine on its line + the machine; SOC high: the machine
+    alone, where it can drive alone)."""
+    if s.demand_n * s.speed_m_per_s > threshold_w:
+        return True
+    if soc_low or not electric_drive:
+        return bsfc_line_short(s)
+    return s.demand_n > s.k_m * s.motor_propel_nm + 1e-6
 
 
 def engine_feasible(s: Situation) -> bool:

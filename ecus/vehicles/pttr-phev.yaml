@@ -84,16 +84,24 @@ hvsc:                    # regenerative braking (rear machine first, friction th
   regen_full_kph: 8.0
 parallel:
   coupling: rear_axle
-  # High-demand wheel power threshold, per cycle. Rule (the same for every parallel car and cycle):
-  # the machine's peak shaft power, the largest demand mode 1 (electric only) can follow; above it
-  # the engine is needed (modes 3/4). Not fitted to any fuel figure. (The HVSC also calls the demand
-  # high where the machine's torque alone is short of the wheel force.)
+  strategy: five_modes         # MODELS.md §11 rev. (demand_assist and ecms: validation variants)
+  # No high-demand state: "a high demand state is not required because the larger motor size and
+  # capability. This allows the engine to either operate completely along the BSFC line, or be turned
+  # off." (9.3.1); also in CD: "the engine is only used in charge sustaining mode" (9.3).
+  high_demand: false
+  # Unused with high_demand: false (demand_assist, a validation variant, uses the machine's 100 kW).
   demand_high_kw:
     udds: 100.0
     hwfet: 100.0
     us06: 100.0
-  # SOC low at the CS floor (10 %, as series-phev), cleared 5 points above it
+  # SOC window of CS with hysteresis: "Once the SOC reaches the upper limit of the SOC window, the
+  # engine is shut off until the lower limit of the SOC window is reached." (9.3.1). The lower limit
+  # is the CS floor (10 %, "When the SOC reaches the bottom limit of the target SOC, charge sustaining
+  # takes over"); the 5-point width is our choice (as series-phev).
   soc_low: 0.10
   soc_high: 0.15
   engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
-  braking_engine_off_s: 5.0    # mode 5 after 5 s of braking
+  braking_engine_off_s: 5.0    # "Mode 5 is only engaged if the brake pedal is engaged for a period of longer than 5 seconds"
+  # 30 s engine-on timer: the study's 3.8 leaves it out of pttr-hev only "because the motor is not
+  # large enough to meet driver demand itself"; this motor is (our reading: the plug-in has one)
+  engine_min_on_s: 30.0

@@ -227,8 +227,132 @@ def test_ecms_needs_a_machine_that_can_drive_alone():
     data = {f.name: getattr(p.parallel, f.name) for f in dataclasses.fields(p.parallel)}
     with pytest.raises(ValueError, match="ecms needs coupling: rear_axle"):
         dataclasses.replace(p.parallel, strategy="ecms")
-    with pytest.raises(ValueError, match="strategy: expected one of five_modes, ecms"):
+    with pytest.raises(ValueError, match="strategy: expected one of five_modes, demand_assist, ecms"):
         dataclasses.replace(p.parallel, strategy="optimal")
     assert data["strategy"] == "five_modes"
     with pytest.raises(VehicleFileError, match="equivalence"):
         build(pm.EcmsParams, {"equivalence": -1.0}, "parallel.ecms")
+
+
+# --- the revised five modes (MODELS.md §11 rev., the study's 3.8 and 9.2-9.3) -----------------
+
+def hvsc_with(name: str = "pttr-hev", cycle: str = "udds", **control) -> ParallelHvsc:
+    p = catalog.params(name)
+    c = dataclasses.replace(p.parallel, **control)
+    return ParallelHvsc(p.hvsc, c, p.brakes, p.glider.mass_kg, p.engine, p.gearbox, p.motor,
+                        p.reducer.ratio if p.reducer else None, p.glider.wheel_radius_m, p.accessory_w, cycle)
+
+
+def app_for_force(h: ParallelHvsc, kph: float, force_n: float, soc_pct: float) -> float:
+    """The pedal (%) whose demand is ``force_n`` at the wheels (the summed torque curves; the gear the
+    shift logic picks depends on the pedal, so a few fixed-point steps)."""
+    app = 50.0
+    for _ in range(4):
+        app = app * force_n / h.situation(frames(kph, app, soc_pct=soc_pct), app).demand_n
+    return app
+
+
+def test_the_pedal_is_applied_to_the_summed_torque_curves():
+    """Figure 3-31: the demand is the pedal × (engine WOT + machine) at the wheels, in every mode."""
+    h = hvsc()
+    s = h.situation(frames(50.0, 40.0), 40.0)
+    assert s.demand_n == pytest.approx(0.4 * (s.k_e * s.engine_wot_nm + s.k_m * s.motor_propel_nm))
+    assert s.k_e * s.engine_wot_nm > 0.0 and s.k_m * s.motor_propel_nm > 0.0
+
+
+def test_mode_2_runs_the_engine_on_its_line_and_the_machine_makes_up_the_demand():
+    h = hvsc_with(demand_high_kw=pm.DemandThresholds(1000.0, 1000.0, 1000.0))
+    drive(h, 0.5, speed_kph=50.0, app=8.0, soc_pct=45.0)
+    out = h.step(0.5, frames(50.0, 8.0, soc_pct=45.0))
+    s = h.situation(frames(50.0, 8.0, soc_pct=45.0), 8.0)
+    assert h.mode == pm.BSFC_LOAD and h.engine_nm == pytest.approx(s.bsfc_nm)
+    machine = out["HVSC_MotorCmd"]["MotorTorqueReq"]
+    assert s.k_e * h.engine_nm + s.k_m * machine == pytest.approx(s.demand_n, rel=1e-9)
+
+
+def test_high_demand_where_the_engine_on_its_line_and_the_machine_fall_short():
+    """SOC low, the threshold out of reach: mode 2 while the line + the machine can meet the demand,
+    mode 3 (the engine first, beyond its line) as soon as they cannot."""
+    h = hvsc_with(demand_high_kw=pm.DemandThresholds(1000.0, 1000.0, 1000.0))
+    s = h.situation(frames(50.0, 100.0, soc_pct=45.0), 100.0)
+    line_n = s.k_e * s.bsfc_nm + s.k_m * s.motor_propel_nm
+    below, above = (app_for_force(h, 50.0, f * line_n, 45.0) for f in (0.97, 1.03))
+    assert drive(h, 0.3, speed_kph=50.0, app=below, soc_pct=45.0)[-1] == pm.BSFC_LOAD
+    assert drive(h, 0.3, speed_kph=50.0, app=above, soc_pct=45.0)[-1] == pm.ENGINE_FIRST
+    assert h.engine_nm > s.bsfc_nm
+
+
+def test_high_demand_above_the_cycles_wheel_power_threshold():
+    h = hvsc_with(demand_high_kw=pm.DemandThresholds(8.0, 8.0, 8.0))
+    v = 50.0 / KPH_PER_M_PER_S
+    below, above = (app_for_force(h, 50.0, kw * 1000.0 / v, 80.0) for kw in (7.0, 9.0))
+    assert drive(h, 0.3, speed_kph=50.0, app=below, soc_pct=80.0)[-1] == pm.ELECTRIC
+    assert drive(h, 0.3, speed_kph=50.0, app=above, soc_pct=80.0)[-1] == pm.MOTOR_FIRST
+
+
+def test_mode_4_saturates_the_machine_and_the_engine_takes_only_the_rest():
+    """SOC high, demand high: the machine at its limit, the engine the remainder, at its 10 kW floor
+    where the remainder is smaller (a low torque, off its line)."""
+    h = hvsc()
+    for app in (60.0, 100.0):
+        drive(h, 0.3, speed_kph=80.0, app=app, soc_pct=80.0)
+        out = h.step(0.3, frames(80.0, app, soc_pct=80.0))
+        s = h.situation(frames(80.0, app, soc_pct=80.0), app)
+        rest = (s.demand_n - s.k_m * s.motor_propel_nm) / s.k_e
+        assert h.mode == pm.MOTOR_FIRST
+        assert h.engine_nm == pytest.approx(max(rest, s.floor_nm))
+        if rest > s.floor_nm:
+            assert out["HVSC_MotorCmd"]["MotorTorqueReq"] == pytest.approx(s.motor_propel_nm)
+    drive(h, 0.3, speed_kph=80.0, app=50.0, soc_pct=80.0)      # a remainder below the floor
+    s = h.situation(frames(80.0, 50.0, soc_pct=80.0), 50.0)
+    assert h.mode == pm.MOTOR_FIRST and h.engine_nm == pytest.approx(s.floor_nm)
+    assert s.floor_nm < 0.5 * s.bsfc_nm
+
+
+def test_a_short_brake_leaves_an_engine_that_is_off_off():
+    h = hvsc()
+    drive(h, 1.0, speed_kph=40.0, app=5.0, soc_pct=80.0)            # mode 1, the engine off
+    assert h.mode == pm.ELECTRIC and h.engine_nm == 0.0
+    out = None
+    for i in range(300):
+        out = h.step(1.0 + i * DT, frames(40.0, bpp=20.0, soc_pct=80.0))
+        assert out["HVSC_EngineCmd"]["EngineOnReq"] == 0 and h.mode == pm.ELECTRIC
+
+
+def test_the_hev_has_no_engine_on_timer_the_plug_in_has_30_s():
+    """pttr-hev: the engine off as soon as the SOC is high again; pttr-phev: on for 30 s after it started."""
+    hev, phev = hvsc(), hvsc("pttr-phev")
+    assert hev.c.engine_min_on_s == 0.0 and phev.c.engine_min_on_s == 30.0
+    drive(hev, 1.0, speed_kph=40.0, app=5.0, soc_pct=45.0)
+    assert hev.engine_nm > 0.0
+    drive(hev, 0.02, t0=1.0, speed_kph=40.0, app=5.0, soc_pct=80.0)
+    assert hev.engine_nm == 0.0 and hev.mode == pm.ELECTRIC
+    low, high = 100 * phev.c.soc_low - 1, 100 * phev.c.soc_high + 1
+    drive(phev, 1.0, speed_kph=40.0, app=5.0, soc_pct=low)
+    assert phev.engine_nm > 0.0
+    modes = drive(phev, 28.9, t0=1.0, speed_kph=40.0, app=5.0, soc_pct=high)   # started at t = 0
+    assert set(modes) == {pm.BSFC_LOAD} and phev.engine_nm > 0.0
+    drive(phev, 0.2, t0=29.9, speed_kph=40.0, app=5.0, soc_pct=high)
+    assert phev.engine_nm == 0.0 and phev.mode == pm.ELECTRIC
+
+
+def test_the_plug_in_in_cs_has_no_high_demand_state():
+    """pttr-phev: the engine on its minimum-BSFC line (SOC low) or off (SOC high), whatever the pedal."""
+    h = hvsc("pttr-phev", cycle="us06")
+    assert h.c.high_demand is False
+    low, high = 100 * h.c.soc_low - 1, 100 * h.c.soc_high + 1
+    for app in (20.0, 60.0, 100.0):
+        assert drive(h, 0.3, speed_kph=80.0, app=app, soc_pct=low)[-1] == pm.BSFC_LOAD
+        s = h.situation(frames(80.0, app, soc_pct=low), app)
+        assert h.engine_nm == pytest.approx(min(s.bsfc_nm, s.engine_wot_nm))
+    h = hvsc("pttr-phev", cycle="us06")
+    for app in (20.0, 100.0):
+        assert drive(h, 0.3, speed_kph=80.0, app=app, soc_pct=high)[-1] == pm.ELECTRIC and h.engine_nm == 0.0
+
+
+def test_demand_assist_is_the_rule_before_the_revision():
+    """``strategy: demand_assist``: high above the machine's peak power (not the file's per-cycle
+    threshold), no engine-on timer, and a high-demand state for every car."""
+    h = hvsc_with("pttr-phev", strategy="demand_assist")
+    assert h.threshold_w == 100_000.0 and h.engine_min_on_s == 0.0
+    assert drive(h, 0.3, speed_kph=20.0, app=100.0, soc_pct=80.0)[-1] == pm.MOTOR_FIRST
