@@ -80,10 +80,12 @@ parallel:
   # machine turns per engine turn: the largest ratio that keeps the machine within its top speed
   # (838 rad/s) at the engine's redline (6500 rpm = 681 rad/s): 838 / 681 = 1.23
   belt_ratio: 1.23
-  # High-demand wheel power threshold, per cycle. Rule (the same for every parallel car and cycle):
-  # the machine's peak shaft power. A belted machine cannot drive alone: below it the engine runs on
-  # its minimum-BSFC line (SOC low, mode 2) or the machine assists first (SOC high, mode 4).
-  # Not fitted to any fuel figure.
+  strategy: five_modes         # MODELS.md §11 rev., the same code as the PTTR cars (demand_assist: a variant)
+  # High-demand wheel power threshold, per cycle: our choice, the machine's peak shaft power (the
+  # study's BAS table is held back, so no iteration against it). The demand is also high where the
+  # engine on its minimum-BSFC line + the machine cannot meet it (3.8). A belted machine cannot drive
+  # alone: below it the engine runs on its line (SOC low, mode 2) or the machine assists first (SOC
+  # high, mode 4).
   demand_high_kw:
     udds: 16.0
     hwfet: 16.0
@@ -93,3 +95,4 @@ parallel:
   soc_high: 0.60
   engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
   braking_engine_off_s: 5.0    # mode 5 after 5 s of braking
+  engine_min_on_s: 0.0         # no 30 s engine-on timer: the machine is smaller than pttr-hev's (3.8)

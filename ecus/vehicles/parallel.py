@@ -12,7 +12,7 @@ energy. ``E_in`` of the powertrain efficiencies is the fuel plus the internal ba
 
 Tables (``ecus.vehicles.hybrid``): CS results charge balanced; a plug-in adds CD runs from the top of
 the SOC window to the CS floor (``parallel.soc_low``); the engine may help during CD (high demand,
-mode 4), its fuel counted in the CD figures; the CD range ends where the SOC reaches the floor or
+mode 4, where the car has a high-demand state; pttr-phev has none), its fuel counted in the CD figures; the CD range ends where the SOC reaches the floor or
 the HVSC first calls it low (modes 2 and 3 are charge sustaining).
 """
 
@@ -101,9 +101,13 @@ class ParallelVehicle(BatteryHybrid):
         plot_parallel(self.params, result, out_path)
 
     def validation_variants(self) -> dict[str, dict]:
-        """Beside §11's five modes, a through-the-road car's ECMS HVSC (``ecus.hvsc.parallel_ecms``); the
-        uncalibrated engine beside a calibrated one (the E85 family needs none; B20 has b20_cidi)."""
-        variants = {} if self.belted else {"ECMS": {"parallel.strategy": "ecms"}}
+        """Beside §11's revised five modes, the rule before the revision (``demand_assist``: high demand
+        above the machine's peak power, no engine-on timer), a through-the-road car's ECMS HVSC
+        (``ecus.hvsc.parallel_ecms``); the uncalibrated engine beside a calibrated one (the E85 family
+        needs none; B20 has b20_cidi)."""
+        variants = {"demand assist": {"parallel.strategy": "demand_assist"}}
+        if not self.belted:
+            variants["ECMS"] = {"parallel.strategy": "ecms"}
         if self.params.engine.calibration != "none":
             variants["as published"] = {"engine.calibration": "none"}
         return variants

@@ -80,16 +80,23 @@ hvsc:                    # regenerative braking (rear machine first, friction th
   regen_full_kph: 8.0
 parallel:
   coupling: rear_axle
-  # High-demand wheel power threshold, per cycle. Rule (the same for every parallel car and cycle):
-  # the machine's peak shaft power, the largest demand mode 1 (electric only) can follow; above it
-  # the engine is needed (modes 3/4). Not fitted to any fuel figure. (The HVSC also calls the demand
-  # high where the machine's torque alone is short of the wheel force.)
+  strategy: five_modes         # MODELS.md §11 rev. (demand_assist and ecms: validation variants)
+  # High-demand wheel power threshold, per cycle: "The power threshold is a value that was iterated to
+  # first meet the drive schedule, then most efficiently navigate each drive cycle" (3.8). Chosen by
+  # that iteration (tools/pttr_threshold_sweep.py: 0 trace misses first, then the least charge-balanced
+  # fuel; values and results in the commit message). The demand is also high where "driver demand
+  # cannot be met with the engine operating along the minimum BSFC line" (3.8; with SOC high, where the
+  # machine alone cannot meet it).
   demand_high_kw:
     udds: 27.0
     hwfet: 27.0
     us06: 27.0
-  # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: room to charge and discharge
+  # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: our choice (the study gives
+  # "a certain threshold where the battery can freely discharge", no value)
   soc_low: 0.50
   soc_high: 0.60
-  engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
-  braking_engine_off_s: 5.0    # mode 5 after 5 s of braking
+  engine_min_power_kw: 10.0    # "when the engine is on, it is acting along the minimum power limit (10 kW)" (3.8)
+  braking_engine_off_s: 5.0    # "Mode 5 is only engaged if the brake pedal is engaged for a period of longer than 5 seconds"
+  # "the engine does not have a 30 seconds on timer because the motor is not large enough to meet
+  # driver demand itself" (3.8, Figure 3-35: this car)
+  engine_min_on_s: 0.0

@@ -155,7 +155,8 @@ def test_the_direct_path_gives_the_bus_path_results(runs):
 
 
 def test_charge_depleting_is_blended_and_reaches_the_floor():
-    """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted."""
+    """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted
+    (none: without a high-demand state the engine is only used in CS, the study's 9.3)."""
     vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 1.0, "battery.r_int_ohm_kwh": 1.2 / 7.1})
     bench = Bench(vehicle, bus=False)
     runs = vehicle.charge_depleting_runs(bench, "hwfet", extra_repeats=1)
@@ -164,7 +165,7 @@ def test_charge_depleting_is_blended_and_reaches_the_floor():
     first = runs.repeats[0].history
     end = int(np.argmax((first["BMS.soc"] <= floor) | (first["HVSC.soc_low"] > 0.0)))
     assert end > 0 and runs.cd_range_km == pytest.approx(first["VDS.distance_m"][end] / 1000.0)
-    assert runs.fuel_wh == pytest.approx(first["ECM.fuel_j"][end] / 3600.0)
+    assert runs.fuel_wh == pytest.approx(first["ECM.fuel_j"][end] / 3600.0) == 0.0
     m = runs.metrics(0.87, 648.0, 261.0)
     assert m["grid_ac_wh_per_km"] == pytest.approx(m["battery_dc_wh_per_km"] / 0.87)
     assert runs.repeats[-1].metrics["fuel_wh_per_km"] > 0.0    # then charge sustaining
@@ -238,3 +239,13 @@ def test_a_lost_input_reaches_the_safe_state_and_recovers(bench, faults):
     assert entry["recovered_s"] is not None
     bench.advance(entry["recovered_s"] + 0.02)
     assert bench.signal("HVSC_MotorCmd.MotorTorqueReq") > 5.0
+
+
+def test_the_rule_before_the_revision_and_ecms_are_validation_variants():
+    """Five modes by default; the demand-assist rule (every car) and ECMS (through the road) reported beside."""
+    for name in ("pttr-hev", "pttr-phev", "parallel-bas"):
+        vehicle = load_vehicle(name)
+        assert vehicle.params.parallel.strategy == "five_modes"
+        variants = vehicle.validation_variants()
+        assert variants["demand assist"] == {"parallel.strategy": "demand_assist"}
+        assert ("ECMS" in variants) == (name != "parallel-bas")
