@@ -131,10 +131,13 @@ class ParallelHvsc(ElectricHvsc):
                             motor_regen_nm=regen, bsfc_nm=self.line.torque_at(w_e), floor_nm=floor)
 
     def _high_demand(self, s: pm.Situation) -> bool:
-        """Whether the demand is high (``parallel_modes``; never with ``high_demand: false``)."""
+        """Whether the demand is high (``parallel_modes``; with ``high_demand: false`` only where the
+        low-demand mode cannot meet it, which on the drive cycles a machine that meets every demand
+        never is: there the engine is on its line or off)."""
         if self.c.strategy == "demand_assist":
             return pm.demand_is_high(s, self.threshold_w, self.c.electric_drive)
-        return self.c.high_demand and pm.five_modes_high(s, self.threshold_w, self.soc_low, self.c.electric_drive)
+        threshold_w = self.threshold_w if self.c.high_demand else float("inf")
+        return pm.five_modes_high(s, threshold_w, self.soc_low, self.c.electric_drive)
 
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:
         """``(mode, engine, machine)`` while propelling (or coasting)."""

@@ -19,8 +19,9 @@ curves at the wheels now (the study's Figure 3-31, every mode). Strategy ``five_
 3.8 and 9.2-9.3, MODELS.md §11 rev.): the demand is high above the cycle's wheel-power threshold
 (``DemandThresholds``) or where the low-demand mode of the SOC state cannot meet it: SOC low, the
 engine on its minimum-BSFC line with the machine assisting to its limit (mode 2); SOC high, the
-machine alone (mode 1). ``high_demand: false`` (a machine that meets every demand, pttr-phev in CS):
-no high-demand state, the engine on its line or off. Strategy ``demand_assist`` (the rule before the
+machine alone (mode 1). ``high_demand: false`` (a machine that meets every demand, pttr-phev): no
+threshold, the demand high only where the low-demand mode cannot meet it (never on the drive cycles,
+so there the engine is on its line or off; a full-pedal launch still gets both sources). Strategy ``demand_assist`` (the rule before the
 revision, a validation variant): high above the machine's peak shaft power or where the machine alone
 could not give the wheel force. The engine, when on, never makes less than
 ``engine_min_power_kw`` (10 kW): where its floor cannot be absorbed (the machine's charging torque
@@ -93,7 +94,7 @@ class ParallelControlParams:
     engine_min_power_kw: float = 10.0  # the engine never runs below this when on
     braking_engine_off_s: float = 5.0  # mode 5 after braking for longer than this
     engine_min_on_s: float = 0.0       # once started the engine runs at least this long (0: no timer)
-    high_demand: bool = True           # five_modes: whether there is a high-demand state (modes 3, 4)
+    high_demand: bool = True           # five_modes: false = no threshold (modes 3, 4 only where needed)
     strategy: str = "five_modes"       # five_modes, demand_assist (MODELS.md §11) or ecms (rear_axle only)
     ecms: EcmsParams = field(default_factory=EcmsParams)
 

@@ -87,7 +87,9 @@ parallel:
   strategy: five_modes         # MODELS.md §11 rev. (demand_assist and ecms: validation variants)
   # No high-demand state: "a high demand state is not required because the larger motor size and
   # capability. This allows the engine to either operate completely along the BSFC line, or be turned
-  # off." (9.3.1); also in CD: "the engine is only used in charge sustaining mode" (9.3).
+  # off." (9.3.1); also in CD: "the engine is only used in charge sustaining mode" (9.3). So no
+  # threshold: modes 3/4 only where the machine (SOC high) or the line + machine (SOC low) cannot meet
+  # the demand, which no drive cycle asks (our choice: the 0-60 mph launch, "5.2 s", needs both).
   high_demand: false
   # Unused with high_demand: false (demand_assist, a validation variant, uses the machine's 100 kW).
   demand_high_kw:

@@ -336,18 +336,21 @@ def test_the_hev_has_no_engine_on_timer_the_plug_in_has_30_s():
     assert phev.engine_nm == 0.0 and phev.mode == pm.ELECTRIC
 
 
-def test_the_plug_in_in_cs_has_no_high_demand_state():
-    """pttr-phev: the engine on its minimum-BSFC line (SOC low) or off (SOC high), whatever the pedal."""
-    h = hvsc("pttr-phev", cycle="us06")
+def test_the_plug_in_has_no_high_demand_threshold():
+    """pttr-phev: the engine on its minimum-BSFC line (SOC low) or off (SOC high) at any demand its
+    machine (with the line) can meet, whatever the wheel power; both sources only beyond that."""
+    h = hvsc_with("pttr-phev", cycle="us06", demand_high_kw=pm.DemandThresholds(1.0, 1.0, 1.0))
     assert h.c.high_demand is False
     low, high = 100 * h.c.soc_low - 1, 100 * h.c.soc_high + 1
-    for app in (20.0, 60.0, 100.0):
+    for app in (10.0, 30.0, 50.0):
         assert drive(h, 0.3, speed_kph=80.0, app=app, soc_pct=low)[-1] == pm.BSFC_LOAD
         s = h.situation(frames(80.0, app, soc_pct=low), app)
-        assert h.engine_nm == pytest.approx(min(s.bsfc_nm, s.engine_wot_nm))
-    h = hvsc("pttr-phev", cycle="us06")
-    for app in (20.0, 100.0):
+        assert s.demand_n * s.speed_m_per_s > 5_000.0   # far above the (ignored) 1 kW threshold
+        assert h.engine_nm == pytest.approx(pm.split_nm(pm.BSFC_LOAD, s)[0])  # mode 2 split
+    h = hvsc_with("pttr-phev", cycle="us06", demand_high_kw=pm.DemandThresholds(1.0, 1.0, 1.0))
+    for app in (10.0, 30.0):
         assert drive(h, 0.3, speed_kph=80.0, app=app, soc_pct=high)[-1] == pm.ELECTRIC and h.engine_nm == 0.0
+    assert drive(h, 0.3, speed_kph=80.0, app=100.0, soc_pct=high)[-1] == pm.MOTOR_FIRST  # a full-pedal launch
 
 
 def test_demand_assist_is_the_rule_before_the_revision():
