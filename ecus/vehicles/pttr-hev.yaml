@@ -88,9 +88,9 @@ parallel:
   # cannot be met with the engine operating along the minimum BSFC line" (3.8; with SOC high, where the
   # machine alone cannot meet it).
   demand_high_kw:
-    udds: 27.0
-    hwfet: 27.0
-    us06: 27.0
+    udds: 10.0
+    hwfet: 20.0
+    us06: 5.0
   # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: our choice (the study gives
   # "a certain threshold where the battery can freely discharge", no value)
   soc_low: 0.50

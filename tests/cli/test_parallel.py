@@ -71,8 +71,11 @@ def test_the_mode_is_a_column_and_its_shares_add_up(runs):
     hev = runs["pttr-hev", "udds"].metrics["mode_share_pct"]
     assert hev["1"] > 10.0 and hev["2"] > 10.0 and hev["5"] > 10.0     # SOC crosses the band: both modes
     phev = runs["pttr-phev", "udds"]
-    m = phev.metrics   # charged: charge depleting, the engine (mode 4) at most for a moment
-    assert m["mode_share_pct"]["2"] == 0.0 and m["fuel_wh_per_km"] < 0.01 * m["battery_dc_wh_per_km"]
+    m = phev.metrics   # charged: charge depleting, the engine at most for a moment (a launch the machine
+    # alone cannot give: mode 4, then mode 2 while its 30 s timer runs until the full pack takes no surplus)
+    shares = m["mode_share_pct"]
+    assert shares["3"] == 0.0 and shares["2"] + shares["4"] < 0.1
+    assert m["fuel_wh_per_km"] < 0.01 * m["battery_dc_wh_per_km"]
 
 
 def test_mode_5_follows_5_s_of_braking_only(runs):
