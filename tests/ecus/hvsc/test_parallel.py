@@ -48,7 +48,7 @@ def drive(h: ParallelHvsc, seconds: float, t0: float = 0.0, **kw) -> list[int]:
 
 def test_mode_5_is_entered_after_5_s_of_braking_and_only_then():
     h = hvsc()
-    drive(h, 2.0, speed_kph=50.0, app=30.0, soc_pct=45.0)          # SOC low: the engine is on (mode 2)
+    drive(h, 2.0, speed_kph=50.0, app=5.0, soc_pct=45.0)           # SOC low: the engine is on (mode 2)
     assert h.mode == pm.BSFC_LOAD and h.engine_nm > 0.0
     modes = np.array(drive(h, 7.0, t0=2.0, speed_kph=50.0, bpp=30.0, soc_pct=45.0))
     t_brake = (np.arange(len(modes)) + 1) * DT                       # braking time after each tick
