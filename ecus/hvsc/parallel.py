@@ -18,9 +18,10 @@ Each 10 ms tick:
    the demand (``parallel_modes``: ``five_modes_high`` or, strategy ``demand_assist``,
    ``demand_is_high``), and its torque split; a mode whose engine cannot run at 10 kW or more here
    (too slow, or its surplus cannot be absorbed) is driven electrically and reported as mode 1.
-   ``engine_min_on_s`` (the plug-in's 30 s engine-on timer; 0 = none): an engine started less than
-   that long ago is not switched off by mode 1, which becomes mode 2 (on its line) where it can run;
-   mode 5 still switches it off.
+   ``engine_min_on_s`` (the plug-in's 30 s engine-on timer; 0 = none): an engine the SOC-low state
+   started less than that long ago is not switched off by mode 1, which becomes mode 2 (on its line)
+   where it can run; mode 5 still switches it off. An engine started for a high demand with the SOC
+   high (mode 4) is not held: charge depletion uses the engine only while the machine falls short.
 
 The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
 standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as
@@ -88,6 +89,7 @@ class ParallelHvsc(ElectricHvsc):
         self.launch_rad_per_s = launch_speed_rad_per_s(engine, self.floor_w, belted)
         self.braking_s = 0.0
         self.engine_on_s = 0.0
+        self.started_for_charge = False  # the engine was started by the SOC-low state (the timer holds it)
         self.braking_engine_off_s = control.braking_engine_off_s
         self.soc_low = False
         self.mode = pm.ELECTRIC
@@ -144,7 +146,7 @@ class ParallelHvsc(ElectricHvsc):
         if self.belted and s.speed_m_per_s <= 0.0 and app_pct <= 0.0:
             return pm.ELECTRIC, 0.0, 0.0  # start/stop: at rest with nothing asked, the engine is off
         mode = pm.choose_mode(self.soc_low, self._high_demand(s))
-        if mode == pm.ELECTRIC and 0.0 < self.engine_on_s < self.engine_min_on_s:
+        if mode == pm.ELECTRIC and self.started_for_charge and 0.0 < self.engine_on_s < self.engine_min_on_s:
             mode = pm.BSFC_LOAD  # the engine-on timer: it stays on, on its line
         if self.belted and mode == pm.ELECTRIC:
             mode = pm.MOTOR_FIRST
@@ -182,6 +184,8 @@ class ParallelHvsc(ElectricHvsc):
             self.mode, engine, machine = self._propel(s, app)
         if state == SAFE_STATE:  # no propulsion, no regeneration: the engine off, friction takes the braking
             engine, machine, friction = 0.0, 0.0, brake_n
+        if engine > 0.0 and self.engine_on_s == 0.0:
+            self.started_for_charge = self.soc_low
         self.engine_on_s = self.engine_on_s + self.period_s if engine > 0.0 else 0.0
         self.engine_nm = engine
         self.demand_w = (s.demand_n - brake_n) * s.speed_m_per_s

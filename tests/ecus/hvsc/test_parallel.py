@@ -336,6 +336,15 @@ def test_the_hev_has_no_engine_on_timer_the_plug_in_has_30_s():
     assert phev.engine_nm == 0.0 and phev.mode == pm.ELECTRIC
 
 
+def test_the_timer_holds_only_an_engine_started_for_charging():
+    """pttr-phev, SOC high: an engine a full-pedal demand started (mode 4) stops with that demand."""
+    h = hvsc("pttr-phev")
+    high = 100 * h.c.soc_high + 10
+    assert drive(h, 0.3, speed_kph=80.0, app=100.0, soc_pct=high)[-1] == pm.MOTOR_FIRST and h.engine_nm > 0.0
+    drive(h, 0.02, t0=0.3, speed_kph=80.0, app=10.0, soc_pct=high)
+    assert h.mode == pm.ELECTRIC and h.engine_nm == 0.0
+
+
 def test_the_plug_in_has_no_high_demand_threshold():
     """pttr-phev: the engine on its minimum-BSFC line (SOC low) or off (SOC high) at any demand its
     machine (with the line) can meet, whatever the wheel power; both sources only beyond that."""
