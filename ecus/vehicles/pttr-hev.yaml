@@ -84,7 +84,11 @@ parallel:
   # High-demand wheel power threshold, per cycle: "The power threshold is a value that was iterated to
   # first meet the drive schedule, then most efficiently navigate each drive cycle" (3.8). Chosen by
   # that iteration (tools/pttr_threshold_sweep.py: 0 trace misses first, then the least charge-balanced
-  # fuel; values and results in the commit message). The demand is also high where "driver demand
+  # fuel; every value below had 0 misses). Fuel, Wh/km, by threshold (kW):
+  #   udds : 5 415.2, 7.5 414.7, 10 388.3, 12.5 407.9, 15 422.8, 20 441.4, 27 440.8, 1000 440.8
+  #   hwfet: 10 407.8, 20 391.6, 27 394.1, 40 394.1
+  #   us06 : 2.5 557.5, 5 553.1, 10 559.2, 15 574.0, 20 560.6 (lower than the UDDS's, as in 3.8)
+  # The demand is also high where "driver demand
   # cannot be met with the engine operating along the minimum BSFC line" (3.8; with SOC high, where the
   # machine alone cannot meet it).
   demand_high_kw:
