@@ -174,7 +174,7 @@ def test_the_direct_path_gives_the_bus_path_fuel(runs, direct_us06):
                                                                   rel=0.005)
 
 
-def test_charge_depleting_is_blended_and_reaches_the_floor():
+def test_charge_depleting_runs_electrically_to_the_floor():
     """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted
     (none: without a high-demand state the engine is only used in CS, the study's 9.3)."""
     vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 1.0, "battery.r_int_ohm_kwh": 1.2 / 7.1})
