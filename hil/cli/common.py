@@ -65,12 +65,25 @@ def print_mapping(title: str, rows: Mapping[str, Any], indent: str = "") -> None
             print(f"{indent}  {key:<{width}}  {_fmt(value)}")
 
 
-def print_columns(rows: Mapping[str, Mapping[str, Any]]) -> None:
-    """Sections side by side: one column per key of ``rows``, one line per metric."""
+def _flat(row: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A nested mapping as ``{"a.b": value}``."""
+    out: dict[str, Any] = {}
+    for key, value in row.items():
+        if isinstance(value, Mapping):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def print_columns(rows: Mapping[str, Mapping[str, Any]], indent: str = "") -> None:
+    """Sections side by side: one column per key of ``rows``, one line per metric
+    (nested metrics as ``losses_kj.engine``)."""
     names = list(rows)
-    metrics = list(dict.fromkeys(k for r in rows.values() for k in r if not isinstance(r[k], Mapping)))
-    width = max(len(m) for m in metrics)
-    print(f"{'':<{width}}  " + "  ".join(f"{n:>10}" for n in names))
+    flat = {n: _flat(rows[n]) for n in names}
+    metrics = list(dict.fromkeys(k for r in flat.values() for k in r))
+    width = max((len(m) for m in metrics), default=0)
+    print(f"{indent}{'':<{width}}  " + "  ".join(f"{n:>10}" for n in names))
     for m in metrics:
-        cells = [_fmt(rows[n][m]) if m in rows[n] else "" for n in names]
-        print(f"{m:<{width}}  " + "  ".join(f"{c:>10}" for c in cells))
+        cells = [_fmt(flat[n][m]) if m in flat[n] else "" for n in names]
+        print(f"{indent}{m:<{width}}  " + "  ".join(f"{c:>10}" for c in cells))

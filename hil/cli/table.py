@@ -22,11 +22,30 @@ def _do_table(args) -> int:
     table = vehicle.table(Bench(vehicle, network, progress_factory(), bus=not args.no_bus))
     if args.json:
         print_json(table)
-        return 0
-    cycles = {k: table[k] for k in CYCLE_SECTIONS if k in table}
-    print(vehicle.name)
-    print_columns(cycles)
-    for key, value in table.items():
-        if key not in cycles:
-            print_mapping(f"{key}:", value) if isinstance(value, Mapping) else print(f"{key}: {value}")
+    else:
+        print(vehicle.name)
+        print_table(table)
     return 0
+
+
+def _cycle_columns(section: Mapping) -> dict[str, Mapping]:
+    return {k: section[k] for k in CYCLE_SECTIONS if isinstance(section.get(k), Mapping)}
+
+
+def print_table(table: Mapping, indent: str = "") -> None:
+    """A study table as text: the drive-cycle sections side by side, then every other
+    section; a section of drive cycles (a plug-in's ``cs``/``cd``, ``fuel_bound``) as its own
+    columns under its name."""
+    cycles = _cycle_columns(table)
+    if cycles:
+        print_columns(cycles, indent)
+    for key, value in table.items():
+        if key in cycles:
+            continue
+        if isinstance(value, Mapping) and _cycle_columns(value):
+            print(f"{indent}{key}:")
+            print_table(value, indent + "  ")
+        elif isinstance(value, Mapping):
+            print_mapping(f"{key}:", value, indent)
+        else:
+            print(f"{indent}{key}: {value}")
