@@ -45,6 +45,13 @@ def progress_factory() -> Callable[[str, float], Callable[[float], None] | None]
     return factory
 
 
+def warn_backsteps(reader) -> None:
+    """Tell the user a trace's frames were reordered (``TraceReader.backstep_warning``)."""
+    warning = reader.backstep_warning()
+    if warning:
+        print(f"hil: warning: {warning}", file=sys.stderr)
+
+
 def print_json(data: Any) -> None:
     json.dump(data, sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import sys
 
+from hil.cli.common import warn_backsteps
 from hil.errors import HilError
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
@@ -68,6 +69,7 @@ def _do_decode(args) -> int:
             table.close()
     stats = decoder.stats
     print(f"hil decode: {reader.name}: {stats.summary()}", file=sys.stderr)
+    warn_backsteps(reader)
     warning = stats.unknown_warning()
     if warning:
         print(f"hil: warning: {warning}", file=sys.stderr)

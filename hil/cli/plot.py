@@ -7,7 +7,7 @@ import sys
 from importlib.util import find_spec
 from pathlib import Path
 
-from hil.cli.common import add_vehicle_options, load, print_json, progress_factory
+from hil.cli.common import add_vehicle_options, load, print_json, progress_factory, warn_backsteps
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.network import Network
@@ -80,6 +80,7 @@ def _plot_trace(args, out: Path) -> int:
     wanted = resolve(network, names)
     reader = open_reader(args.name)
     series, decoder = collect(reader, network, wanted)
+    warn_backsteps(reader)
     empty = [f"{m}.{s}" for (m, s), (t, _) in series.items() if not t]
     if empty:
         raise HilError(f"{args.name}: no frames of {', '.join(empty)} in the trace")

@@ -9,7 +9,7 @@ the HVSC sent in the recording. Exit 0 when every signal is within
 
 from __future__ import annotations
 
-from hil.cli.common import print_json
+from hil.cli.common import print_json, warn_backsteps
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.network import Network
@@ -59,6 +59,7 @@ def _do_replay(args) -> int:
     network = Network.from_file(args.dbc)
     reader = open_reader(args.trace)
     frames = list(reader)
+    warn_backsteps(reader)
     header = reader.header
     name = args.vehicle or (header.vehicle if header else None)
     if not name:

@@ -1,6 +1,6 @@
 """What every trace writer shares: the header it records and writing in blocks that stay valid.
 
-A writer takes frames as a ``can.Listener`` and makes them durable in blocks:
+A writer takes frames as a ``can.Listener``, in monotone time, and makes them durable in blocks:
 every ``BLOCK_FRAMES`` frames, or ``BLOCK_S`` of wall time, whichever comes
 first, the block goes to the operating system (a BLF container and its
 header, a batch of MF4 records, the lines of a text file). ``stop()`` writes
@@ -69,8 +69,20 @@ class TraceHeader:
         return cls(**found) if found else None
 
 
+def _restamped(msg: can.Message, timestamp_s: float) -> can.Message:
+    return can.Message(timestamp=timestamp_s, arbitration_id=msg.arbitration_id, data=msg.data,
+                       is_extended_id=msg.is_extended_id, is_remote_frame=msg.is_remote_frame,
+                       is_error_frame=msg.is_error_frame, is_fd=msg.is_fd, bitrate_switch=msg.bitrate_switch,
+                       error_state_indicator=msg.error_state_indicator, dlc=msg.dlc, channel=msg.channel,
+                       is_rx=msg.is_rx, check=False)
+
+
 class BlockWriter(can.Listener):
-    """Counts frames and calls ``flush_block()`` once a block is full; subclasses write."""
+    """Counts frames and calls ``flush_block()`` once a block is full; subclasses write.
+
+    Timestamps are written monotone: a frame stamped before the previous one (several
+    senders on one bus, a few µs apart) is written at the previous one's time and counted
+    in ``restamped``."""
 
     suffix = ""
 
@@ -78,6 +90,9 @@ class BlockWriter(can.Listener):
         self.path = Path(path)
         self.header = header or TraceHeader()
         self.frames = 0
+        #: frames stamped before the previous one, written at the previous one's time
+        self.restamped = 0
+        self._latest_s = float("-inf")
         self._since_flush = 0
         self._flushed_at = time.monotonic()
 
@@ -91,6 +106,10 @@ class BlockWriter(can.Listener):
         raise NotImplementedError
 
     def on_message_received(self, msg: can.Message) -> None:
+        if msg.timestamp < self._latest_s:  # several senders: stamped a few µs out of order
+            self.restamped += 1
+            msg = _restamped(msg, self._latest_s)
+        self._latest_s = msg.timestamp
         self.write(msg)
         self.frames += 1
         n = self._since_flush = self._since_flush + 1

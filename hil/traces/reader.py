@@ -3,13 +3,16 @@
 The format is chosen by suffix and confirmed by the content (a BLF file named
 ``.asc`` is reported as such). Text formats must end with a complete line, an
 ASC file with ``End TriggerBlock``, a BLF file must be as long as its header
-says; time must not go backwards. Parsing is python-can's (ASC, BLF, TRC,
+says. Time may step back by at most ``REORDER_WINDOW_S`` (several senders on one bus stamp
+their frames a few µs out of order: such frames are put back in time order and
+counted); a larger step back is corruption. Parsing is python-can's (ASC, BLF, TRC,
 CSV, MF4) or ours (candump, also from standard input as ``-``).
 """
 
 from __future__ import annotations
 
 import gc
+import heapq
 import io
 import sys
 from collections.abc import Iterator
@@ -24,8 +27,10 @@ from hil.traces.candump import parse_line, read_candump
 FORMATS = {".asc": "ASC (Vector ASCII)", ".blf": "BLF (Vector binary)", ".log": "candump",
            ".trc": "TRC (PEAK)", ".mf4": "MF4 (ASAM MDF 4)", ".csv": "CSV (python-can)"}
 TEXT = {".asc", ".log", ".trc", ".csv"}
-#: time may step back by this much (float rounding of the formats), no more
+#: time may step back by this much (float rounding of the formats) without being counted
 BACKWARDS_TOLERANCE_S = 1e-6
+#: frames up to this much earlier than the latest one are reordered; more is corruption
+REORDER_WINDOW_S = 0.1
 
 
 def sniff(head: bytes) -> str | None:
@@ -145,15 +150,35 @@ class TraceReader:
             raise TraceError(f"{self.name}: truncated ({self.size} bytes, the BLF header says {file_size})")
 
     def __iter__(self) -> Iterator[can.Message]:
-        previous, n = None, 0
+        """The frames in time order; a frame stamped up to ``REORDER_WINDOW_S`` before the latest
+        is moved into place and counted in ``backsteps`` (``max_backstep_s``)."""
+        self.backsteps, self.max_backstep_s = 0, 0.0
+        pending: list[tuple[float, int, can.Message]] = []
+        latest, n = None, 0
         for n, msg in enumerate(self._frames(), 1):
             t = msg.timestamp
-            if previous is not None and t < previous - BACKWARDS_TOLERANCE_S:
-                raise TraceError(f"{self.name}: frame {n}: time goes backwards ({t:.6f} s after {previous:.6f} s)")
-            previous = t
-            yield msg
+            if latest is not None and t < latest - BACKWARDS_TOLERANCE_S:
+                if t < latest - REORDER_WINDOW_S:
+                    raise TraceError(f"{self.name}: frame {n}: time goes backwards ({t:.6f} s after "
+                                     f"{latest:.6f} s, more than the {REORDER_WINDOW_S * 1e3:g} ms "
+                                     "a frame may be out of order)")
+                self.backsteps += 1
+                self.max_backstep_s = max(self.max_backstep_s, latest - t)
+            latest = t if latest is None else max(latest, t)
+            heapq.heappush(pending, (t, n, msg))
+            while pending[0][0] < latest - REORDER_WINDOW_S:
+                yield heapq.heappop(pending)[2]
+        while pending:
+            yield heapq.heappop(pending)[2]
         if n == 0 and self.path is not None:
             raise TraceError(f"{self.name}: no CAN frames in this {FORMATS[self.suffix]} trace")
+
+    def backstep_warning(self) -> str | None:
+        """A line for the user if frames were put back in time order, else None."""
+        if not getattr(self, "backsteps", 0):
+            return None
+        return (f"{self.name}: {self.backsteps} frames stamped before the one read before them "
+                f"(at most {self.max_backstep_s * 1e6:.0f} µs), put back in time order")
 
 
 def _open_quietly(path: Path):

@@ -39,3 +39,13 @@ def write(path: Path, frames, header: TraceHeader = HEADER) -> Path:
         for m in frames:
             w(m)
     return path
+
+
+def write_as_stamped(path: Path, frames, header: TraceHeader = HEADER) -> Path:
+    """Each frame with its own timestamp, bypassing the writers' monotone stamping (a foreign
+    recorder's file, or a corrupt one)."""
+    with open_writer(path, header) as w:
+        for m in frames:
+            w.write(m)
+            w.frames += 1
+    return path

@@ -8,7 +8,7 @@ import can
 import pytest
 
 from hil.traces import TraceError, open_reader
-from tests.hil.traces.conftest import write
+from tests.hil.traces.conftest import write, write_as_stamped
 
 EXIT = 2
 
@@ -89,7 +89,7 @@ def test_time_going_backwards(hil, tmp_path, short_frames, suffix):
     late = frames[500]
     frames[500] = can.Message(timestamp=late.timestamp - 0.5, arbitration_id=late.arbitration_id,
                               data=late.data, check=False)
-    path = write(tmp_path / f"b{suffix}", frames)
+    path = write_as_stamped(tmp_path / f"b{suffix}", frames)
     r = _decode(hil, path)
     assert r.code == EXIT and "frame 501: time goes backwards" in r.err, r.err
 
