@@ -2,7 +2,8 @@
 
 Any supported format, or ``-`` for candump lines on standard input
 (``candump -L vcan0 | hil decode -``). Frames with ids not in the DBC are
-counted in one warning. ``--csv OUT`` writes ``time_s,message,signal,value,unit,fault``.
+counted in one warning. Signals with a DBC value table show its names
+(``HvscState: Ready``; ``--raw`` for the numbers). ``--csv OUT`` writes ``time_s,message,signal,value,unit,fault``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.traces import open_reader
-from hil.traces.decode import FrameDecoder, signal_filter, units
+from hil.traces.decode import FrameDecoder, matching_signals, signal_filter, units, value_names
 
 
 def add_subparser(sub) -> None:
@@ -26,6 +27,8 @@ def add_subparser(sub) -> None:
                    help="only these signals: comma-separated globs on Signal or Message.Signal")
     p.add_argument("--csv", default=None, metavar="OUT", help="also write the values as CSV")
     p.add_argument("--quiet", action="store_true", help="print only the summary")
+    p.add_argument("--raw", action="store_true",
+                   help="numbers, not the DBC's value-table names (e.g. HvscState: 1, not Ready)")
     p.set_defaults(func=_do_decode)
 
 
@@ -33,11 +36,22 @@ def _fmt(value: float) -> str:
     return f"{value:.6g}" if isinstance(value, float) else str(value)
 
 
+def _named(names: dict[int, str] | None, value: float):
+    """The value-table name of ``value`` if it has one, else the value."""
+    if names and float(value).is_integer():
+        return names.get(int(value), value)
+    return value
+
+
 def _do_decode(args) -> int:
     network = Network.from_file(args.dbc)
     reader = open_reader(args.trace)
     decoder = FrameDecoder(network)
     wanted = signal_filter(args.signals)
+    if args.signals is not None and not matching_signals(network, args.signals):
+        raise HilError(f"--signals {args.signals!r}: no signal of {args.dbc} matches "
+                       "(globs on Signal or Message.Signal, e.g. 'HVSC_*.*' or VehicleSpeed)")
+    names = {} if args.raw else value_names(network)
     unit = units(network)
     out = None if args.quiet else sys.stdout
     table = None
@@ -53,7 +67,7 @@ def _do_decode(args) -> int:
             d = decoder.decode(msg)
             if d is None:
                 continue
-            shown = {k: v for k, v in d.values.items() if wanted(d.message, k)}
+            shown = {k: _named(names.get((d.message, k)), v) for k, v in d.values.items() if wanted(d.message, k)}
             if not shown and not (d.fault and args.signals is None):
                 continue
             if out is not None:
@@ -63,7 +77,7 @@ def _do_decode(args) -> int:
                 out.write(f"{d.t_s:12.6f}  {d.frame_id:03X}  {d.message}({body}){flag}\n")
             if table is not None:
                 for k, v in shown.items():
-                    rows.writerow([f"{d.t_s:.6f}", d.message, k, repr(v), unit.get((d.message, k), ""), d.fault or ""])
+                    rows.writerow([f"{d.t_s:.6f}", d.message, k, v if isinstance(v, str) else repr(v), unit.get((d.message, k), ""), d.fault or ""])
     finally:
         if table is not None:
             table.close()

@@ -111,3 +111,15 @@ def signal_filter(pattern: str | None):
 
 def units(network: Network) -> dict[tuple[str, str], str]:
     return {(m.name, s.name): s.unit or "" for m in network.db.messages for s in m.signals}
+
+
+def value_names(network: Network) -> dict[tuple[str, str], dict[int, str]]:
+    """``(message, signal) -> {raw value: name}`` for every signal with a DBC value table."""
+    return {(m.name, s.name): {int(k): str(v) for k, v in s.choices.items()}
+            for m in network.db.messages for s in m.signals if s.choices}
+
+
+def matching_signals(network: Network, pattern: str | None) -> list[tuple[str, str]]:
+    """The ``(message, signal)`` pairs of the DBC that ``pattern`` (``signal_filter``) selects."""
+    wanted = signal_filter(pattern)
+    return [(m.name, s.name) for m in network.db.messages for s in m.signals if wanted(m.name, s.name)]

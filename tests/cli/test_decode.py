@@ -22,8 +22,24 @@ def test_decodes_every_frame_with_units(hil, tmp_path, frames):
     lines = r.out.splitlines()
     assert len(lines) == len(frames)
     assert lines[0].split() == ["0.000000", "080", "DRIVER_Pedals(AccelPedalPos:", "0", "%,", "BrakePedalPos:",
-                                "20", "%,", "PedalValid:", "1)"]
+                                "20", "%,", "PedalValid:", "Valid)"]
     assert f"{len(frames)} frames; {len(frames)} decoded; 0 counter/CRC faults" in r.err
+
+
+def test_value_table_names_unless_raw(hil, tmp_path, frames):
+    path = write(tmp_path / "t.log", frames)
+    named = hil("decode", path, "--signals", "HvscState,GearActual", "--csv", tmp_path / "n.csv")
+    raw = hil("decode", path, "--signals", "HvscState,GearActual", "--raw")
+    assert named.code == raw.code == 0
+    assert "HvscState: Ready" in named.out and "GearActual: Gear1" in named.out
+    assert "HvscState: 1" in raw.out and "HvscState: Ready" not in raw.out
+    rows = list(csv.DictReader(open(tmp_path / "n.csv")))
+    assert {r["value"] for r in rows if r["signal"] == "HvscState"} == {"Ready"}
+
+
+def test_signals_matching_nothing_is_an_error(hil, tmp_path, frames):
+    r = hil("decode", write(tmp_path / "t.log", frames), "--signals", "NoSuchSig")
+    assert r.code == 2 and "--signals 'NoSuchSig': no signal of" in r.err and "Traceback" not in r.err
 
 
 def test_signals_filter_and_csv(hil, tmp_path, frames):
