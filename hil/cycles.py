@@ -13,6 +13,10 @@ from hil.errors import CycleError
 from hil.paths import CYCLES_DIR
 
 REQUIRED = ("time_s", "speed_mps")
+#: plausibility limits of a road vehicle's trace: faster (324 km/h) or harsher (about 1 g) is a
+#: unit mistake (km/h or mph in the speed_mps column) or a corrupt file
+MAX_SPEED_M_PER_S = 90.0
+MAX_ACCEL_M_PER_S2 = 10.0
 
 
 @dataclass(frozen=True)
@@ -76,7 +80,8 @@ def _parse_rows(path: Path) -> tuple[list[str], list[tuple[int, list[float]]]]:
 
 
 def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
-    """Load and check a cycle: at least two samples, time strictly increasing, speed >= 0."""
+    """Load and check a cycle: at least two samples, time strictly increasing, speed >= 0 and
+    plausible (``MAX_SPEED_M_PER_S``, ``MAX_ACCEL_M_PER_S2``)."""
     path = resolve_cycle(name_or_path, directory)
     header, rows = _parse_rows(path)
     if len(rows) < 2:
@@ -94,9 +99,23 @@ def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
     grade = data[:, col["grade"]] if "grade" in col else np.zeros(len(rows))
     if np.any(np.abs(grade) > 1):
         raise CycleError(f"{path}: grade is a fraction; |grade| > 1 found")
+    _check_plausible(path, data[:, col["time_s"]], data[:, col["speed_mps"]])
     name = path.stem if path.parent.resolve() == directory.resolve() else str(path)
     time_s = data[:, col["time_s"]]
     return Cycle(name, time_s - time_s[0], data[:, col["speed_mps"]], grade)
+
+
+def _check_plausible(path: Path, time_s: np.ndarray, speed_m_per_s: np.ndarray) -> None:
+    hint = "; is the speed_mps column in km/h or mph? (speed_mps is m/s: km/h ÷ 3.6, mph × 0.44704)"
+    top = float(speed_m_per_s.max())
+    if top > MAX_SPEED_M_PER_S:
+        raise CycleError(f"{path}: speed_mps reaches {top:g} m/s ({top * 3.6:.0f} km/h), above the "
+                         f"{MAX_SPEED_M_PER_S:g} m/s a road vehicle's cycle may ask{hint}")
+    accel = np.abs(np.diff(speed_m_per_s) / np.diff(time_s))
+    k = int(np.argmax(accel))
+    if accel[k] > MAX_ACCEL_M_PER_S2:
+        raise CycleError(f"{path}: {accel[k]:.3g} m/s² between t = {time_s[k]:g} and {time_s[k + 1]:g} s, "
+                         f"harsher than the {MAX_ACCEL_M_PER_S2:g} m/s² (about 1 g) a cycle may ask{hint}")
 
 
 def truncate(cycle: Cycle, duration_s: float) -> Cycle:

@@ -134,6 +134,14 @@ def parse_fault(text: str, network: Network) -> FaultSpec:
     return spec
 
 
+def check_fault_times(specs: Sequence[FaultSpec], duration_s: float) -> None:
+    """Every fault starts before the run ends (``duration_s``, s): one that cannot happen is an error."""
+    for spec in specs:
+        if spec.start_s >= duration_s:
+            raise FaultSpecError(f"fault {str(spec)!r}: starts at {spec.start_s:g} s, but the run ends at "
+                                 f"{duration_s:g} s")
+
+
 def check_fault(spec: FaultSpec, network: Network) -> None:
     """The spec's kind, target and options make sense on this network."""
     where = f"fault {str(spec)!r}"

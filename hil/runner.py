@@ -14,7 +14,7 @@ from hil.clock import WallClock
 from hil.cycles import Cycle, load_cycle
 from hil.ecu import Ecu
 from hil.fault_report import FaultObserver
-from hil.faults import FaultInjector, FaultSpec
+from hil.faults import FaultInjector, FaultSpec, check_fault_times
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -54,7 +54,7 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
         arrays = history.arrays()
         metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
         return RunResult(vehicle.name, cycle.name, "direct", metrics_, misses, direct.timing(), arrays)
-    injector, observer, ecus = _fault_session(network, faults, ecus)
+    injector, observer, ecus = _fault_session(network, faults, ecus, cycle.duration_s)
     with LockstepRun(network, ecus, bitrate_bps=bitrate_bps, faults=injector) as run, \
             _logs(logs, vehicle, cycle, network, "virtual") as listener:
         if listener is not None:
@@ -76,14 +76,17 @@ def _ecus(vehicle: Vehicle, cycle: Cycle, network: Network, substitute: Sequence
     return [by_node.pop(e.node, e) for e in ecus] + list(by_node.values())
 
 
-def _fault_session(network: Network, faults: Sequence[FaultSpec] | FaultInjector, ecus: list[Ecu]):
+def _fault_session(network: Network, faults: Sequence[FaultSpec] | FaultInjector, ecus: list[Ecu],
+                   duration_s: float):
     """``(injector, observer, ecus with the DUT observed)``, or ``(None, None, ecus)`` without faults.
-    ``faults`` may be a ready injector (one with test frames scheduled, say)."""
+    ``faults`` may be a ready injector (one with test frames scheduled, say); every fault must start
+    before the run's end (``duration_s``)."""
     if isinstance(faults, FaultInjector):
         injector = faults
     elif not faults:
         return None, None, ecus
     else:
+        check_fault_times(faults, duration_s)
         injector = FaultInjector(network, faults)
     observer = FaultObserver(network, injector)
     return injector, observer, observer.wrap(ecus)
@@ -129,7 +132,7 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     times and the frames the listeners get are stamped in run time (tick 0 = 0 s)."""
     ecus = _ecus(vehicle, cycle, network, substitute)
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
-    injector, observer, ecus = _fault_session(network, faults, ecus)
+    injector, observer, ecus = _fault_session(network, faults, ecus, duration)
     clock = WallClock()
     connect = python_can_connect(interface, channel)
     if injector is not None:

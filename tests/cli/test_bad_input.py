@@ -41,6 +41,26 @@ def test_malformed_cycle(hil, tmp_path, text, fragments):
     expect_error(hil("run", "glider", "--cycle", path), str(path), *fragments)
 
 
+def test_cycle_in_kmh_is_rejected(hil, tmp_path):
+    """The US06 with its speed column in km/h: a unit mistake, not a cycle."""
+    rows = [line.split(",") for line in (Path(__file__).parents[2] / "cycles" / "us06.csv").read_text().splitlines()]
+    kmh = [rows[0]] + [[t, f"{float(v) * 3.6:.4f}", *rest] for t, v, *rest in rows[1:]]
+    path = tmp_path / "us06_kmh.csv"
+    path.write_text("".join(",".join(r) + "\n" for r in kmh))
+    expect_error(hil("run", "glider", "--cycle", path), "speed_mps reaches 129", "km/h or mph")
+
+
+def test_implausible_acceleration_is_rejected(hil, tmp_path):
+    path = tmp_path / "jump.csv"
+    path.write_text("time_s,speed_mps\n0,0\n1,20\n2,20\n")
+    expect_error(hil("run", "glider", "--cycle", path), "20 m/s² between t = 0 and 1 s")
+
+
+def test_fault_after_the_cycle_ends(hil):
+    expect_error(hil("run", "glider", "--cycle", "udds", "--fault", "drop:ECM_Status@5000s"),
+                 "drop:ECM_Status@5000s", "starts at 5000 s, but the run ends at 1369 s")
+
+
 def test_missing_cycle_file(hil, tmp_path):
     expect_error(hil("run", "glider", "--cycle", tmp_path / "none.csv"), "cycle file not found")
 
