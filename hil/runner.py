@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -92,11 +93,26 @@ def _fault_session(network: Network, faults: Sequence[FaultSpec] | FaultInjector
     return injector, observer, observer.wrap(ecus)
 
 
+DID_NOT_MOVE = "the vehicle did not move: per-km results are null (run a longer segment)"
+
+
+def _nan_to_none(value):
+    if isinstance(value, dict):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
 def _metrics(vehicle: Vehicle, arrays, cycle: Cycle):
+    """``(metrics, trace misses)``; a car that did not move (NaN distance) gets null per-km figures
+    and a ``note``."""
     try:
-        return vehicle.metrics(arrays, cycle)
+        metrics, misses = vehicle.metrics(arrays, cycle)
     except ValueError as exc:  # the catalog's way to say "these results do not exist"
         raise HilError(f"{vehicle.name} on {cycle.name}: {exc}") from None
+    distance = metrics.get("distance_km")
+    if isinstance(distance, float) and math.isnan(distance):
+        metrics = {**_nan_to_none(metrics), "distance_km": 0.0, "note": DID_NOT_MOVE}
+    return metrics, misses
 
 
 #: interfaces whose acceptance filters run in the kernel or hardware. Elsewhere python-can filters in

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping
 from typing import TypeVar
 
@@ -50,10 +51,12 @@ def final(history: Mapping[str, np.ndarray], column: str) -> float:
 
 
 def wheel_metrics(history: Mapping[str, np.ndarray]) -> dict[str, float]:
-    """Distance and wheel energies of a forward run, from the VDS accumulators."""
+    """Distance and wheel energies of a forward run, from the VDS accumulators. A car that did not
+    move has NaN distance, so every per-km figure derived from it is NaN too (the bench reports
+    them as null)."""
     km = final(history, "VDS.distance_m") / 1000.0
     if km <= 0.0:
-        raise ValueError("the vehicle did not move: per-km results are undefined (run a longer segment)")
+        km = math.nan
     pos, neg = final(history, "VDS.wheel_pos_j"), final(history, "VDS.wheel_neg_j")
     return {"distance_km": km,
             "net_tractive_wh_per_km": (pos + neg) / J_PER_WH / km,
