@@ -17,8 +17,10 @@ driver:
   kp: 250.0
   ki: 10.0
   kd: 0.05
-  feedforward_pct_per_m_per_s2: 0.0
-  preview_s: 0.0
+  # The feed-forward every car's driver has (bev.yaml; allowed by MODELS.md §7): without it
+  # diesel-78kw misses the US06 trace (2.01 mph at 578 s) and conv-84kw 34 samples (2.23 mph).
+  feedforward_pct_per_m_per_s2: 25.0
+  preview_s: 1.0
 brakes:
   max_decel_g: 0.9
 accessory_w: 600.0           # mechanical load on the engine
