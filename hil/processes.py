@@ -27,12 +27,16 @@ from hil.schedule import to_ns
 START_TIMEOUT_S = 30.0
 
 
-def wait_for_start(bus: can.BusABC, network: Network, clock, timeout_s: float = START_TIMEOUT_S) -> int:
-    """Block until BENCH_Control says Run; returns the local clock time of the bench's tick 0 (ns)."""
+def wait_for_start(bus: can.BusABC, network: Network, clock, timeout_s: float = START_TIMEOUT_S,
+                   cancelled=lambda: False) -> int | None:
+    """Block until BENCH_Control says Run; returns the local clock time of the bench's tick 0 (ns),
+    or None once ``cancelled()`` (asked every 0.5 s at most)."""
     control = network.message("BENCH_Control")
     values: dict = {}
     deadline = clock.now_ns() + to_ns(timeout_s)
     while clock.now_ns() < deadline:
+        if cancelled():
+            return None
         msg = bus.recv(0.5)
         if msg is None or msg.arbitration_id != control.frame_id:
             continue

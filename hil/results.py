@@ -44,10 +44,18 @@ class RunResult:
     timing: dict[str, Any]
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     faults: list[dict[str, Any]] | None = None  # runs with injected faults: hil.fault_report
+    #: what the reader must know about figures that are null or nodes that sent nothing
+    notes: list[str] = field(default_factory=list)
+    #: expected nodes none of whose frames reached the bench (real time, several processes)
+    silent_nodes: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         out = {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,
                "metrics": self.metrics, "trace_misses": self.trace_misses, "timing": self.timing}
         if self.faults is not None:
             out["faults"] = self.faults
+        if self.silent_nodes:
+            out["silent_nodes"] = self.silent_nodes
+        if self.notes:
+            out["notes"] = self.notes
         return out

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -53,8 +54,8 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
         with DirectRun(network, ecus) as direct:
             history = direct.run(cycle.duration_s, progress)
         arrays = history.arrays()
-        metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
-        return RunResult(vehicle.name, cycle.name, "direct", metrics_, misses, direct.timing(), arrays)
+        metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
+        return RunResult(vehicle.name, cycle.name, "direct", metrics_, misses, direct.timing(), arrays, notes=notes)
     injector, observer, ecus = _fault_session(network, faults, ecus, cycle.duration_s)
     with LockstepRun(network, ecus, bitrate_bps=bitrate_bps, faults=injector) as run, \
             _logs(logs, vehicle, cycle, network, "virtual") as listener:
@@ -64,9 +65,9 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
             run.add_listener(extra)
         history = run.run(cycle.duration_s, progress)
     arrays = history.arrays()
-    metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
+    metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
     return RunResult(vehicle.name, cycle.name, "lockstep", metrics_, misses, run.timing(), arrays,
-                     faults=observer.report() if observer else None)
+                     faults=observer.report() if observer else None, notes=notes)
 
 
 def _ecus(vehicle: Vehicle, cycle: Cycle, network: Network, substitute: Sequence[Ecu] = ()) -> list[Ecu]:
@@ -102,17 +103,19 @@ def _nan_to_none(value):
     return None if isinstance(value, float) and math.isnan(value) else value
 
 
-def _metrics(vehicle: Vehicle, arrays, cycle: Cycle):
-    """``(metrics, trace misses)``; a car that did not move (NaN distance) gets null per-km figures
-    and a ``note``."""
+def _metrics(vehicle: Vehicle, arrays, cycle: Cycle) -> tuple[dict, int, list[str]]:
+    """``(metrics, trace misses, notes)``. A figure that cannot be had is null: every per-km figure
+    of a car that did not move (NaN distance, noted), every figure of a node that ran outside."""
     try:
         metrics, misses = vehicle.metrics(arrays, cycle)
     except ValueError as exc:  # the catalog's way to say "these results do not exist"
         raise HilError(f"{vehicle.name} on {cycle.name}: {exc}") from None
+    notes = []
     distance = metrics.get("distance_km")
     if isinstance(distance, float) and math.isnan(distance):
-        metrics = {**_nan_to_none(metrics), "distance_km": 0.0, "note": DID_NOT_MOVE}
-    return metrics, misses
+        metrics = {**metrics, "distance_km": 0.0}
+        notes.append(DID_NOT_MOVE)
+    return _nan_to_none(metrics), misses, notes
 
 
 #: interfaces whose acceptance filters run in the kernel or hardware. Elsewhere python-can filters in
@@ -165,11 +168,11 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
             injector.t0_ns = t0
         history = run.run(duration, progress, t0_ns=t0)
     arrays = history.arrays()
-    metrics_, misses = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0)
+    metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
     return RunResult(vehicle.name, cycle.name, "realtime", metrics_, misses, timing, arrays,
-                     faults=observer.report() if observer else None)
+                     faults=observer.report() if observer else None, notes=notes)
 
 
 #: real time: tick 0 this far after the hosts are up, so the faults and listeners share its origin
@@ -189,20 +192,25 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                   duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
                   logs: Sequence[str | Path] = ()) -> RunResult:
-    """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs)."""
+    """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs).
+
+    A node left ``without`` runs outside (its figures are null); a node none of whose frames reached
+    the bench is named in ``silent_nodes``."""
     if interface == "virtual":
         raise HilError("--processes needs a bus that crosses processes (udp_multicast, socketcan, hardware)")
-    nodes = [e.node for e in vehicle.build_ecus(cycle)]
-    unknown = [n for n in without if n not in nodes]
+    ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
+    unknown = [n for n in without if n not in ecus]
     if unknown:
-        raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(nodes)})")
+        raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(ecus)})")
     common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s)]
     connect = python_can_connect(interface, channel)
+    heard: Counter = Counter()
     with processes.workdir() as tmp:
-        children = processes.spawn([n for n in nodes if n not in without], common, Path(tmp))
+        children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp))
         try:
             with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
+                run.listeners.append(lambda msg: heard.update((msg.arbitration_id,)))
                 if listener is not None:
                     run.listeners.append(listener)
                 run.run(duration_s)
@@ -211,9 +219,28 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
         finally:
             processes.stop(children)
     arrays, timing = processes.merge(parent, reports)
-    metrics, misses = _metrics(vehicle, arrays, cycle)
+    arrays = _WithOutside(arrays, without)
+    metrics, misses, notes = _metrics(vehicle, arrays, cycle)
+    notes += [f"{node} ran outside the bench: the figures from its own accumulators are null" for node in without]
+    silent = [node for node, ecu in ecus.items()
+              if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
-    return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays)
+    return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,
+                     silent_nodes=silent)
+
+
+class _WithOutside(dict):
+    """History columns where every column of a node that ran outside reads as NaN: what an outside
+    ECU keeps to itself (its accumulators) is unknown to the bench."""
+
+    def __init__(self, columns: dict[str, np.ndarray], outside: Sequence[str]) -> None:
+        super().__init__(columns)
+        self.outside, self.n = set(outside), len(columns["t_s"])
+
+    def __missing__(self, key: str) -> np.ndarray:
+        if key.partition(".")[0] in self.outside:
+            return np.full(self.n, np.nan)
+        raise KeyError(key)
 
 
 class Bench:

@@ -52,6 +52,7 @@ class ConventionalVehicle:
         fuel_j, shaft_j = final(history, "ECM.fuel_j"), final(history, "ECM.shaft_j")
         accessory_j = final(history, "ECM.accessory_j")
         fuel_wh_per_km = fuel_j / J_PER_WH / km
+        burnt = fuel_j > 0.0  # no fuel: an engine never started (no HVSC on the bus), or an outside ECM
         idle_s, decel_s = final(history, "ECM.idle_s"), final(history, "ECM.decel_s")
         idle_w = eng.idle_fuel_w(self.params.engine)
         losses_kj = {"engine": (fuel_j - shaft_j - accessory_j) / 1000.0,
@@ -66,13 +67,14 @@ class ConventionalVehicle:
             "range_km": tank_range_km(fuel_wh_per_km, self.fuel),
             "propel_powertrain_eff_pct": 100.0 * m["positive_wh_per_km"] / fuel_wh_per_km,
             "road_load_powertrain_eff_pct": 100.0 * m["net_tractive_wh_per_km"] / fuel_wh_per_km,
-            "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j,
+            "avg_engine_eff_pct": 100.0 * shaft_j / fuel_j if burnt else None,
             "idle_s": idle_s, "decel_s": decel_s,
             "idle_fuel_g_per_s": eng.fuel_rate_g_per_s(self.params.engine, idle_w),
             "idle_decel_fuel_wh_per_km": (idle_s + decel_s) * idle_w / J_PER_WH / km,
             "max_speed_error_mph": max_error,
             "losses_kj": losses_kj,
-            "energy_balance_error_pct": 100.0 * (fuel_j - 1000.0 * sum(losses_kj.values()) - net_j) / fuel_j,
+            "energy_balance_error_pct": (100.0 * (fuel_j - 1000.0 * sum(losses_kj.values()) - net_j) / fuel_j
+                                         if burnt else None),
         })
         return m, misses
 

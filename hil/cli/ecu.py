@@ -1,14 +1,18 @@
 """``hil ecu NODE``: one ECU of a vehicle alone in this process, in real time, on any python-can bus.
 
 It opens its bus, prints ``READY``, waits for the BENCH node's start frame
-(BENCH_Control, RunState = Run) and then runs for ``--duration`` seconds;
-``--report FILE`` writes its history, receive statistics and timing as JSON.
+(BENCH_Control, RunState = Run) and then runs for ``--duration`` seconds, or
+until the bench stops (RunState other than Run) or goes silent (no
+BENCH_Control for ``BENCH_SILENT_S``), or SIGTERM/SIGINT. ``--report FILE``
+then writes its history, receive statistics and timing as JSON.
 """
 
 from __future__ import annotations
 
 import json
+import signal
 import sys
+from contextlib import contextmanager
 
 from hil.cli.common import print_json
 from hil.cycles import load_cycle
@@ -16,12 +20,15 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
+from hil.bench_node import RUN
 from hil.processes import child_report, wait_for_start
 from hil.runner import python_can_connect
 from hil.runtime.realtime import RealtimeRun
 from hil.vehicles import load_vehicle
 
 DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
+#: the bench sends BENCH_Control every 100 ms; this long without one, it has stopped
+BENCH_SILENT_S = 1.0
 
 
 def add_subparser(sub) -> None:
@@ -50,11 +57,15 @@ def _do_ecu(args) -> int:
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
     with RealtimeRun(network, [ecus[args.node]], connect) as run:
         print("READY", flush=True)
+        watch = BenchWatch(start_bus, network, run.clock)
         try:
-            t0 = wait_for_start(start_bus, network, run.clock)
+            with _stop_on_signals(watch):
+                t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
+                if t0 is not None:
+                    watch.last_heard_ns = run.clock.now_ns()
+                    run.run(duration, t0_ns=t0, until=watch.stopped)
         finally:
             start_bus.shutdown()
-        run.run(duration, t0_ns=t0)
         report = child_report(run)
     if args.report:
         with open(args.report, "w") as f:
@@ -63,3 +74,41 @@ def _do_ecu(args) -> int:
         print_json(report["timing"])
     sys.stdout.flush()
     return 0
+
+
+class BenchWatch:
+    """``stopped()``: the bench said stop, went silent for ``BENCH_SILENT_S``, or a signal came."""
+
+    def __init__(self, bus, network: Network, clock) -> None:
+        self.bus, self.clock = bus, clock
+        self.control = network.message("BENCH_Control")
+        self.last_heard_ns = clock.now_ns()
+        self.signal: int | None = None
+        self.reason: str | None = None
+
+    def stopped(self) -> bool:
+        values: dict = {}
+        while (msg := self.bus.recv(0.0)) is not None:
+            if msg.arbitration_id != self.control.frame_id or self.control.codec.decode(msg.data, values) < 0:
+                continue
+            self.last_heard_ns = self.clock.now_ns()
+            if values.get("RunState") != RUN:
+                self.reason = "the bench stopped the run"
+        if self.signal is not None:
+            self.reason = signal.Signals(self.signal).name
+        elif self.clock.now_ns() - self.last_heard_ns > BENCH_SILENT_S * 1e9:
+            self.reason = f"no BENCH_Control for {BENCH_SILENT_S:g} s"
+        return self.reason is not None
+
+
+@contextmanager
+def _stop_on_signals(watch: BenchWatch):
+    """SIGTERM and SIGINT end the run at the next check, so the report is still written."""
+    def note(signum, frame):
+        watch.signal = signum
+    previous = {s: signal.signal(s, note) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)

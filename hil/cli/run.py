@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
@@ -9,7 +11,6 @@ from hil.faults import fault_specs
 from hil.cli.ecu import DEFAULT_CHANNELS
 from hil.runner import run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
-
 
 
 def add_subparser(sub) -> None:
@@ -84,4 +85,10 @@ def _do_run(args) -> int:
         print_mapping("timing", result.timing)
         for entry in result.faults or []:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
+        for note in result.notes:
+            print(f"note: {note}")
+    if result.silent_nodes:
+        print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "
+              "(not started, or on another bus or channel); the results above lack them", file=sys.stderr)
+        return 1
     return 0

@@ -28,6 +28,8 @@ from hil.timing import TimingRecorder
 
 
 RECORD_PERIOD_NS = 1_000_000
+#: how often a run's ``until()`` is asked (s)
+UNTIL_EVERY_S = 0.05
 
 
 RT_PRIORITY = 10
@@ -90,25 +92,27 @@ class RealtimeRun:
         self.duration_s = 0.0
 
     def run(self, duration_s: float, progress: Callable[[float], None] | None = None,
-            t0_ns: int | None = None) -> History:
-        """Run ticks 0..N of ``[0, duration_s]``; tick 0 is at ``t0_ns`` on the clock (default: now)."""
+            t0_ns: int | None = None, until: Callable[[], bool] | None = None) -> History:
+        """Run ticks 0..N of ``[0, duration_s]``; tick 0 is at ``t0_ns`` on the clock (default: now).
+        ``until()``, asked every ``UNTIL_EVERY_S``, ends the run early when it returns True."""
         self.scheduler = realtime_priority()
         gc_was_enabled = gc.isenabled()
         gc.disable()  # a collection in the loop is a deadline miss; collect between runs instead
+        self.duration_s = duration_s
         try:
-            return self._loop(to_ns(duration_s) // self.tick_ns + 1, t0_ns, progress)
+            return self._loop(to_ns(duration_s) // self.tick_ns + 1, t0_ns, progress, until)
         finally:
-            self.duration_s = duration_s
             normal_priority()
             if gc_was_enabled:
                 gc.enable()
 
-    def _loop(self, n_ticks: int, t0_ns: int | None, progress) -> History:
+    def _loop(self, n_ticks: int, t0_ns: int | None, progress, until=None) -> History:
         clock, tick, recorder = self.clock, self.tick_ns, self.timing_recorder
         snapshotters = [(h.node, h.ecu.snapshot) for h in self.hosts if hasattr(h.ecu, "snapshot")]
         due = [(h, [(name, every, every * tick) for name, every in h.tx_schedule]) for h in self.hosts]
         t0 = clock.now_ns() if t0_ns is None else t0_ns
         report_every = max(1, n_ticks // 200)
+        until_every = max(1, to_ns(UNTIL_EVERY_S) // tick)
         for k in range(n_ticks):
             late = clock.sleep_until(deadline_ns(t0, k, tick))
             if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
@@ -134,6 +138,9 @@ class RealtimeRun:
             self.history.record(t_s, {node: snap() for node, snap in snapshotters})
             if progress is not None and k % report_every == 0:
                 progress(t_s)
+            if until is not None and k % until_every == 0 and until():
+                self.duration_s = t_s
+                break
         self.wall_s = (clock.now_ns() - t0) / 1e9
         if self.recorder_bus is not None:
             self._record()
