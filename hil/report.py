@@ -40,6 +40,14 @@ def load_sweep(directory: str | Path) -> list[dict[str, Any]]:
         raise HilError(f"--sweep {directory}: no readable sweep results ({path}: {exc})") from None
 
 
+def sweep_vehicle(directory: str | Path) -> str | None:
+    """The vehicle a ``hil sweep --out`` directory varied (its ``sweep.json``), if it says."""
+    try:
+        return json.loads((Path(directory) / "sweep.json").read_text()).get("vehicle")
+    except (OSError, json.JSONDecodeError, AttributeError):
+        return None
+
+
 def _energy_key(row: Mapping[str, Any]) -> str | None:
     return next((k for k in ENERGY_KEYS if isinstance(row.get(k), (int, float))), None)
 

@@ -6,13 +6,13 @@ Sections: validation against the study, the design-targets verdict (as `hil targ
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
 from datetime import date
 from pathlib import Path
 
 from hil import __version__, design_targets, report
 from hil.cli.validate import evaluate
 from hil.errors import HilError
+from hil.pool import worker_pool
 from hil.validation import load_targets
 from hil.vehicles import load_vehicle, vehicle_names
 
@@ -20,7 +20,10 @@ from hil.vehicles import load_vehicle, vehicle_names
 def add_subparser(sub) -> None:
     p = sub.add_parser("report", help="the study report: validation, sweep Pareto fronts, trends (Markdown + PNG)")
     p.add_argument("vehicles", nargs="*", metavar="NAME",
-                   help="vehicles to evaluate (default: every shipped vehicle the study has results for)")
+                   help="vehicles to evaluate (default: the swept vehicles with --sweep, else every shipped "
+                        "vehicle the study has results for)")
+    p.add_argument("--all", action="store_true",
+                   help="with --sweep: also evaluate every shipped vehicle the study has results for (slow)")
     p.add_argument("--sweep", action="append", default=[], metavar="DIR", help="a `hil sweep --out` directory")
     p.add_argument("--out", default="report", metavar="DIR", help="output directory (default: report/)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")
@@ -29,13 +32,13 @@ def add_subparser(sub) -> None:
 
 def _do_report(args) -> int:
     targets = load_targets()
-    names = args.vehicles or [n for n in vehicle_names() if n in targets]
+    names = args.vehicles or _default_vehicles(args, targets)
     for name in names:
         load_vehicle(name)  # a bad name fails before any work
     sweeps = {Path(d).name: report.sweep_rows(report.load_sweep(d)) for d in args.sweep}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+    with worker_pool(args.jobs) as pool:
         tables = {n: r["table"] for n, r in zip(names, pool.map(evaluate, names))}
     lines = [f"# powertrain-hil study report", "",
              f"powertrain-hil {__version__}, {date.today().isoformat()}: every figure is a lockstep run over CAN.", ""]
@@ -51,6 +54,15 @@ def _do_report(args) -> int:
     (out / "report.md").write_text("\n".join(lines))
     print(f"wrote {out / 'report.md'}: {len(tables)} vehicle(s), {len(sweeps)} sweep(s)")
     return 0
+
+
+def _default_vehicles(args, targets) -> list[str]:
+    """With ``--sweep`` (and no ``--all``): the swept vehicles the study has results for."""
+    every = [n for n in vehicle_names() if n in targets]
+    if not args.sweep or args.all:
+        return every
+    swept = {report.sweep_vehicle(d) for d in args.sweep}
+    return [n for n in every if n in swept]
 
 
 def _validation_section(targets, tables, out: Path) -> list[str]:

@@ -11,13 +11,13 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from hil import design_targets
 from hil.cli.common import print_json, progress_factory
 from hil.errors import HilError
+from hil.pool import worker_pool
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
@@ -95,7 +95,7 @@ def _tables(args, names: list[str]) -> dict[str, dict[str, Any]]:
     Network.from_file(dbc)  # a bad DBC fails once, here
     if len(names) == 1 or args.jobs <= 1:
         return {n: compute_table(n, overrides, not args.no_bus, dbc, progress_factory()) for n in names}
-    with ProcessPoolExecutor(max_workers=min(args.jobs, len(names))) as pool:
+    with worker_pool(min(args.jobs, len(names))) as pool:
         jobs = [pool.submit(compute_table, n, overrides, not args.no_bus, dbc) for n in names]
         try:
             return {n: job.result() for n, job in zip(names, jobs)}

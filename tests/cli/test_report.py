@@ -30,3 +30,16 @@ def test_report_renders_validation_pareto_and_trend(hil, tmp_path, engine_sweep)
 def test_report_of_a_directory_that_is_no_sweep(hil, tmp_path):
     done = hil("report", "glider", "--sweep", tmp_path, "--out", tmp_path / "r")
     assert done.code == 2 and "no readable sweep results" in done.err
+
+
+def test_with_a_sweep_only_the_swept_vehicle_is_evaluated(engine_sweep):
+    import argparse
+
+    from hil.cli.report import _default_vehicles
+    from hil.validation import load_targets
+    targets = load_targets()
+    args = argparse.Namespace(sweep=[str(engine_sweep)], all=False)
+    assert _default_vehicles(args, targets) == ["conv-100kw"]
+    every = _default_vehicles(argparse.Namespace(sweep=[str(engine_sweep)], all=True), targets)
+    assert "conv-100kw" in every and "bev" in every and len(every) > 5
+    assert _default_vehicles(argparse.Namespace(sweep=[], all=False), targets) == every

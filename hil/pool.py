@@ -1,0 +1,32 @@
+"""Worker pools that never outlive the process that started them.
+
+Each worker asks the kernel (Linux ``prctl(PR_SET_PDEATHSIG)``) for SIGTERM when
+its parent dies, however it dies (SIGTERM, SIGKILL, a crash), and exits at once
+if the parent is already gone. Elsewhere the workers only have Python's own
+clean-up.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+from concurrent.futures import ProcessPoolExecutor
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):  # not Linux: no such call
+        return
+    if os.getppid() != parent_pid:  # the parent died before the call above
+        os._exit(1)
+
+
+def worker_pool(workers: int) -> ProcessPoolExecutor:
+    """A process pool of ``workers`` (at least 1) that dies with this process."""
+    return ProcessPoolExecutor(max_workers=max(1, workers), initializer=_die_with_parent,
+                               initargs=(os.getpid(),))
