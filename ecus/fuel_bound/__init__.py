@@ -13,9 +13,16 @@ from ecus.plant import battery as bat
 from ecus.plant.glider import interval_power
 from ecus.units import J_PER_WH
 
-#: the SOC grid's step (fraction): 0.0005 of a 2.8 kWh pack is 1.4 Wh; the bound moves by < 0.3 %
-#: between this step and a step twice as coarse (tests/ecus/fuel_bound)
-SOC_STEP = 0.0005
+#: the SOC grid's step as battery energy (Wh): 0.0005 of pttr-hev's 2.8 kWh pack; the bound moves by
+#: < 0.3 % between this step and a step twice as coarse (tests/ecus/fuel_bound). A step fixed as a
+#: fraction of SOC (0.0005, before) is 3.6 Wh on a 7.1 kWh pack: the policy's replay then ends up to
+#: 0.0015 of SOC (11 Wh) above its target and pttr-phev's UDDS bound came out 0.5 % high
+SOC_STEP_WH = 1.4
+
+
+def soc_step_for(params) -> float:
+    """The SOC grid's step (fraction) of a car's pack: ``SOC_STEP_WH`` of its energy."""
+    return SOC_STEP_WH / bat.energy_wh(params.battery)
 
 
 def has_bound(params) -> bool:
@@ -31,29 +38,40 @@ def _require_bound(params) -> None:
                          "(parallel.coupling: rear_axle)")
 
 
-def _cycle_options(params, cycle_name: str, dt, v, force, n_torques: int):
+def _cycle_options(params, cycle_name: str, dt, v, force, n_torques: int, **narrower):
     if params.architecture == "series":
+        if narrower:
+            raise ValueError(f"{params.name}: {', '.join(narrower)} are through-the-road options")
         return series.cycle_options(params, cycle_name, dt, v, force)
-    return parallel.cycle_options(params, cycle_name, dt, v, force, n_torques)
+    return parallel.cycle_options(params, cycle_name, dt, v, force, n_torques, **narrower)
 
 
-def cs_fuel_bound(params, cycle, soc_step: float = SOC_STEP, n_torques: int = 30) -> dict:
-    """Least fuel (Wh/km) over ``cycle`` (``time_s``, ``speed_m_per_s``, ``grade``, ``name``) ending at
-    or above the starting SOC, the middle of the battery's window (``fuel_bound``)."""
+def cs_fuel_bound(params, cycle, soc_step: float | None = None, n_torques: int = 30,
+                  soc_change: float = 0.0, **narrower) -> dict:
+    """Least fuel (Wh/km) over ``cycle`` (``time_s``, ``speed_m_per_s``, ``grade``, ``name``) from the
+    middle of the battery's window ending at or above it plus ``soc_change`` (``fuel_bound``).
+
+    ``soc_change`` < 0 is the bound of a run that ends that much lower: a forward CS run is charge
+    balanced only within 1 % of its fuel energy, and that battery energy is worth about 3 % of fuel
+    at the bound's costate, so a forward run is compared with the bound at its own SOC change
+    (``BatteryHybrid.table``), not at zero. ``narrower``: ``line_only``, ``any_gear`` of a
+    through-the-road car (``parallel.cycle_options``)."""
     _require_bound(params)
     b = params.battery
-    return fuel_bound(params, cycle, 0.5 * (b.soc_min + b.soc_max), None, soc_step, n_torques)
+    mid = 0.5 * (b.soc_min + b.soc_max)
+    return fuel_bound(params, cycle, mid, mid + soc_change, soc_step, n_torques, **narrower)
 
 
-def fuel_bound(params, cycle, soc_start: float, soc_end: float | None = None, soc_step: float = SOC_STEP,
-               n_torques: int = 30) -> dict:
+def fuel_bound(params, cycle, soc_start: float, soc_end: float | None = None, soc_step: float | None = None,
+               n_torques: int = 30, **narrower) -> dict:
     """Least fuel (Wh/km) over ``cycle`` from ``soc_start`` ending at or above ``soc_end`` (default: the
     start), inside the battery's window; with the engine's shaft energy, its average efficiency, its
     time on, and the intervals the powertrain could not meet."""
     _require_bound(params)
     b = params.battery
+    soc_step = soc_step_for(params) if soc_step is None else soc_step
     dt, v, force, _ = interval_power(params.glider, cycle.time_s, cycle.speed_m_per_s, cycle.grade)
-    steps, short = _cycle_options(params, cycle.name, dt, v, force, n_torques)
+    steps, short = _cycle_options(params, cycle.name, dt, v, force, n_torques, **narrower)
     grid = dp.SocGrid(b.soc_min, b.soc_max, 1 + round((b.soc_max - b.soc_min) / soc_step))
     sol = dp.solve(steps, soc_start, grid, soc_end)
     km = float((v * dt).sum()) / 1000.0

@@ -97,15 +97,21 @@ class BatteryHybrid:
         return cycle_table(rows, combine(rows, CD_KEYS))
 
     def fuel_bound(self, bench) -> dict:
-        """The least CS fuel of the car's components on each cycle (``ecus.fuel_bound``), and combined."""
-        rows = cycle_rows(lambda name: cs_fuel_bound(self.params, bench.cycle(name)))
+        """The least CS fuel of the car's components on each cycle (``ecus.fuel_bound``), and combined;
+        on a cycle with a charge-balanced run (``cs_runs``) at that run's SOC change, so that the bound
+        and the run carry the same net battery energy (up to 1 % of the fuel energy, about 3 % of fuel)."""
+        def bound(name: str) -> dict:
+            run = self.cs_runs.get(name)
+            change = run.metrics["soc_end"] - run.metrics["soc_start"] if run is not None else 0.0
+            return cs_fuel_bound(self.params, bench.cycle(name), soc_change=change)
+        rows = cycle_rows(bound)
         return cycle_table(rows, combine(rows, ("fuel_wh_per_km", "engine_shaft_wh_per_km")))
 
     def table(self, bench) -> dict:
         """CS (and for a plug-in CD and UF-weighted) results, performance, and where it covers the car
-        the least CS fuel of its components (``fuel_bound``)."""
-        bound = {"fuel_bound": self.fuel_bound(bench)} if has_bound(self.params) else {}
+        the least CS fuel of its components (``fuel_bound``, after the CS runs: at their SOC change)."""
         cs = self._cs_table(bench)
+        bound = {"fuel_bound": self.fuel_bound(bench)} if has_bound(self.params) else {}
         if not self.params.plug_in:
             return {**cs, "performance": self.performance(bench), **bound}
         cd = self._cd_table(bench)

@@ -107,7 +107,8 @@ def _balance_lines(table: dict) -> list[str]:
 
 
 #: how closely the backward least-fuel model and the forward runs agree: the bound follows the cycle
-#: exactly, the bench's driver smooths it (pttr-phev's ECMS run, UDDS, comes 2.4 % below it)
+#: exactly, the bench's driver smooths it (pttr-phev's ECMS run, UDDS, 404.6 Wh/km, comes 2.0 % below
+#: the bound to its own end SOC, 412.9; docs/validation_notes.md)
 BOUND_AGREEMENT = 0.03
 
 
@@ -127,11 +128,11 @@ def _bound_lines(table: dict, target: dict, variants: dict[str, dict] | None = N
     head = "| cycle | least fuel (Wh/km) | its engine shaft energy (Wh/km) | "
     head += "".join(f"{label} | over least | " for label, _ in columns) + "study | over least | |"
     lines = ["Least charge-sustaining fuel any strategy could reach with these components (`ecus/fuel_bound`: "
-             "dynamic programming over the SOC on the exact cycle in 1 s intervals, the 10 kW floor kept). A "
-             f"forward run may come up to about {100 * BOUND_AGREEMENT:g} % below it (its driver smooths the "
-             "trace within the 2 mph), and a charge-balanced figure carries up to 1 % of its fuel energy in net "
-             "battery energy, about 3 % of fuel at the bound's costate; a study figure more than "
-             f"{100 * BOUND_AGREEMENT:g} % below is flagged:", "",
+             "dynamic programming over the SOC on the exact cycle in 1 s intervals, the 10 kW floor kept), to "
+             "the SOC change of the column's charge-balanced run (up to 1 % of its fuel energy in battery "
+             "energy, about 3 % of fuel at the bound's costate, so the two carry the same). A forward run may "
+             f"come up to about {100 * BOUND_AGREEMENT:g} % below it (its driver smooths the trace within the "
+             f"2 mph); a study figure more than {100 * BOUND_AGREEMENT:g} % below is flagged:", "",
              head, "|---" * (6 + 2 * len(columns)) + "|"]
     for cycle, b in bound.items():
         least = b["fuel_wh_per_km"]
