@@ -16,7 +16,7 @@ from ecus.units import J_PER_WH
 #: the SOC grid's step as battery energy (Wh): 0.0005 of pttr-hev's 2.8 kWh pack; the bound moves by
 #: < 0.3 % between this step and a step twice as coarse (tests/ecus/fuel_bound). A step fixed as a
 #: fraction of SOC (0.0005, before) is 3.6 Wh on a 7.1 kWh pack: the policy's replay then ends up to
-#: 0.0015 of SOC (11 Wh) above its target and pttr-phev's UDDS bound came out 0.5 % high
+#: 0.0015 of SOC (11 Wh) above its target and pttr-phev's UDDS bound came out 0.4 % high
 SOC_STEP_WH = 1.4
 
 

@@ -9,7 +9,8 @@ bench (MODELS.md §3-§6) price each way of meeting it:
 - engine on at one of ``n_torques`` torques from its floor (``parallel.engine_min_power_kw``,
   10 kW) to WOT, in the cycle schedule's gear or the kick-down gear, the launch device slipping
   below its lock-up speed as on the bench; the machine makes up the rest either way (assist or
-  charge), within its limits. An engine surplus the machine cannot absorb is not a choice (the
+  charge), within its limits; or at the torque at which the engine alone meets the demand, the
+  machine disabled (no standby loss, no reducer drag). An engine surplus the machine cannot absorb is not a choice (the
   bench never brakes the engine away);
 - braking: the machine regenerates the vehicle's regen share of the brake demand (85 %, fading
   below ``regen_full_kph``) plus whatever a running engine pushes, within its limits; the friction
@@ -54,7 +55,9 @@ def _gears(p: VehicleParams, schedule: str, speed_m_per_s: float, any_gear: bool
 def _engine_alone_nm(g, gear: int, need_nm: float, lo: float, hi: float, w_e: float, w_in: float) -> float | None:
     """The engine torque in ``[lo, hi]`` whose wheel torque is ``need_nm`` (the machine idle, disabled:
     no standby loss, no reducer drag), by bisection; None if the demand is outside that range."""
-    at = lambda t: wheel_torque_nm(g, gear, t, w_e, w_in)  # noqa: E731 (rises with the torque)
+    def at(torque_nm: float) -> float:  # rises with the torque
+        return wheel_torque_nm(g, gear, torque_nm, w_e, w_in)
+
     if not at(lo) <= need_nm <= at(hi):
         return None
     for _ in range(40):

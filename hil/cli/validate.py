@@ -107,8 +107,8 @@ def _balance_lines(table: dict) -> list[str]:
 
 
 #: how closely the backward least-fuel model and the forward runs agree: the bound follows the cycle
-#: exactly, the bench's driver smooths it (pttr-phev's ECMS run, UDDS, 404.6 Wh/km, comes 2.0 % below
-#: the bound to its own end SOC, 412.9; docs/validation_notes.md)
+#: exactly, the bench's driver smooths it (pttr-phev's ECMS run, UDDS, 404.6 Wh/km, comes 1.5 % below
+#: the bound to its own end SOC, 410.8; docs/validation_notes.md)
 BOUND_AGREEMENT = 0.03
 
 

@@ -90,7 +90,7 @@ def phev():
 def test_the_soc_grid_step_is_energy_so_a_large_pack_ends_where_asked(phev):
     """The grid's step is ``SOC_STEP_WH`` of the pack, not a fixed fraction of SOC: with 0.0005 of the
     7.1 kWh pack (3.6 Wh) the policy's replay ended 0.0015 of SOC (11 Wh) above its start on the UDDS
-    and the bound came out 0.5 % high. Here it ends within 1 Wh per km of its target."""
+    and the bound came out 0.4 % high. Here it ends within 1 Wh per km of its target."""
     b = cs_fuel_bound(phev, load_cycle("udds"))
     assert soc_step_for(phev) * bat.energy_wh(phev.battery) == pytest.approx(SOC_STEP_WH)
     assert b["soc_end"] >= b["soc_start"]

@@ -9,7 +9,7 @@ from hil.vehicles import load_vehicle
 def test_the_bound_carries_each_runs_soc_change(monkeypatch):
     """A CS run balanced within 1 % of its fuel energy may draw battery energy worth about 3 % of fuel:
     its bound is the least fuel to the same end SOC (pttr-phev's ECMS, UDDS: 404.6 Wh/km drawing
-    0.0048 of SOC, against 412.9 to that SOC and 420.6 to the start), not to the start."""
+    0.0048 of SOC, against 410.8 to that SOC and 418.8 to the start), not to the start."""
     asked = {}
 
     def bound(params, cycle, soc_change=0.0, **_):
