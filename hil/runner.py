@@ -191,7 +191,7 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                   duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
-                  logs: Sequence[str | Path] = ()) -> RunResult:
+                  logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None) -> RunResult:
     """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs).
 
     A node left ``without`` runs outside (its figures are null); a node none of whose frames reached
@@ -213,7 +213,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                 run.listeners.append(lambda msg: heard.update((msg.arbitration_id,)))
                 if listener is not None:
                     run.listeners.append(listener)
-                run.run(duration_s)
+                run.run(duration_s, progress)
                 parent = processes.child_report(run)
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
         finally:

@@ -32,16 +32,26 @@ BENCH_SILENT_S = 1.0
 
 
 def add_subparser(sub) -> None:
-    p = sub.add_parser("ecu", help="run one ECU of a vehicle as its own real-time process")
+    p = sub.add_parser("ecu", help="run one ECU of a vehicle as its own real-time process",
+                       description="One ECU of a vehicle alone in this process, in real time: it prints READY, "
+                                   "waits for the bench's BENCH_Control start frame, runs, and stops with the "
+                                   "bench (or when the bench goes silent for 1 s, or on SIGTERM).")
     p.add_argument("node", metavar="NODE", help="DBC node: DRIVER, HVSC, ECM, MCU, GCU, BMS, TCM, VDS")
-    p.add_argument("--vehicle", required=True, metavar="NAME")
-    p.add_argument("--cycle", default="udds", metavar="C")
-    p.add_argument("--bus", default="udp_multicast", metavar="INTERFACE")
-    p.add_argument("--channel", default=None, metavar="CH")
-    p.add_argument("--duration", type=float, default=None, metavar="S")
-    p.add_argument("--set", dest="overrides", action="append", metavar="KEY.PATH=VALUE")
-    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE")
-    p.add_argument("--report", default=None, metavar="FILE.json", help="write history, statistics and timing")
+    p.add_argument("--vehicle", required=True, metavar="NAME", help="the vehicle whose ECU this is (see `hil list`)")
+    p.add_argument("--cycle", default="udds", metavar="C",
+                   help="the cycle the bench runs: udds, hwfet, us06 or a CSV path (default udds); the driver "
+                        "follows it, the gearbox takes its shift schedule")
+    p.add_argument("--bus", default="udp_multicast", metavar="INTERFACE",
+                   help="python-can interface: udp_multicast (default), socketcan, or hardware")
+    p.add_argument("--channel", default=None, metavar="CH",
+                   help="bus channel (default: vcan0 for socketcan, 239.74.163.2 for udp_multicast)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="run at most S seconds (default: the cycle's length)")
+    p.add_argument("--set", dest="overrides", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a vehicle-file value, as for the bench (repeatable)")
+    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
+    p.add_argument("--report", default=None, metavar="FILE.json",
+                   help="write history, receive statistics and timing as JSON (default: the timing on stdout)")
     p.set_defaults(func=_do_ecu)
 
 

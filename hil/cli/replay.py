@@ -35,8 +35,8 @@ def add_subparser(sub) -> None:
     p.add_argument("--speed", default="max", metavar="1.0|max", help="real-time factor, or max (no pacing)")
     p.add_argument("--tolerance", type=float, default=0.0, metavar="ABS",
                    help="largest absolute difference per signal that still counts as equal")
-    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
     p.set_defaults(func=_do_replay)
 
 

@@ -67,7 +67,7 @@ def _do_run(args) -> int:
             child_args = ["--vehicle", args.name, "--cycle", args.cycle, "--dbc", args.dbc,
                           *(f"--set={s}" for s in args.overrides or [])]
             result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
-                                   args.without, args.log)
+                                   args.without, args.log, progress)
         else:
             result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress,
                                   faults=faults)

@@ -34,7 +34,8 @@ SUMMARY = (("udds", "fuel_wh_per_km"), ("hwfet", "fuel_wh_per_km"), ("us06", "fu
 def add_subparser(sub) -> None:
     p = sub.add_parser("validate", help="compare every vehicle with the study; write docs/validation.md")
     p.add_argument("vehicles", nargs="*", metavar="NAME", help="only these vehicles (default: all shipped)")
-    p.add_argument("--out", default=str(ROOT / "docs" / "validation.md"), metavar="FILE")
+    p.add_argument("--out", default=str(ROOT / "docs" / "validation.md"), metavar="FILE",
+                   help="the validation document to write (default docs/validation.md)")
     p.add_argument("--results", metavar="DIR",
                    help="where each vehicle's table goes as NAME.json (default: results/ beside --out)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")

@@ -65,3 +65,21 @@ def test_sigterm_writes_the_report(tmp_path, launch_cycle):
     proc = _in_netns(script)
     assert proc.returncode == 0, proc.stderr  # not 143: the signal ended the run, not the process
     assert "history" in json.loads(report.read_text())
+
+
+def test_the_progress_of_a_run_in_processes_advances(launch_cycle):
+    script = f"""{PY} -c '
+from hil.cycles import load_cycle
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from hil.runner import run_processes
+from hil.vehicles import load_vehicle
+seen = []
+cycle = "{launch_cycle}"
+run_processes(load_vehicle("glider"), load_cycle(cycle), Network.from_file(DBC_DEFAULT), "udp_multicast",
+              "239.74.163.2", 3.0, ["--vehicle", "glider", "--cycle", cycle], progress=seen.append)
+print(max(seen))
+'"""
+    proc = _in_netns(script)
+    assert proc.returncode == 0, proc.stderr
+    assert float(proc.stdout.split()[-1]) > 2.5  # seconds of the run reached, not stuck at 0
