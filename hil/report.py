@@ -8,6 +8,7 @@ figures beside it. Figures need matplotlib.
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,32 @@ from hil.validation import Comparison, compare
 #: the first of these a table has is its energy axis (plug-ins: UF-weighted total; cars: fuel; BEV: AC)
 ENERGY_KEYS = ("combined.total_wh_per_km", "combined.fuel_wh_per_km", "combined.grid_ac_wh_per_km")
 ACCEL_KEY, GHG_KEY, RANGE_KEY = "performance.zero_to_60_s", "combined.wtw_ghg_g_per_km", "combined.range_km"
+
+
+#: metric-name suffix → unit (the results contract names a metric with its unit last)
+UNITS = (("_wh_per_km", "Wh/km"), ("_g_per_km", "g/km"), ("_kph", "km/h"), ("_pct", "%"), ("_kw", "kW"),
+         ("_km", "km"), ("_s", "s"), ("mpgge", "mpgge"))
+
+
+def metric_label(key: str) -> str:
+    """An axis name from a metric key: ``combined.fuel_wh_per_km`` → ``combined fuel (Wh/km)``,
+    ``set.engine.scale`` → ``engine.scale``."""
+    if key.startswith("set."):
+        return key[len("set."):]
+    section, _, metric = key.rpartition(".")
+    for suffix, unit in UNITS:
+        if metric.endswith(suffix):
+            name = metric[: -len(suffix)].replace("_", " ").strip() or metric.replace("_", " ")
+            text = f"{section + ' ' if section else ''}{name} ({unit})"
+            for word, spelt in (("zero to 60", "0–60 mph"), ("wtw ghg", "WTW GHG"), ("dc", "DC"), ("ac", "AC")):
+                text = re.sub(rf"\b{word}\b", spelt, text)
+            return text
+    return key.replace("_", " ")
+
+
+def _point_label(row: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k[len('set.'):].rsplit('.', 1)[-1]}={v:g}" if isinstance(v, (int, float)) else f"{k}={v}"
+                     for k, v in row.items() if k.startswith("set."))
 
 
 def pareto_front(points: Sequence[tuple[float, float]], maximise_x: bool = False) -> list[int]:
@@ -69,44 +96,52 @@ def _save(plt, fig, out: Path) -> None:
 
 
 def plot_validation(rows: Mapping[str, list[Comparison]], out: Path) -> None:
-    """Ours / study for every compared value, one row of dots per vehicle, the tolerance band shaded."""
+    """Ours / study for every compared value, one row of dots per vehicle, coloured by its tolerance."""
     plt = _figure()
-    fig, ax = plt.subplots(figsize=(8, 0.5 * len(rows) + 1.5))
+    fig, ax = plt.subplots(figsize=(8, 0.5 * len(rows) + 2.0))
     for y, (name, comparisons) in enumerate(rows.items()):
-        ratios = [100.0 * (c.ours / c.study - 1) for c in comparisons if c.ours is not None and c.study]
-        ok = [c.ok for c in comparisons if c.ours is not None and c.study]
-        ax.scatter(ratios, [y] * len(ratios), c=["tab:green" if k else "tab:red" for k in ok], s=18)
-    ax.axvspan(-5, 5, color="0.9", zorder=0)
+        for ok, colour, label in ((True, "tab:green", "within its tolerance"), (False, "tab:red", "outside it")):
+            ratios = [100.0 * (c.ours / c.study - 1) for c in comparisons
+                      if c.ours is not None and c.study and c.ok == ok]
+            ax.scatter(ratios, [y] * len(ratios), color=colour, s=18, label=label if y == 0 else None)
+    ax.axvspan(-5, 5, color="0.9", zorder=0, label="±5 % (the tolerance of most rows)")
     ax.set_yticks(range(len(rows)), list(rows))
-    ax.set_xlabel("ours vs study (%); shaded: ±5 %")
-    ax.set_title("Validation against the study")
+    ax.set_xlabel("ours against the study (%)")
+    ax.set_title(f"Validation against the study: {len(rows)} vehicles, every compared value")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12 - 0.3 / max(len(rows), 1)), ncol=3, fontsize=8)
     _save(plt, fig, out)
 
 
-def plot_pareto(label: str, rows: list[dict[str, Any]], out: Path) -> bool:
-    """Energy vs 0–60 and GHG vs range of a sweep's points, the non-dominated ones joined."""
+def plot_pareto(label: str, rows: list[dict[str, Any]], out: Path, vehicle: str | None = None) -> bool:
+    """Energy vs 0–60 and GHG vs range of a sweep's points, each labelled with its values, the
+    non-dominated ones joined."""
     energy = _energy_key(rows[0]) if rows else None
-    panels = [(ACCEL_KEY, energy, False, "0–60 mph (s)"), (RANGE_KEY, GHG_KEY, True, "range (km)")]
+    panels = [(ACCEL_KEY, energy, False), (RANGE_KEY, GHG_KEY, True)]
     panels = [p for p in panels if p[1] and all(isinstance(r.get(p[0]), (int, float)) and
                                                 isinstance(r.get(p[1]), (int, float)) for r in rows)]
     if not panels:
         return False
     plt = _figure()
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.2), squeeze=False)
-    for ax, (xk, yk, maximise_x, xlabel) in zip(axes[0], panels):
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.4), squeeze=False)
+    for ax, (xk, yk, maximise_x) in zip(axes[0], panels):
         pts = [(r[xk], r[yk]) for r in rows]
         front = sorted(pareto_front(pts, maximise_x), key=lambda i: pts[i][0])
-        ax.scatter(*zip(*pts), color="0.6", label="points")
-        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "o-", color="tab:red", label="Pareto front")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(yk)
-        ax.legend()
-    fig.suptitle(f"sweep {label}")
+        ax.scatter(*zip(*pts), color="0.6", label="sweep points")
+        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "o-", color="tab:red",
+                label="Pareto front (" + ("longer range" if maximise_x else "quicker") + " and less)")
+        if len(rows) <= 30:
+            for r, (x, y) in zip(rows, pts):
+                ax.annotate(_point_label(r), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        ax.set_xlabel(metric_label(xk))
+        ax.set_ylabel(metric_label(yk))
+        ax.legend(fontsize=8)
+    varied = ", ".join(k[len("set."):] for k in rows[0] if k.startswith("set."))
+    fig.suptitle(f"{vehicle or 'sweep'}: {len(rows)} points varying {varied} ({label})")
     _save(plt, fig, out)
     return True
 
 
-def plot_trend(label: str, key: str, rows: list[dict[str, Any]], out: Path) -> bool:
+def plot_trend(label: str, key: str, rows: list[dict[str, Any]], out: Path, vehicle: str | None = None) -> bool:
     """Per-cycle energy and 0–60 against one varied key (the study's engine-sizing figure)."""
     xs = [r.get(f"set.{key}") for r in rows]
     energy = _energy_key(rows[0]) if rows else None
@@ -116,18 +151,21 @@ def plot_trend(label: str, key: str, rows: list[dict[str, Any]], out: Path) -> b
     series = {c: [r.get(f"{c}.{metric}") for r in rows] for c in ("udds", "hwfet", "us06", "combined")}
     series = {c: v for c, v in series.items() if all(isinstance(y, (int, float)) for y in v)}
     plt = _figure()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = plt.subplots(figsize=(6.5, 4.4))
     order = sorted(range(len(xs)), key=lambda i: xs[i])
     for cycle, ys in series.items():
         ax.plot([xs[i] for i in order], [ys[i] for i in order], "o-", label=cycle)
     ax.set_xlabel(key)
-    ax.set_ylabel(metric)
+    ax.set_ylabel(metric_label(metric))
+    handles, labels = ax.get_legend_handles_labels()
     if all(isinstance(r.get(ACCEL_KEY), (int, float)) for r in rows):
         ax2 = ax.twinx()
-        ax2.plot([xs[i] for i in order], [rows[i][ACCEL_KEY] for i in order], "k--", label="0–60 mph")
-        ax2.set_ylabel("0–60 mph (s), dashed")
-    ax.legend()
-    ax.set_title(f"sweep {label}: {key}")
+        ax2.plot([xs[i] for i in order], [rows[i][ACCEL_KEY] for i in order], "k--", label="0–60 mph (right axis)")
+        ax2.set_ylabel(metric_label(ACCEL_KEY))
+        h2, l2 = ax2.get_legend_handles_labels()
+        handles, labels = handles + h2, labels + l2
+    ax.legend(handles, labels, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=len(labels))
+    ax.set_title(f"{vehicle or 'sweep'}: {metric_label(metric)} against {key} ({label})")
     _save(plt, fig, out)
     return True
 
@@ -152,7 +190,8 @@ def plot_regen(shares: Mapping[str, Mapping[str, float]], out: Path) -> None:
                width, label=cycle)
     ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))], names)
     ax.set_ylabel("regen recovered / braking energy (%)")
-    ax.legend()
+    ax.set_title("Share of the braking energy at the wheels recovered by regen")
+    ax.legend(title="cycle")
     _save(plt, fig, out)
 
 

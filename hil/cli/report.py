@@ -35,7 +35,7 @@ def _do_report(args) -> int:
     names = args.vehicles or _default_vehicles(args, targets)
     for name in names:
         load_vehicle(name)  # a bad name fails before any work
-    sweeps = {Path(d).name: report.sweep_rows(report.load_sweep(d)) for d in args.sweep}
+    sweeps = {Path(d).name: (report.sweep_rows(report.load_sweep(d)), report.sweep_vehicle(d)) for d in args.sweep}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with worker_pool(args.jobs) as pool:
@@ -44,8 +44,8 @@ def _do_report(args) -> int:
              f"powertrain-hil {__version__}, {date.today().isoformat()}: every figure is a lockstep run over CAN.", ""]
     lines += _validation_section(targets, tables, out)
     lines += design_targets.markdown_section(tables)
-    for label, rows in sweeps.items():
-        lines += _sweep_section(label, rows, out)
+    for label, (rows, vehicle) in sweeps.items():
+        lines += _sweep_section(label, rows, out, vehicle)
     shares = {n: s for n, t in tables.items() if (s := report.regen_share(t))}
     if shares:
         report.plot_regen(shares, out / "regen_share.png")
@@ -79,15 +79,15 @@ def _validation_section(targets, tables, out: Path) -> list[str]:
     return lines
 
 
-def _sweep_section(label: str, rows: list[dict], out: Path) -> list[str]:
+def _sweep_section(label: str, rows: list[dict], out: Path, vehicle: str | None = None) -> list[str]:
     if not rows:
         raise HilError(f"--sweep {label}: no successful point to report")
     lines = [f"## Sweep {label}", "", f"{len(rows)} points."]
-    if report.plot_pareto(label, rows, out / f"pareto_{label}.png"):
+    if report.plot_pareto(label, rows, out / f"pareto_{label}.png", vehicle):
         lines += ["", f"![Pareto front of {label}](pareto_{label}.png)"]
     varied = [k[len("set."):] for k in rows[0] if k.startswith("set.")]
     for key in varied:
         name = f"trend_{label}_{key.replace('.', '_')}.png"
-        if report.plot_trend(label, key, rows, out / name):
+        if report.plot_trend(label, key, rows, out / name, vehicle):
             lines += ["", f"![{key} trend]({name})"]
     return lines + [""]

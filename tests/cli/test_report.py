@@ -43,3 +43,30 @@ def test_with_a_sweep_only_the_swept_vehicle_is_evaluated(engine_sweep):
     every = _default_vehicles(argparse.Namespace(sweep=[str(engine_sweep)], all=True), targets)
     assert "conv-100kw" in every and "bev" in every and len(every) > 5
     assert _default_vehicles(argparse.Namespace(sweep=[], all=False), targets) == every
+
+
+@pytest.mark.parametrize("key,label", [
+    ("combined.fuel_wh_per_km", "combined fuel (Wh/km)"),
+    ("combined.wtw_ghg_g_per_km", "combined WTW GHG (g/km)"),
+    ("performance.zero_to_60_s", "performance 0–60 mph (s)"),
+    ("combined.battery_dc_wh_per_km", "combined battery DC (Wh/km)"),
+    ("udds.road_load_powertrain_eff_pct", "udds road load powertrain eff (%)"),
+    ("set.engine.scale", "engine.scale"),
+])
+def test_axis_names_come_from_the_metric_names(key, label):
+    from hil.report import metric_label
+    assert metric_label(key) == label
+
+
+def test_pareto_points_are_labelled_with_their_values(tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    from hil import report
+    rows = [{"set.engine.scale": s, "performance.zero_to_60_s": 10 - s, "combined.fuel_wh_per_km": 500 + 100 * s}
+            for s in (0.84, 1.0, 1.16)]
+    texts = []
+    import matplotlib.axes
+    original = matplotlib.axes.Axes.annotate
+    monkeypatch.setattr(matplotlib.axes.Axes, "annotate",
+                        lambda self, text, *a, **k: texts.append(text) or original(self, text, *a, **k))
+    assert report.plot_pareto("s1", rows, tmp_path / "p.png", vehicle="conv-100kw")
+    assert texts == ["scale=0.84", "scale=1", "scale=1.16"]
