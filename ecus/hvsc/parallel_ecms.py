@@ -22,6 +22,8 @@ beside the five modes (``--set parallel.strategy=ecms``). The mode on the bus is
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ecus.hvsc import parallel_modes as pm
@@ -29,7 +31,7 @@ from ecus.hvsc.parallel import ParallelHvsc
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
 from ecus.plant import reducer
-from ecus.plant.gearbox import overall_ratio, wheel_torque_nm
+from ecus.plant.gearbox import overall_ratio, wheel_torque_nm, wheel_torques_nm
 
 
 def equivalence(p: pm.EcmsParams, soc: float, soc_target: float) -> float:
@@ -43,6 +45,16 @@ def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
         return [0.0]
     line = min(max(s.bsfc_nm, s.floor_nm), s.engine_wot_nm)
     return [0.0, *np.linspace(s.floor_nm, s.engine_wot_nm, n).tolist(), line]
+
+
+def cheapest(costs: Sequence[float | None]) -> int | None:
+    """Index of the least cost (W) among the feasible candidates (None: infeasible), the first of equals;
+    None where no candidate is feasible."""
+    best = None
+    for i, cost in enumerate(costs):
+        if cost is not None and (best is None or cost < costs[best]):
+            best = i
+    return best
 
 
 class EcmsParallelHvsc(ParallelHvsc):
@@ -65,6 +77,25 @@ class EcmsParallelHvsc(ParallelHvsc):
         braking force within the drag is left to the road)."""
         return reducer.machine_torque_nm(wheel_n * self.r, self.drag_nm, s.k_m * self.r)
 
+    def price(self, s: pm.Situation, engines_nm: Sequence[float]) -> tuple[list[float | None], list[float]]:
+        """``(costs, machines)``: for each candidate engine torque (N·m, 0 = off) the machine torque (N·m)
+        that meets the demand beside it and the cost, fuel power + the equivalence × the machine's DC power
+        (W; None where the machine cannot). All candidates at once, each tick's speed terms worked out once;
+        the same floats as pricing them one by one (``engine_wheel_n``, ``machine_nm``, the plant's scalar
+        models; tests/ecus/hvsc/test_ecms_pricing.py)."""
+        w_in = s.speed_m_per_s / self.r * overall_ratio(self.gearbox, self.gear)
+        on = [e for e in engines_nm if e > 0.0]
+        wheel = iter(wheel_torques_nm(self.gearbox, self.gear, on, s.engine_rad_per_s, w_in))
+        burnt = iter(eng.fuel_powers_on_w(self.engine, on, s.engine_rad_per_s))
+        fuel = [next(burnt) if e > 0.0 else 0.0 for e in engines_nm]
+        machines = [self.machine_nm(s, s.demand_n - (next(wheel) / self.r if e > 0.0 else 0.0)) for e in engines_nm]
+        dc = mot.dc_powers_w(self.motor, machines, s.speed_m_per_s * self.n_per_nm)
+        price = equivalence(self.c.ecms, self.soc, self.c.soc_low)
+        lo, hi = -s.motor_regen_nm, s.motor_propel_nm
+        costs = [(f + price * (p if m != 0.0 else 0.0)) if lo <= m <= hi else None
+                 for f, m, p in zip(fuel, machines, dc)]
+        return costs, machines
+
     def step(self, t_s: float, rx) -> dict:
         soc = rx["BMS_Status"]["SOC"] / 100.0
         if soc > 0.0:  # the BMS has reported (0 is the DBC's start value)
@@ -74,21 +105,12 @@ class EcmsParallelHvsc(ParallelHvsc):
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:
         if s.demand_n <= 0.0:
             return pm.ELECTRIC, 0.0, 0.0
-        price = equivalence(self.c.ecms, self.soc, self.c.soc_low)
-        omega_m = s.speed_m_per_s * self.n_per_nm
-        best = None
-        for engine in engine_torques_nm(s, self.c.ecms.torques):
-            machine = self.machine_nm(s, s.demand_n - (self.engine_wheel_n(s, engine) if engine > 0.0 else 0.0))
-            if not -s.motor_regen_nm <= machine <= s.motor_propel_nm:
-                continue
-            fuel = eng.fuel_power_w(self.engine, engine, s.engine_rad_per_s, False) if engine > 0.0 else 0.0
-            dc = float(mot.dc_power_w(self.motor, machine, omega_m)) if machine != 0.0 else 0.0
-            cost = fuel + price * dc
-            if best is None or cost < best[0]:
-                best = (cost, engine, machine)
+        engines = engine_torques_nm(s, self.c.ecms.torques)
+        costs, machines = self.price(s, engines)
+        best = cheapest(costs)
         if best is None:
             mode = pm.ENGINE_FIRST if pm.engine_feasible(s) else pm.ELECTRIC
             return (mode, *pm.split_nm(mode, s))
-        _, engine, machine = best
+        engine, machine = engines[best], machines[best]
         mode = pm.ELECTRIC if engine == 0.0 else (pm.BSFC_LOAD if machine < 0.0 else pm.ENGINE_FIRST)
         return mode, engine, machine

@@ -12,6 +12,7 @@ torque into one of the other sign (a gearbox carrying no torque coasts).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ecus.params import check_range
@@ -86,3 +87,26 @@ def output_torque_nm(p: DrivelineParams, torque_in_nm: float, speed_in_rad_per_s
         return 0.0
     loss_kw = p.pl_c0_kw + p.pl_c1 * abs(power_kw) + p.pl_c2_per_kw * power_kw * power_kw
     return torque_in_nm * ratio * _toward_zero(power_kw, loss_kw) / power_kw
+
+
+def output_torques_nm(p: DrivelineParams, torques_in_nm: Sequence[float], speed_in_rad_per_s: float,
+                      ratio: float) -> list[float]:
+    """``output_torque_nm`` (N·m at the output) of many input torques (N·m) at one input speed (rad/s),
+    the speed terms worked out once: element by element the same arithmetic, the same floats."""
+    if p.model != "torque_speed" or p.ts_loss_side == "input":
+        return [output_torque_nm(p, t, speed_in_rad_per_s, ratio) for t in torques_in_nm]
+    rpm = speed_in_rad_per_s * RPM_PER_RAD_PER_S / ratio
+    a = p.ts_c0_nm + p.ts_c2_nm * (rpm - p.ts_s_ref_rpm) / p.ts_s_ref_rpm
+    b = p.ts_c1_nm / p.ts_t_ref_nm
+    out = []
+    for t_in in torques_in_nm:
+        gross = t_in * ratio
+        if gross > 0.0:
+            t = (gross - a) / (1.0 + b)
+            out.append(gross if a + b * t < 0.0 else max(t, 0.0))
+        elif gross < 0.0:
+            t = (gross - a) / (1.0 - b)
+            out.append(gross if a - b * t < 0.0 else t)
+        else:
+            out.append(0.0)
+    return out

@@ -17,6 +17,7 @@ vehicle and cycle (docs/calibration.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ecus.params import check_range
@@ -183,6 +184,37 @@ def fuel_power_w(p: EngineParams, torque_nm: float, speed_rad_per_s: float, near
     if torque_nm <= 0.0:
         return idle_fuel_w(p)
     return torque_nm * speed_rad_per_s / efficiency(p, torque_nm, speed_rad_per_s, cal)
+
+
+def fuel_powers_on_w(p: EngineParams, torques_nm: Sequence[float], speed_rad_per_s: float,
+                     cal: EngineCalibration | None = None) -> list[float]:
+    """``fuel_power_w`` (W, ``near_zero`` False) of many shaft torques (N·m) at one speed (rad/s), the
+    constants worked out once: element by element the same arithmetic in the same order, the same floats
+    (an HVSC pricing candidates each tick; a numpy version is slower on a dozen)."""
+    w = speed_rad_per_s
+    if p.model == "power_loss":
+        c0, c1, c2 = p.pl_c0_kw, p.pl_c1, p.pl_c2_per_kw
+        return [1000.0 * (kw + c0 + c1 * kw + c2 * kw * kw) for kw in (max(t * w, 0.0) / 1000.0 for t in torques_nm)]
+    cal = CALIBRATIONS[p.calibration] if cal is None else cal
+    k_bmep, disp, bmep_pk, peak = 4.0 * math.pi, p.displacement_scaled_l, p.bmep_peak_eff_kpa, p.peak_eff
+    idle, t_pk, start, derate = idle_fuel_w(p), p.peak_torque_nm * p.scale, cal.derate_bmep_start, cal.derate_at_peak_bmep
+    out = []
+    for t in torques_nm:
+        if t <= 0.0:
+            out.append(idle)
+            continue
+        bmep = k_bmep * t / disp
+        if bmep >= bmep_pk:
+            eta = peak
+        else:
+            fmep = p.fmep0_kpa + cal.fmep_offset_kpa * (1.0 - bmep / bmep_pk)
+            eta = min(peak, p.eta_ind * bmep / (bmep + fmep))
+        if derate:
+            excess = (t / t_pk - start) / (1.0 - start)
+            if excess > 0.0:
+                eta /= 1.0 + derate * min(excess, 1.0)
+        out.append(t * w / eta)
+    return out
 
 
 def fuel_rate_g_per_s(p: EngineParams, fuel_power: float) -> float:

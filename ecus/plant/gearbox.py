@@ -16,10 +16,11 @@ cap does slip dissipate, and that is counted as driveline loss.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ecus.params import check_range
-from ecus.plant.driveline import DrivelineParams, output_torque_nm
+from ecus.plant.driveline import DrivelineParams, output_torque_nm, output_torques_nm
 from ecus.units import KPH_PER_M_PER_S, M_PER_S_PER_MPH, RPM_PER_RAD_PER_S
 
 SCHEDULES = ("udds", "hwfet", "us06", "acceleration")
@@ -89,6 +90,15 @@ def wheel_torque_nm(p: GearboxParams, gear: int, engine_nm: float, engine_rad_pe
     ratio = overall_ratio(p, gear)
     k = launch_multiplication(p, engine_rad_per_s, input_rad_per_s)
     return output_torque_nm(p.driveline, engine_nm * k, engine_rad_per_s / k, ratio)
+
+
+def wheel_torques_nm(p: GearboxParams, gear: int, engine_nm: Sequence[float], engine_rad_per_s: float,
+                     input_rad_per_s: float) -> list[float]:
+    """``wheel_torque_nm`` (N·m) of many engine torques (N·m) at one engine and input speed (rad/s):
+    the same floats, element by element."""
+    ratio = overall_ratio(p, gear)
+    k = launch_multiplication(p, engine_rad_per_s, input_rad_per_s)
+    return output_torques_nm(p.driveline, [t * k for t in engine_nm], engine_rad_per_s / k, ratio)
 
 
 def select_gear(p: GearboxParams, schedule: str, speed_m_per_s: float, wheel_radius_m: float,

@@ -111,6 +111,14 @@ def dc_power_w(p: MotorParams, torque_nm, speed_rad_per_s):
     return torque_nm * speed_rad_per_s + loss_w(p, torque_nm, speed_rad_per_s)
 
 
+def dc_powers_w(p: MotorParams, torques_nm, speed_rad_per_s: float) -> list[float]:
+    """``dc_power_w`` (W) of many torques (N·m) at one speed (rad/s), the loss terms worked out once:
+    the same floats, element by element."""
+    a, b = _loss_terms(p, speed_rad_per_s)
+    w = speed_rad_per_s
+    return [t * w + (a * t * t + b if t != 0.0 else 0.0) for t in torques_nm]
+
+
 def efficiency(p: MotorParams, torque_nm, speed_rad_per_s):
     """Propel η = Tω/(Tω + P_loss); regen η = (Tω + P_loss)/(Tω), negative in the regen corner.
     NaN where the shaft power is zero."""
