@@ -16,15 +16,19 @@ class History:
             raise ValueError("save_interval must be >= 1")
         self.save_interval = save_interval
         self._columns: dict[str, list[float]] = {"t_s": []}
+        self._by_node: dict[str, dict[str, list[float]]] = {}  # node → key → its column (no name built a tick)
 
     def record(self, t_s: float, snapshots: dict[str, dict[str, float]]) -> None:
-        cols = self._columns
+        cols, by_node = self._columns, self._by_node
         cols["t_s"].append(t_s)
         for node, snap in snapshots.items():
+            node_cols = by_node.get(node)
+            if node_cols is None:
+                node_cols = by_node[node] = {}
             for key, value in snap.items():
-                col = cols.get(f"{node}.{key}")
+                col = node_cols.get(key)
                 if col is None:
-                    col = cols[f"{node}.{key}"] = []
+                    col = node_cols[key] = cols.setdefault(f"{node}.{key}", [])
                 col.append(value)
 
     def arrays(self) -> dict[str, np.ndarray]:
