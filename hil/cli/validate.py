@@ -42,14 +42,22 @@ def add_subparser(sub) -> None:
     p.set_defaults(func=_do_validate)
 
 
+def forward_runs(vehicle, bench: Bench) -> dict[str, Any]:
+    """The run of each of ``RUN_CYCLES`` after the table: a hybrid's charge-balanced run that its table
+    kept (``cs_runs``; run again from the start SOC it reports, 10 ms into the run, it gives the same
+    figures but the SOC's, so it is not run again), else the bench's run of the cycle (a conventional
+    car's table has run it already: the bench keeps it)."""
+    kept = getattr(vehicle, "cs_runs", None) or {}
+    return {cycle: kept[cycle] if cycle in kept else bench.run(cycle) for cycle in RUN_CYCLES}
+
+
 def evaluate(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """The table of a vehicle and a summary of its forward runs (picklable, for worker processes)."""
     vehicle = load_vehicle(name, overrides)
     bench = Bench(vehicle, Network.from_file(DBC_DEFAULT))
     table = vehicle.table(bench)
     runs = {}
-    for cycle in RUN_CYCLES:
-        r = bench.run(cycle)
+    for cycle, r in forward_runs(vehicle, bench).items():
         runs[cycle] = {"trace_misses": r.trace_misses, **{k: r.metrics.get(k) for k in (
             "max_speed_error_mph", "net_tractive_wh_per_km", "energy_balance_error_pct")}}
     variants = getattr(vehicle, "validation_variants", dict)()

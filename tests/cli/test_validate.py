@@ -63,3 +63,24 @@ def test_size_section_reports_the_trend_and_flags_a_reversal():
     assert "| udds | 700 | 770 | 840 | +20.0 % | +37.4 % | yes |" in text
     assert "| us06 | 690 | 720 | 700 | +1.4 % | — | **no** |" in text
     assert _size_lines({"conv-84kw": res((1, 2, 3, 4))}) == []
+
+
+def test_forward_runs_reuse_a_hybrids_kept_charge_balanced_runs_and_run_the_rest():
+    """A hybrid's table keeps its charge-balanced runs (``cs_runs``): those are the forward runs, not run
+    again; a car without them (conventional: the bench keeps its table's runs) asks the bench."""
+    from hil.cli.validate import RUN_CYCLES, forward_runs
+
+    class FakeBench:
+        def __init__(self):
+            self.asked = []
+
+        def run(self, cycle):
+            self.asked.append(cycle)
+            return f"bench {cycle}"
+
+    class Hybrid:
+        cs_runs = {c: f"kept {c}" for c in RUN_CYCLES}
+
+    bench = FakeBench()
+    assert forward_runs(Hybrid(), bench) == {c: f"kept {c}" for c in RUN_CYCLES} and bench.asked == []
+    assert forward_runs(object(), bench) == {c: f"bench {c}" for c in RUN_CYCLES} and bench.asked == list(RUN_CYCLES)
