@@ -126,10 +126,12 @@ class InputMonitor:
                 seen_errors, seen_gaps = self._counts[name]
                 self._counts[name] = errors, gaps
                 window = self._errors_s[name]
-                window.extend([t_s] * int(errors - seen_errors))
-                horizon = t_s - p.timeout_cycles * s["cycle_s"] + 1e-9
-                while window and window[0] < horizon:
-                    window.pop(0)
+                if errors > seen_errors:
+                    window.extend([t_s] * int(errors - seen_errors))
+                if window:  # errors older than the timeout leave the window
+                    horizon = t_s - p.timeout_cycles * s["cycle_s"] + 1e-9
+                    while window and window[0] < horizon:
+                        window.pop(0)
                 if len(window) >= p.e2e_errors:
                     found.append((SAFE_STATE, self._code(E2E, name)))
                 elif errors > seen_errors:
