@@ -1,4 +1,4 @@
-# Design targets of the study (../shared/spec/VEHICLES.md, "Design targets"):
+# Design targets of the study (docs/vehicles.md, "Design targets"):
 # what `hil targets`, `hil validate` and `hil report` judge every vehicle against.
 # Loaded and checked by hil/design_targets.py.
 #
