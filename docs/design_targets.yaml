@@ -24,7 +24,7 @@
 #   charger), which is what the owner pays for and what the GHG figure uses;
 #   its battery DC energy is in the table too (`combined.battery_dc_wh_per_km`).
 # - gradeability: the table's value is already the continuous-power grade at
-#   60 mph at GVWR (MODELS.md §10), so "for 20 min" holds by construction.
+#   60 mph at GVWR (docs/models.md §10), so "for 20 min" holds by construction.
 
 targets:
   energy:       {label: "energy consumption, combined", unit: Wh/km, sense: below, limit: 370}

@@ -4,8 +4,8 @@
 e10_si:
   title: E10 base SI gasoline, 84 / 100 / 116 kW
   sizes: [conv-84kw, conv-100kw, conv-116kw]
-  study_change_pct: {udds: 37.4}   # UDDS fuel 639 -> 878 Wh/km (MODELS.md section 3; the study's 5.2)
-  source: "the study's UDDS fuel, 639 Wh/km at 84 kW and 878 Wh/km at 116 kW (MODELS.md §3)"
+  study_change_pct: {udds: 37.4}   # UDDS fuel 639 -> 878 Wh/km (docs/models.md section 3; the study's 5.2)
+  source: "the study's UDDS fuel, 639 Wh/km at 84 kW and 878 Wh/km at 116 kW (docs/models.md §3)"
 b20_cidi:
   title: B20 CIDI diesel, 78 / 95 / 113 kW
   sizes: [diesel-78kw, diesel-95kw, diesel-113kw]

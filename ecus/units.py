@@ -2,7 +2,7 @@
 
 import math
 
-G_M_PER_S2 = 9.81            # MODELS.md constants
+G_M_PER_S2 = 9.81            # docs/models.md constants
 AIR_DENSITY_KG_PER_M3 = 1.2
 M_PER_MILE = 1609.344
 M_PER_S_PER_MPH = 0.44704

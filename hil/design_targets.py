@@ -227,7 +227,7 @@ def markdown_section(tables: Mapping[str, Mapping[str, Any]]) -> list[str]:
     design = load()
     verdicts = {n: v for n, t in tables.items() if (v := verdict(t, design)).kind is not None}
     lines = ["## Design targets", "",
-             f"The design targets of VEHICLES.md (`{DESIGN_TARGETS.relative_to(ROOT)}`), as `hil targets --all` "
+             f"The design targets of docs/vehicles.md (`{DESIGN_TARGETS.relative_to(ROOT)}`), as `hil targets --all` "
              "prints them: the value, met or **NOT MET**, and the margin past the limit (negative: short of it) in "
              "the unit and in % of the limit. Energy, GHG and range are combined-cycle figures; plug-ins: energy "
              "and GHG UF-weighted, range = CD + CS range; the BEV's energy is its grid AC energy. "

@@ -6,7 +6,7 @@ conv-100kw's glider follows each cycle exactly (10 ms steps, linear between
 the 1 Hz samples); propulsion only (wheel force > 0); the gear from the
 cycle's speed-window schedule; the gearbox input turning at wheel speed ×
 ratio. The loss of the GM 6T30 (per km of the cycle) is priced three ways:
-- torque-speed, output side (MODELS.md §4 rev., the bench's default): Eq. 3-17
+- torque-speed, output side (docs/models.md §4 rev., the bench's default): Eq. 3-17
   of the wheel torque and wheel rpm, loss ≥ 0;
 - torque-speed, input side: Eq. 3-17 of the engine-side torque and rpm;
 - power-loss (§2, the same 6T30 in the study's Table 3-4): P_loss(P_in).

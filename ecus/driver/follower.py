@@ -1,4 +1,4 @@
-"""PID cycle follower (MODELS.md §7) as the DRIVER ECU.
+"""PID cycle follower (docs/models.md §7) as the DRIVER ECU.
 
 Error ``e = v_cycle(t) − v`` (m/s) → pedal command ``u ∈ [−100, 100] %``:
 positive is the accelerator (APP), negative the brake (BPP). A feed-forward

@@ -2,7 +2,7 @@
 
 Backward-facing: the car follows the cycle exactly (``glider.interval_power``, one interval per
 cycle sample step), so each interval asks a known wheel torque. The same component models as the
-bench (MODELS.md §3-§6) price each way of meeting it:
+bench (docs/models.md §3-§6) price each way of meeting it:
 
 - engine off: the rear machine alone (through its reducer, with the reducer's drag), within its
   torque envelope and the battery's power window less the 600 W DC/DC load;

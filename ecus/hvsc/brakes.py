@@ -1,4 +1,4 @@
-"""The HVSC's friction-brake request: brake pedal × the maximum brake force (MODELS.md §7)."""
+"""The HVSC's friction-brake request: brake pedal × the maximum brake force (docs/models.md §7)."""
 
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ torque the engine can deliver now (WOT at its speed, accessory load taken).
 Where the vehicle states its tyres' adhesion (``TractionLimit``), what the
 powertrain can deliver is also what the tyres transmit: the HVSC reads the
 gear and the launch device's slip (``TCM_Status``, ``ECM_Status.EngineSpeed``)
-and the pedal scales the smaller of the two (MODELS.md §7: APP × the torque
+and the pedal scales the smaller of the two (docs/models.md §7: APP × the torque
 the powertrain can deliver now). No fuel cut: the engine stays on and idles
 when no torque is asked.
 

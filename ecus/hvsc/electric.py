@@ -3,7 +3,7 @@
 Propelling: APP × the torque available now, the smaller of the MCU's
 ``MotorTorqueMaxPropel`` and the torque whose DC power fits the BMS's
 ``DischargePowerLimit`` less the DC/DC accessory load. Braking: the brake
-pedal asks BPP × the maximum brake force (MODELS.md §7); the motor takes
+pedal asks BPP × the maximum brake force (docs/models.md §7); the motor takes
 ``regen_fraction`` of it first, within ``MotorTorqueMaxRegen`` and the torque
 whose returned power fits ``ChargePowerLimit`` plus the accessory load, and
 the friction brakes take the rest. Regeneration fades out linearly from

@@ -1,11 +1,11 @@
-"""Genset strategies of a series hybrid (MODELS.md §11), as small pure decisions.
+"""Genset strategies of a series hybrid (docs/models.md §11), as small pure decisions.
 
 - ``thermostatic``: on at or below ``soc_on``, off above ``soc_off``; when on,
   one constant electrical power, the genset's point of best combined
   efficiency. A cycle may have its own band (``bands``, ``GensetControlParams.
   for_cycle``): the study's remedy for series-base on the US06, "restricting
-  the allowable SOC window to be ±3 %" (its 7.1; MODELS.md §11 (rev.)).
-  Beyond MODELS.md, an option (``shortfall_assist``, off by default): the
+  the allowable SOC window to be ±3 %" (its 7.1; docs/models.md §11 (rev.)).
+  Beyond docs/models.md, an option (``shortfall_assist``, off by default): the
   power is topped up to what the battery cannot give, the genset is also
   on while the battery falls short (below), and then, above ``soc_off``
   (where §11 has it off), it makes only what the battery cannot give, at least
@@ -86,7 +86,7 @@ class GensetControlParams:
     min_off_s: float = 30.0
     assist_hold_s: float = 120.0      # the battery "falls short" this long after it last did
     bands: CycleBands = field(default_factory=CycleBands)  # thermostatic: a cycle's own band instead of soc_on/soc_off
-    shortfall_assist: bool = False    # thermostatic: the shortfall rule (beyond MODELS.md §11)
+    shortfall_assist: bool = False    # thermostatic: the shortfall rule (beyond docs/models.md §11)
 
     def __post_init__(self) -> None:
         check_range("soc_on", self.soc_on, lo=0.0, hi=1.0)
@@ -143,7 +143,7 @@ def thermostatic_wants_on(p: GensetControlParams, on: bool, soc: float, battery_
 
 def thermostatic_power_w(p: GensetControlParams, soc: float, best_power_w: float, demand_w: float,
                          discharge_w: float, max_power_w: float) -> float:
-    """The constant best power (MODELS.md §11). With ``shortfall_assist``: what the battery cannot
+    """The constant best power (docs/models.md §11). With ``shortfall_assist``: what the battery cannot
     give if that is more, and above ``soc_off`` (on only for the battery's shortfall) that
     shortfall, at least ``min_power_kw``."""
     if not p.shortfall_assist:

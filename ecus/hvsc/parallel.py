@@ -1,4 +1,4 @@
-"""HVSC of a parallel hybrid (MODELS.md §11): the five modes, regen-first braking, the engine's floor.
+"""HVSC of a parallel hybrid (docs/models.md §11): the five modes, regen-first braking, the engine's floor.
 
 Combines the conventional car's engine command with the electric car's machine limits
 (``ElectricHvsc.limits_nm``: the MCU's torque limits and the BMS's power window less the DC/DC
@@ -9,7 +9,7 @@ Each 10 ms tick:
    turn it, the HVSC's copies of the engine model and of the TCM's shift logic, on the same vehicle
    speed and pedal the TCM sees, so the engine torque asked for is for the speed it will turn at)
    and machine could give now; brake pedal × the
-   maximum brake force (MODELS.md §7);
+   maximum brake force (docs/models.md §7);
 2. braking (brake pedal pressed): for the first ``braking_engine_off_s`` (5 s) the mode of the
    propelling phase goes on (an engine that is on stays at its floor, its power regenerated with
    the brake demand); after that mode 5: engine off, regen first, friction the rest;

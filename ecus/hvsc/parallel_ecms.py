@@ -15,7 +15,7 @@ gives 2.8-3.1 for pttr-hev and pttr-phev on all three cycles. Braking: engine of
 first (mode 5). Where no way meets the demand, the five-mode split takes over (mode 3: engine first,
 the machine the rest; mode 1 where the engine cannot run).
 
-This is not MODELS.md §11; it is what an optimal-control HVSC makes of the same components, reported
+This is not docs/models.md §11; it is what an optimal-control HVSC makes of the same components, reported
 beside the five modes (``--set parallel.strategy=ecms``). The mode on the bus is 1 (engine off),
 2 (engine on, machine charging), 3 (engine on, the machine assisting or idle) or 5 (braking).
 """
@@ -46,7 +46,7 @@ def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
 
 
 class EcmsParallelHvsc(ParallelHvsc):
-    """``reducer_drag_nm``: the rear reducer's drag at the machine (MODELS.md §4), which the machine's
+    """``reducer_drag_nm``: the rear reducer's drag at the machine (docs/models.md §4), which the machine's
     request includes; the engine's wheel force is priced through the gearbox's loss model."""
 
     def __init__(self, *args, reducer_drag_nm: float = 0.0, **kwargs) -> None:

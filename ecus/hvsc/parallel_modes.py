@@ -1,4 +1,4 @@
-"""The parallel hybrid's supervisory logic as pure functions (MODELS.md §11): parameters, the
+"""The parallel hybrid's supervisory logic as pure functions (docs/models.md §11): parameters, the
 minimum-BSFC line, the mode choice and the torque split of each mode.
 
 Modes (``HVSC_DriveCmd.HvscMode``): by (SOC high/low) × (demand high/low)
@@ -16,7 +16,7 @@ mode  when                         engine / machine
 
 "Demand" is the driver's wheel force: the accelerator pedal × the summed engine (WOT) + machine torque
 curves at the wheels now (the study's Figure 3-31, every mode). Strategy ``five_modes`` (the study's
-3.8 and 9.2-9.3, MODELS.md §11 rev.): the demand is high above the cycle's wheel-power threshold
+3.8 and 9.2-9.3, docs/models.md §11 rev.): the demand is high above the cycle's wheel-power threshold
 (``DemandThresholds``) or where the low-demand mode of the SOC state cannot meet it: SOC low, the
 engine on its minimum-BSFC line with the machine assisting to its limit (mode 2); SOC high, the
 machine alone (mode 1). ``high_demand: false`` (a machine that meets every demand, pttr-phev): no
@@ -67,7 +67,7 @@ class DemandThresholds:
 
 @dataclass(frozen=True)
 class EcmsParams:
-    """Equivalent consumption minimisation (``strategy: ecms``, beyond MODELS.md §11): each tick the
+    """Equivalent consumption minimisation (``strategy: ecms``, beyond docs/models.md §11): each tick the
     engine torque (off, or floor to WOT) of least fuel power + ``equivalence`` × the machine's DC power,
     the equivalence rising by ``soc_gain`` per unit of SOC below the band's middle."""
 
@@ -95,7 +95,7 @@ class ParallelControlParams:
     braking_engine_off_s: float = 5.0  # mode 5 after braking for longer than this
     engine_min_on_s: float = 0.0       # once started the engine runs at least this long (0: no timer)
     high_demand: bool = True           # five_modes: false = no threshold (modes 3, 4 only where needed)
-    strategy: str = "five_modes"       # five_modes, demand_assist (MODELS.md §11) or ecms (rear_axle only)
+    strategy: str = "five_modes"       # five_modes, demand_assist (docs/models.md §11) or ecms (rear_axle only)
     ecms: EcmsParams = field(default_factory=EcmsParams)
 
     def __post_init__(self) -> None:
@@ -131,7 +131,7 @@ class BsfcLine:
 
 def min_bsfc_line(p: eng.EngineParams, n_speeds: int = 60, n_torques: int = 400) -> BsfcLine:
     """Computed from the engine model (its calibration included): at each speed from idle to redline
-    the smallest torque of the highest efficiency up to WOT (with MODELS.md §3 the torque at the bmep
+    the smallest torque of the highest efficiency up to WOT (with docs/models.md §3 the torque at the bmep
     of peak efficiency, capped by WOT)."""
     speeds = np.linspace(p.idle_rad_per_s, p.redline_rad_per_s, n_speeds)
     torques = np.empty(n_speeds)
@@ -244,7 +244,7 @@ def braking_split(s: Situation, brake_demand_n: float, regen_share: float, engin
 
 
 def choose_mode(soc_low: bool, high_demand: bool) -> int:
-    """The propelling mode of MODELS.md §11."""
+    """The propelling mode of docs/models.md §11."""
     if high_demand:
         return ENGINE_FIRST if soc_low else MOTOR_FIRST
     return BSFC_LOAD if soc_low else ELECTRIC

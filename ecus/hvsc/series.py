@@ -1,4 +1,4 @@
-"""HVSC of a series hybrid: the electric car's traction control plus the genset (MODELS.md §11).
+"""HVSC of a series hybrid: the electric car's traction control plus the genset (docs/models.md §11).
 
 Traction is ``ElectricHvsc``'s (pedals → motor torque, regen first, friction
 the rest), with the genset's electrical output (``GCU_Power.GenDcPower``)

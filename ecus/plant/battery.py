@@ -1,4 +1,4 @@
-"""The battery (MODELS.md §6) as pure functions, and the BMS ECU.
+"""The battery (docs/models.md §6) as pure functions, and the BMS ECU.
 
 Internal-resistance model: open-circuit voltage ``V_oc`` (constant) behind
 ``R_int = r_int_ohm_kwh / E_cap``. Discharge is positive. For a terminal
@@ -78,7 +78,7 @@ class BatteryParams:
 
 
 def sized_from_mass(battery_class: str, cell_mass_kg: float) -> tuple[float, float]:
-    """``(energy_wh, power_w)`` of ``cell_mass_kg`` of lithium-ion cells of a class (MODELS.md §6)."""
+    """``(energy_wh, power_w)`` of ``cell_mass_kg`` of lithium-ion cells of a class (docs/models.md §6)."""
     c = CLASSES[battery_class]
     return cell_mass_kg * c.specific_energy_wh_per_kg, cell_mass_kg * c.specific_power_w_per_kg
 

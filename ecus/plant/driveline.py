@@ -1,11 +1,11 @@
-"""Driveline losses (transmission + final drive), MODELS.md §2 and §4, as pure functions.
+"""Driveline losses (transmission + final drive), docs/models.md §2 and §4, as pure functions.
 
 Both forms act against the direction of power flow and never turn a small
 torque into one of the other sign (a gearbox carrying no torque coasts).
 - ``power_loss``: P_loss = C0 + C1·|P_in| + C2·P_in² (kW), P_in = the engine-side power;
 - ``torque_speed``: T_loss = C0 + C1·|T|/T_ref + C2·(s − s_ref)/s_ref (N·m, s in rpm), with T and s
   taken at the side ``ts_loss_side`` names. The study (its Eq. 3-17) does not say which side;
-  ``output`` (the default, MODELS.md §4 rev.): T = the wheel torque, s = the wheel speed, the loss
+  ``output`` (the default, docs/models.md §4 rev.): T = the wheel torque, s = the wheel speed, the loss
   subtracted at the wheels, which loses 7–8 % of the shaft energy on the cycles as the study's own rows
   imply; ``input``: T, s and the loss at the engine side (about 16–28 %), kept to report that reading.
 """

@@ -1,4 +1,4 @@
-"""The engine (MODELS.md §2, §3) as pure functions, and the ECM ECU.
+"""The engine (docs/models.md §2, §3) as pure functions, and the ECM ECU.
 
 Two fuel models share one WOT torque curve:
 - ``power_loss``: fuel power = P + C0 + C1·P + C2·P² (kW, P = shaft output);
@@ -33,7 +33,7 @@ class EngineCalibration:
     family's stated peak efficiency (Tables 3-3, 5-2) at and above the bmep of peak efficiency.
 
     Part load: ``fmep_offset_kpa`` is added to fmep0 at zero load, fading linearly to nothing at the bmep
-    of peak efficiency (the study's idle fuel is 1.7 × the equation's, MODELS.md §3). Full load: above
+    of peak efficiency (the study's idle fuel is 1.7 × the equation's, docs/models.md §3). Full load: above
     ``derate_bmep_start`` (a fraction of the bmep at peak torque, the same for every size of the family;
     no lower than the bmep of peak efficiency, so the peak survives) fuel rises linearly to
     ×(1 + ``derate_at_peak_bmep``) at peak-torque bmep (enrichment; 0.3, λ ≈ 0.77, the richest we allow).
@@ -120,7 +120,7 @@ def wot_torque_nm(p: EngineParams, speed_rad_per_s: float) -> float:
     engine has no torque curve: constant peak power from idle (at least the idle torque) to redline."""
     rpm = speed_rad_per_s * RPM_PER_RAD_PER_S
     if p.model == "power_loss" and rpm <= p.redline_rpm:
-        # no torque curve: the maximum power at any speed (MODELS.md §10 rev., the study's power-loss car)
+        # no torque curve: the maximum power at any speed (docs/models.md §10 rev., the study's power-loss car)
         return p.peak_power_kw * 1000.0 * p.scale / max(speed_rad_per_s, p.idle_rad_per_s)
     t_pk = p.peak_torque_nm * p.scale
     t_ppk = p.peak_power_kw * 1000.0 * p.scale / (p.peak_power_rpm / RPM_PER_RAD_PER_S)
@@ -162,7 +162,7 @@ def efficiency(p: EngineParams, torque_nm: float, speed_rad_per_s: float,
 
 
 def idle_fuel_w(p: EngineParams) -> float:
-    """Fuel power at near-zero output (W): a power-loss engine's C0 (MODELS.md §2: "with zero output the
+    """Fuel power at near-zero output (W): a power-loss engine's C0 (docs/models.md §2: "with zero output the
     engine still burns C0"); a torque-speed engine the study's idle/deceleration rate, the same energy
     rate for every fuel."""
     if p.model == "power_loss":

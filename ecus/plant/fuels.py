@@ -1,4 +1,4 @@
-"""Fuels and grid electricity (MODELS.md §8): well-to-wheel factors, heating values, tank range."""
+"""Fuels and grid electricity (docs/models.md §8): well-to-wheel factors, heating values, tank range."""
 
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ def wtw_ghg_g_per_km(energy_wh_per_km: float, carrier: Energy) -> float:
 
 
 def tank_energy_wh(carrier: Energy, tank_us_gal: float = TANK_US_GAL) -> float:
-    """Energy of a full tank of the fuel itself (Wh): volume × density × lower heating value (MODELS.md §9
+    """Energy of a full tank of the fuel itself (Wh): volume × density × lower heating value (docs/models.md §9
     rev.; E10 323.1 kWh, E85 237.1 kWh, B20 373.8 kWh for 10 US gal)."""
     return tank_us_gal * L_PER_US_GAL * carrier.density_kg_per_l * carrier.lhv_wh_per_kg
 

@@ -1,6 +1,6 @@
 """Six-speed automatic: ratios, speed-window shift schedules, launch slip, redline protection; the TCM ECU.
 
-Gear n is used from its upshift speed (mph) to the next one (MODELS.md §4);
+Gear n is used from its upshift speed (mph) to the next one (docs/models.md §4);
 if the next gear's engine speed would pass redline the gearbox shifts up early.
 Kick-down: with the accelerator at or above ``kickdown_pedal_pct`` the TCM
 uses the acceleration schedule, as an automatic does under full pedal, until

@@ -1,11 +1,11 @@
 """The genset of a series hybrid (engine + generator on one shaft), as pure functions, and the GCU ECU.
 
-The engine (MODELS.md §3) drives the generator (the machine model of §5 with
+The engine (docs/models.md §3) drives the generator (the machine model of §5 with
 its own torque limit, ``ecus.plant.motor``) directly, 1:1: the engine's
 redline (6500 rpm, 681 rad/s) is below the generator's ω_max (838 rad/s).
 The shaft torque available at a speed is the smaller of the engine's WOT and
 the generator's envelope; the generator's continuous rating bounds the shaft
-power the genset is run at for long (MODELS.md §10, §11).
+power the genset is run at for long (docs/models.md §10, §11).
 
 Electrical output at a shaft torque T (engine side, > 0) and speed ω is
 T·ω − P_loss,gen(T, ω); combined efficiency = output / fuel power. The
@@ -16,7 +16,7 @@ models, never typed: ``operating_line``.
 The GCU is quasi-static (no shaft inertia): when the HVSC runs the genset,
 the engine governor holds the requested speed and the generator takes the
 requested torque (torque control), within the shaft limit. A start or stop
-costs no fuel (MODELS.md §11). Energy is booked in the GCU, all of it on one
+costs no fuel (docs/models.md §11). Energy is booked in the GCU, all of it on one
 shaft: fuel − engine loss = shaft energy; shaft − generator loss = electrical
 output, which the BMS sees as ``GCU_Power.GenDcPower`` (negative = delivered).
 """

@@ -1,6 +1,6 @@
 """The glider (vehicle body): road load, the backward wheel-energy table, and the VDS ECU.
 
-Road load (MODELS.md §1): ``F = f_rot·m·a + Crr·m·g·cos α + ½ρ·CdA·v² + m·g·sin α``.
+Road load (docs/models.md §1): ``F = f_rot·m·a + Crr·m·g·cos α + ½ρ·CdA·v² + m·g·sin α``.
 Functions take SI values and work on scalars or numpy arrays alike.
 """
 
@@ -40,7 +40,7 @@ class GliderParams:
 
 def traction_limit_n(p: GliderParams) -> float:
     """The largest drive force (N) the driven tyres transmit: μ × the driven axle's share of m·g at
-    test mass (MODELS.md §10 rev.); infinite where the vehicle states no ``tyre_mu``."""
+    test mass (docs/models.md §10 rev.); infinite where the vehicle states no ``tyre_mu``."""
     if p.tyre_mu is None:
         return math.inf
     return p.tyre_mu * p.driven_axle_share * p.mass_kg * G_M_PER_S2

@@ -1,4 +1,4 @@
-"""The electric machine (MODELS.md §2, §5) as pure functions, and the MCU ECU.
+"""The electric machine (docs/models.md §2, §5) as pure functions, and the MCU ECU.
 
 Torque limit: ``T_pk`` up to base speed ``P_pk / T_pk``, constant power
 ``P_pk`` above it, nothing beyond ``ω_max``; the same envelope both ways
@@ -7,7 +7,7 @@ by ``T_max·ω_max / (T_ref·ω_ref)``::
 
     P_loss = s · ( k_c·T_ref²·(T/T_max)² + k_i·ω_ref·(ω/ω_max) + k_w·ω_ref³·(ω/ω_max)³ + C )
 
-A machine asked for zero torque is off and loses nothing (MODELS.md §5 rev.:
+A machine asked for zero torque is off and loses nothing (docs/models.md §5 rev.:
 the study's map has "a valley when there is no power output demand. This
 indicates the motor is off"); any other torque pays the whole map, the
 constant ``C`` (inverter) and the spin terms included. The same rule holds
@@ -33,7 +33,7 @@ from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 @dataclass(frozen=True)
 class MotorParams:
     """A torque-speed machine: envelope (``torque_max_nm``, ``power_max_kw``, ``speed_max_rad_per_s``)
-    and the reference machine its loss map is scaled from (UQM 125 defaults, MODELS.md §5)."""
+    and the reference machine its loss map is scaled from (UQM 125 defaults, docs/models.md §5)."""
 
     torque_max_nm: float
     power_max_kw: float

@@ -1,4 +1,4 @@
-"""Single-speed reduction gear of an electric drive (MODELS.md §4), and its TCM ECU.
+"""Single-speed reduction gear of an electric drive (docs/models.md §4), and its TCM ECU.
 
 Overall ratio ``ratio`` (7.05:1 for the study's drives: 94 rpm/mph at the
 machine). Torque-speed loss: a constant drag torque at the machine side,

@@ -1,6 +1,6 @@
 """The parallel hybrids' transmissions on one TCM: engine + six-speed, and the electric machine's path.
 
-Two layouts (VEHICLES.md, Parallel):
+Two layouts (docs/vehicles.md, Parallel):
 - through the road (PTTR): the engine and its six-speed drive the front axle, the traction machine
   and its single-speed reducer (7.05:1) the rear axle. ``TwoAxleTcm`` runs the gearbox
   (``ecus.plant.gearbox.GearboxEcu``) and the reducer (``ecus.plant.reducer.ReducerEcu``) side by

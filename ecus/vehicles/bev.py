@@ -1,6 +1,6 @@
 """A battery-electric car: DRIVER + HVSC + MCU (motor) + BMS (battery, DC/DC) + TCM (single speed) + VDS.
 
-Results (MODELS.md §9): ``battery_dc_wh_per_km`` is the battery's internal
+Results (docs/models.md §9): ``battery_dc_wh_per_km`` is the battery's internal
 (V_oc·I) energy drawn per km, ``net_battery_wh_per_km`` the same ΔE_internal
 (+ = discharged; equal for a car with no other source), ``grid_ac_wh_per_km``
 that energy through the charger (87 %), ``range_km`` the usable energy of the
@@ -81,7 +81,7 @@ class ElectricVehicle:
         plot_electric(self.params, result, out_path)
 
     def validation_variants(self) -> dict[str, dict]:
-        """No calibration: the motor and battery equations are used as published (MODELS.md §5, §6)."""
+        """No calibration: the motor and battery equations are used as published (docs/models.md §5, §6)."""
         return {}
 
     def _wheel_force_n(self, speed_m_per_s: float, power_w: float) -> float:

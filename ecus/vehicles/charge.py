@@ -1,4 +1,4 @@
-"""Results procedures of hybrids with a battery (MODELS.md §9): charge-balanced CS runs, CD runs, the
+"""Results procedures of hybrids with a battery (docs/models.md §9): charge-balanced CS runs, CD runs, the
 SAE J2841 utility factor.
 
 The procedures drive the bench through a callable ``run(soc_start) -> result`` (a result has
@@ -14,7 +14,7 @@ from typing import Any
 
 from ecus.units import J_PER_WH, M_PER_MILE
 
-#: SAE J2841 fleet utility factor (MODELS.md §9)
+#: SAE J2841 fleet utility factor (docs/models.md §9)
 UF_NORM_MI = 399.9
 UF_COEFFS = (10.52, -7.282, -26.37, 79.08, -77.36, 26.07)
 CHARGE_BALANCE_TOLERANCE = 0.01   # |net battery energy| < 1 % of the fuel energy

@@ -9,7 +9,7 @@ glider:
   crr: 0.009
   f_rot: 1.04
   wheel_radius_m: 0.32
-  # The power-loss driveline's "force limitations" (the study, 3.4) taken from the tyres (MODELS.md §10 rev.):
+  # The power-loss driveline's "force limitations" (the study, 3.4) taken from the tyres (docs/models.md §10 rev.):
   # dry asphalt, front-wheel drive carrying 60 % of the weight: 0.9 x 0.6 x 1500 kg x g = 7.9 kN.
   tyre_mu: 0.9
   driven_axle_share: 0.6
@@ -17,7 +17,7 @@ driver:
   kp: 250.0
   ki: 10.0
   kd: 0.05
-  # The feed-forward every car's driver has (bev.yaml; allowed by MODELS.md §7): without it
+  # The feed-forward every car's driver has (bev.yaml; allowed by docs/models.md §7): without it
   # diesel-78kw misses the US06 trace (2.01 mph at 578 s) and conv-84kw 34 samples (2.23 mph).
   feedforward_pct_per_m_per_s2: 25.0
   preview_s: 1.0
@@ -40,19 +40,19 @@ engine:
   pl_c1: 1.5
   pl_c2_per_kw: 0.006
   # Idle/decel fuel: the study's 0.15 g/s (E10) of its 1.512 L engine, scaled with displacement,
-  # the same fuel energy rate for every fuel (MODELS.md §3); no fuel cut.
+  # the same fuel energy rate for every fuel (docs/models.md §3); no fuel cut.
   idle_fuel_ref_g_per_s: 0.15
   idle_fuel_ref_displacement_l: 1.512
 gearbox:                     # GM 6T30
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87
-  shift_mph:                 # upshift into gears 2..6 (MODELS.md §4)
+  shift_mph:                 # upshift into gears 2..6 (docs/models.md §4)
     udds: [10.0, 20.0, 30.0, 40.0, 50.0]
     hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
     us06: [15.0, 30.0, 45.0, 55.0, 60.0]
     acceleration: [25.0, 42.0, 65.0, 87.0, 89.0]
   # our choice: the power-loss model has no launch device, its engine's power reaches the wheels at any
-  # speed (CVT-like, MODELS.md §10 rev.), so the launch slip conserves power up to a 20:1 multiplication
+  # speed (CVT-like, docs/models.md §10 rev.), so the launch slip conserves power up to a 20:1 multiplication
   launch_torque_ratio: 20.0
   driveline:
     model: power_loss

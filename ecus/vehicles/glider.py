@@ -1,7 +1,7 @@
 """The glider vehicle: DRIVER + HVSC + ideal actuator (MCU) + body (VDS).
 
 ``table`` is the study's backward wheel-energy table with the power
-requirements of MODELS.md §10; ``metrics`` summarises a forward run over CAN.
+requirements of docs/models.md §10; ``metrics`` summarises a forward run over CAN.
 """
 
 from __future__ import annotations

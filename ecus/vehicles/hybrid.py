@@ -1,4 +1,4 @@
-"""The results procedures every hybrid with a battery shares (MODELS.md §9), on top of ``charge``:
+"""The results procedures every hybrid with a battery shares (docs/models.md §9), on top of ``charge``:
 runs from a chosen starting SOC, charge-balanced CS tables, CD tables of a plug-in and the SAE J2841
 utility-factor weighting, the J1711 figure.
 

@@ -1,4 +1,4 @@
-"""Results of a run from its history (MODELS.md §9), shared by every vehicle kind."""
+"""Results of a run from its history (docs/models.md §9), shared by every vehicle kind."""
 
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ def electric_side(history: Mapping[str, np.ndarray], km: float) -> tuple[dict, d
 
 def hybrid_metrics(history: Mapping[str, np.ndarray], m: Mapping[str, float], fuel_j: float, shaft_j: float,
                    fuel_losses_kj: Mapping[str, float], fuel: Energy) -> dict:
-    """What a car with an engine and a battery adds to its ``wheel_metrics`` ``m`` (MODELS.md §9).
+    """What a car with an engine and a battery adds to its ``wheel_metrics`` ``m`` (docs/models.md §9).
 
     ``fuel_j``, ``shaft_j``: fuel burnt and engine shaft energy (J); ``fuel_losses_kj``: the losses on
     the fuel side (``engine``, ``generator``), to which the ``electric_side`` losses are added. The

@@ -1,4 +1,4 @@
-# The study's belted alternator-starter (BAS) mild hybrid (VEHICLES.md, Parallel): a 100 kW improved SI
+# The study's belted alternator-starter (BAS) mild hybrid (docs/vehicles.md, Parallel): a 100 kW improved SI
 # engine (E85) and the GM 6T30 six-speed, a 16 kW / 61 N·m machine belted to the crankshaft (it turns
 # with the engine), a 1.8 kWh power battery; start/stop, small assist, some regen; charge sustaining.
 name: parallel-bas
@@ -10,8 +10,8 @@ glider:
   cda_m2: 0.75
   crr: 0.009
   f_rot: 1.04
-  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (MODELS.md §4)
-driver:                  # MODELS.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
+  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (docs/models.md §4)
+driver:                  # docs/models.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
   kp: 250.0
   ki: 10.0
   kd: 0.05
@@ -42,7 +42,7 @@ engine:                  # improved SI (E85), the 1.8 L base curve: 100 kW, 170 
 gearbox:                 # GM 6T30
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87
-  shift_mph:             # upshift into gears 2..6 (MODELS.md §4)
+  shift_mph:             # upshift into gears 2..6 (docs/models.md §4)
     udds: [10.0, 20.0, 30.0, 40.0, 50.0]
     hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
     us06: [15.0, 30.0, 45.0, 55.0, 60.0]
@@ -61,12 +61,12 @@ motor:                   # belted: 16 kW, 61 N·m (base speed 262 rad/s), UQM 12
   loss_speed_ref_rad_per_s: 838.0
   continuous_power_kw: null
 battery:
-  battery_class: power   # 15 kg of cells / 18 kg ESS: 1.8 kWh, 18 kW (VEHICLES.md)
+  battery_class: power   # 15 kg of cells / 18 kg ESS: 1.8 kWh, 18 kW (docs/vehicles.md)
   cell_mass_kg: 15.0
   ess_mass_kg: 18.0
   energy_kwh: 1.8
   power_kw: 18.0
-  soc_max: 0.95          # the window of VEHICLES.md's parallel rows (95 % → 10 %)
+  soc_max: 0.95          # the window of docs/vehicles.md's parallel rows (95 % → 10 %)
   soc_min: 0.10
   initial_soc: 0.55      # `hil run`: mid-band (`hil table` iterates it until charge balanced)
   voc_v: 350.0
@@ -80,7 +80,7 @@ parallel:
   # machine turns per engine turn: the largest ratio that keeps the machine within its top speed
   # (838 rad/s) at the engine's redline (6500 rpm = 681 rad/s): 838 / 681 = 1.23
   belt_ratio: 1.23
-  strategy: five_modes         # MODELS.md §11 rev., the same code as the PTTR cars (demand_assist: a variant)
+  strategy: five_modes         # docs/models.md §11 rev., the same code as the PTTR cars (demand_assist: a variant)
   # High-demand wheel power threshold, per cycle: our choice, the machine's peak shaft power (the
   # study's BAS table is held back, so no iteration against it). The demand is also high where the
   # engine on its minimum-BSFC line + the machine cannot meet it (3.8). A belted machine cannot drive
@@ -93,6 +93,6 @@ parallel:
   # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: room to charge and discharge
   soc_low: 0.50
   soc_high: 0.60
-  engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
+  engine_min_power_kw: 10.0    # docs/models.md §11: never below 10 kW when on
   braking_engine_off_s: 5.0    # mode 5 after 5 s of braking
   engine_min_on_s: 0.0         # no 30 s engine-on timer: the machine is smaller than pttr-hev's (3.8)

@@ -49,7 +49,7 @@ class VehicleParams:
     hvsc: ElectricHvscParams | None = None
     parallel: ParallelControlParams | None = None  # a parallel hybrid's coupling and mode rules
     charger_eff: float = CHARGER_EFF     # grid AC → battery DC (plug-in vehicles)
-    plug_in: bool = False                # charge-depleting runs and the utility factor (MODELS.md §9)
+    plug_in: bool = False                # charge-depleting runs and the utility factor (docs/models.md §9)
 
     def __post_init__(self) -> None:
         if self.architecture not in ARCHITECTURES:

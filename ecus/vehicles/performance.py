@@ -1,4 +1,4 @@
-"""Performance from the component models (MODELS.md §10): the 0–60 mph launch run on the bench, and
+"""Performance from the component models (docs/models.md §10): the 0–60 mph launch run on the bench, and
 the steady-state top speed and gradeability from a vehicle's wheel-force functions."""
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ RunCycle = Callable[[Any], Any]            # a Cycle → its RunResult (``bench.
 
 ACCEL_TARGET_M_PER_S = 100.0 * M_PER_S_PER_MPH  # far above 60 mph: the PID driver holds full pedal
 ACCEL_DURATION_S = 30.0                          # launch run length (s); a geared car passes its own
-GRADE_HOLD_S = 20.0 * 60.0                       # gradeability: 20 minutes on the grade (MODELS.md §10)
+GRADE_HOLD_S = 20.0 * 60.0                       # gradeability: 20 minutes on the grade (docs/models.md §10)
 TEST_SPEED_M_PER_S = mph_to_m_per_s(60.0)        # 0–60 mph, and the gradeability speed
 
 

@@ -1,6 +1,6 @@
-# The study's parallel-through-the-road hybrid (VEHICLES.md, Parallel): an 84 kW improved SI engine
+# The study's parallel-through-the-road hybrid (docs/vehicles.md, Parallel): an 84 kW improved SI engine
 # (E85) and the GM 6T30 six-speed on the front axle, a 27 kW / 130 N·m machine through 7.05:1 on the
-# rear axle, a 2.8 kWh power battery; charge sustaining, HVSC modes 1-5 (MODELS.md §11).
+# rear axle, a 2.8 kWh power battery; charge sustaining, HVSC modes 1-5 (docs/models.md §11).
 name: pttr-hev
 description: 1550 kg parallel through-the-road hybrid, 84 kW E85 engine + 6-speed front, 27 kW motor rear, 2.8 kWh battery, CS
 architecture: parallel
@@ -10,8 +10,8 @@ glider:
   cda_m2: 0.75
   crr: 0.009
   f_rot: 1.04
-  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (MODELS.md §4)
-driver:                  # MODELS.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
+  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (docs/models.md §4)
+driver:                  # docs/models.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
   kp: 250.0
   ki: 10.0
   kd: 0.05
@@ -42,7 +42,7 @@ engine:                  # improved SI (E85), the 1.8 L base curve scaled 0.84: 
 gearbox:                 # GM 6T30, front axle
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87
-  shift_mph:             # upshift into gears 2..6 (MODELS.md §4)
+  shift_mph:             # upshift into gears 2..6 (docs/models.md §4)
     udds: [10.0, 20.0, 30.0, 40.0, 50.0]
     hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
     us06: [15.0, 30.0, 45.0, 55.0, 60.0]
@@ -64,12 +64,12 @@ reducer:                 # rear axle single speed
   ratio: 7.05
   loss_torque_fraction: 0.012
 battery:
-  battery_class: power   # 27 kg of cells / 32 kg ESS: 2.8 kWh, 32 kW (VEHICLES.md)
+  battery_class: power   # 27 kg of cells / 32 kg ESS: 2.8 kWh, 32 kW (docs/vehicles.md)
   cell_mass_kg: 27.0
   ess_mass_kg: 32.0
   energy_kwh: 2.8
   power_kw: 32.0
-  soc_max: 0.95          # the window of VEHICLES.md's parallel rows (95 % → 10 %)
+  soc_max: 0.95          # the window of docs/vehicles.md's parallel rows (95 % → 10 %)
   soc_min: 0.10
   initial_soc: 0.55      # `hil run`: mid-band (`hil table` iterates it until charge balanced)
   voc_v: 350.0
@@ -80,7 +80,7 @@ hvsc:                    # regenerative braking (rear machine first, friction th
   regen_full_kph: 8.0
 parallel:
   coupling: rear_axle
-  strategy: five_modes         # MODELS.md §11 rev. (demand_assist and ecms: validation variants)
+  strategy: five_modes         # docs/models.md §11 rev. (demand_assist and ecms: validation variants)
   # High-demand wheel power threshold, per cycle: "The power threshold is a value that was iterated to
   # first meet the drive schedule, then most efficiently navigate each drive cycle" (3.8). Chosen by
   # that iteration (tools/pttr_threshold_sweep.py: 0 trace misses first, then the least charge-balanced

@@ -1,7 +1,7 @@
-# The study's plug-in parallel-through-the-road hybrid (VEHICLES.md, Parallel): an 84 kW improved SI
+# The study's plug-in parallel-through-the-road hybrid (docs/vehicles.md, Parallel): an 84 kW improved SI
 # engine (E85) and the GM 6T30 six-speed on the front axle, a 100 kW / 320 N·m machine through 7.05:1
 # on the rear axle, a 7.1 kWh power battery charged from the grid: charge depleting from 95 % SOC to
-# the CS floor of 10 %, then charge sustaining; HVSC modes 1-5 (MODELS.md §11).
+# the CS floor of 10 %, then charge sustaining; HVSC modes 1-5 (docs/models.md §11).
 name: pttr-phev
 description: 1692 kg plug-in parallel through-the-road hybrid, 84 kW E85 engine + 6-speed front, 100 kW motor rear, 7.1 kWh battery
 architecture: parallel
@@ -12,8 +12,8 @@ glider:
   cda_m2: 0.75
   crr: 0.009
   f_rot: 1.04
-  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (MODELS.md §4)
-driver:                  # MODELS.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
+  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (docs/models.md §4)
+driver:                  # docs/models.md §7 gains; the feed-forward of the electrified cars (bev.yaml)
   kp: 250.0
   ki: 10.0
   kd: 0.05
@@ -44,7 +44,7 @@ engine:                  # improved SI (E85), the 1.8 L base curve scaled 0.84: 
 gearbox:                 # GM 6T30, front axle
   ratios: [4.58, 2.96, 1.91, 1.44, 1.00, 0.74]
   final_drive: 3.87
-  shift_mph:             # upshift into gears 2..6 (MODELS.md §4)
+  shift_mph:             # upshift into gears 2..6 (docs/models.md §4)
     udds: [10.0, 20.0, 30.0, 40.0, 50.0]
     hwfet: [5.0, 15.0, 25.0, 35.0, 45.0]
     us06: [15.0, 30.0, 45.0, 55.0, 60.0]
@@ -66,7 +66,7 @@ reducer:                 # rear axle single speed
   ratio: 7.05
   loss_torque_fraction: 0.012
 battery:
-  battery_class: power   # 95 kg of cells / 109 kg ESS: 7.1 kWh, 114 kW (VEHICLES.md, as series-phev)
+  battery_class: power   # 95 kg of cells / 109 kg ESS: 7.1 kWh, 114 kW (docs/vehicles.md, as series-phev)
   cell_mass_kg: 95.0
   ess_mass_kg: 109.0
   energy_kwh: 7.1
@@ -84,7 +84,7 @@ hvsc:                    # regenerative braking (rear machine first, friction th
   regen_full_kph: 8.0
 parallel:
   coupling: rear_axle
-  strategy: five_modes         # MODELS.md §11 rev. (demand_assist and ecms: validation variants)
+  strategy: five_modes         # docs/models.md §11 rev. (demand_assist and ecms: validation variants)
   # No high-demand state: "a high demand state is not required because the larger motor size and
   # capability. This allows the engine to either operate completely along the BSFC line, or be turned
   # off." (9.3.1); also in CD: "the engine is only used in charge sustaining mode" (9.3). So no
@@ -102,7 +102,7 @@ parallel:
   # takes over"); the 5-point width is our choice (as series-phev).
   soc_low: 0.10
   soc_high: 0.15
-  engine_min_power_kw: 10.0    # MODELS.md §11: never below 10 kW when on
+  engine_min_power_kw: 10.0    # docs/models.md §11: never below 10 kW when on
   braking_engine_off_s: 5.0    # "Mode 5 is only engaged if the brake pedal is engaged for a period of longer than 5 seconds"
   # 30 s engine-on timer: the study's 3.8 leaves it out of pttr-hev only "because the motor is not
   # large enough to meet driver demand itself"; this motor is (our reading: the plug-in has one)

@@ -1,4 +1,4 @@
-# The study's series hybrid (VEHICLES.md): a 100 kW base SI genset (1.8 L, E10) on a 75 / 41 kW
+# The study's series hybrid (docs/vehicles.md): a 100 kW base SI genset (1.8 L, E10) on a 75 / 41 kW
 # generator feeds the bus; an 80 kW / 255 N·m motor drives the wheels through 7.05:1; a 3.1 kWh
 # power battery is held charge sustaining between 40 % and 80 % SOC by the thermostatic strategy.
 name: series-base
@@ -10,8 +10,8 @@ glider:
   cda_m2: 0.75
   crr: 0.009
   f_rot: 1.04
-  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (MODELS.md §4)
-driver:                  # MODELS.md §7 gains; the feed-forward the electric car uses (bev.yaml)
+  wheel_radius_m: 0.32   # fixed by 94 rpm/mph at 7.05:1 (docs/models.md §4)
+driver:                  # docs/models.md §7 gains; the feed-forward the electric car uses (bev.yaml)
   kp: 250.0
   ki: 10.0
   kd: 0.05
@@ -49,7 +49,7 @@ generator:               # the §5 machine with T_max 240 N·m: UQM 125 loss map
   loss_c_w: 600.0
   loss_torque_ref_nm: 300.0
   loss_speed_ref_rad_per_s: 838.0
-  continuous_power_kw: 41.0    # the genset's shaft power for long runs (MODELS.md §10, §11)
+  continuous_power_kw: 41.0    # the genset's shaft power for long runs (docs/models.md §10, §11)
 motor:                   # 80 kW @ 3000 rpm (80 kW / 255 N·m = 314 rad/s), UQM 125 loss map scaled ×0.85
   torque_max_nm: 255.0
   power_max_kw: 80.0
@@ -70,7 +70,7 @@ battery:
   ess_mass_kg: 50.0
   energy_kwh: 3.1
   power_kw: 50.0
-  # The BMS's hard window is 5 points wider than the CS band of VEHICLES.md (80 % → 40 %, 1.2 kWh,
+  # The BMS's hard window is 5 points wider than the CS band of docs/vehicles.md (80 % → 40 %, 1.2 kWh,
   # the strategy's band below): at the band's floor the battery can still help the genset.
   soc_max: 0.85
   soc_min: 0.35
@@ -81,7 +81,7 @@ hvsc:
   regen_fraction: 0.85
   regen_cutoff_kph: 3.0
   regen_full_kph: 8.0
-  strategy: thermostatic # or load_following (MODELS.md §11)
+  strategy: thermostatic # or load_following (docs/models.md §11)
   genset:
     soc_on: 0.40         # thermostatic: on at or below; load-following: SOC_min
     soc_off: 0.80        # thermostatic: off above
@@ -93,7 +93,7 @@ hvsc:
     assist_hold_s: 120.0 # the battery "cannot meet the demand" for 2 min after it last could not
     # The study's remedy on the US06 (thesis 7.1): "the US06 case experiences moments of high power
     # demand unable to be supplied solely by the battery ... the issue is resolved by restricting the
-    # allowable SOC window to be ±3 % as opposed to the 20 % as for the other cycles" (MODELS.md §11
+    # allowable SOC window to be ±3 % as opposed to the 20 % as for the other cycles" (docs/models.md §11
     # (rev.)): ±3 points around the middle of the 80 % → 40 % band (±20 points around 60 %).
     # The band alone does not follow the US06 on this bench (charge balanced: 4.8 mph behind, 958
     # samples outside 2 mph: above 63 % the genset stops while the motor asks for more than the

@@ -1,4 +1,4 @@
-# The study's plug-in series hybrid (VEHICLES.md): an 84 kW improved SI genset (E85) on a 75 / 41 kW
+# The study's plug-in series hybrid (docs/vehicles.md): an 84 kW improved SI genset (E85) on a 75 / 41 kW
 # generator, a 100 kW / 320 N·m motor through 7.05:1, a 7.1 kWh power battery charged from the grid:
 # charge depleting from 90 % SOC down to the CS floor of 10 % (5.7 kWh usable), then charge
 # sustaining above it.
@@ -73,8 +73,8 @@ battery:
   ess_mass_kg: 109.0
   energy_kwh: 7.1
   power_kw: 114.0
-  # 5.7 kWh usable (thesis Table 7-3; VEHICLES.md: "CD from 90 %, CS floor 10 %"): 0.80 × 7.1 kWh
-  # = 5.68 kWh. CD runs from the top of the window (MODELS.md §9), so soc_max is the CD start, 90 %,
+  # 5.7 kWh usable (thesis Table 7-3; docs/vehicles.md: "CD from 90 %, CS floor 10 %"): 0.80 × 7.1 kWh
+  # = 5.68 kWh. CD runs from the top of the window (docs/models.md §9), so soc_max is the CD start, 90 %,
   # down to the CS floor (10 %, the strategy's soc_on below); the BMS's hard floor is 5 points
   # lower, so at the CS floor the battery can still help the genset.
   soc_max: 0.90
@@ -86,7 +86,7 @@ hvsc:
   regen_fraction: 0.85
   regen_cutoff_kph: 3.0
   regen_full_kph: 8.0
-  strategy: thermostatic # or load_following (MODELS.md §11)
+  strategy: thermostatic # or load_following (docs/models.md §11)
   genset:
     soc_on: 0.10         # the CS floor: thermostatic on at or below; load-following SOC_min
     soc_off: 0.30        # thermostatic: off above (a CS band of 1.4 kWh)
@@ -96,4 +96,4 @@ hvsc:
     min_on_s: 30.0
     min_off_s: 30.0
     assist_hold_s: 120.0 # the battery "cannot meet the demand" for 2 min after it last could not
-    shortfall_assist: false  # the shortfall rule (beyond MODELS.md §11): not needed, 114 kW battery for a 100 kW motor
+    shortfall_assist: false  # the shortfall rule (beyond docs/models.md §11): not needed, 114 kW battery for a 100 kW motor

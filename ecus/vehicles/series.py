@@ -5,13 +5,13 @@ Energy balance of a run: fuel + net internal battery energy = Σ ``losses_kj``
 (engine, generator, motor, battery, driveline, friction brake, accessory) +
 net tractive energy. ``E_in`` of the powertrain efficiencies is the fuel
 plus the internal battery energy drawn (net, when discharged), never grid
-energy (MODELS.md §9).
+energy (docs/models.md §9).
 
-Results (MODELS.md §9): CS figures are charge balanced (``charge.charge_balanced``:
+Results (docs/models.md §9): CS figures are charge balanced (``charge.charge_balanced``:
 the starting SOC iterated until |net battery energy| < 1 % of the fuel energy);
 a plug-in adds CD runs from the top of the SOC window down to the CS floor
 (``charge.charge_depleting``) and the SAE J2841 utility-factor weighting.
-``range_km`` is the energy of the 10 gal tank of the car's own fuel (MODELS.md §9 rev.).
+``range_km`` is the energy of the 10 gal tank of the car's own fuel (docs/models.md §9 rev.).
 """
 
 from __future__ import annotations

@@ -94,7 +94,7 @@ def _comparison_lines(rows: list[Comparison], variants: list[tuple[str, list[Com
 
 
 def _balance_lines(table: dict) -> list[str]:
-    """The charge balance of every charge-sustaining run in a table (MODELS.md §9: |net battery| < 1 %
+    """The charge balance of every charge-sustaining run in a table (docs/models.md §9: |net battery| < 1 %
     of the fuel energy), flagged where the iteration did not get there."""
     cells = []
     for prefix, sections in (("", table), ("cs.", table.get("cs", {}))):
@@ -187,7 +187,7 @@ def _size_lines(results: dict[str, dict]) -> list[str]:
     return ["## Engine size", "",
             "Fuel (Wh/km) of each family's sizes, calibrated as shipped; the change from the smallest to the "
             "largest engine beside the study's. The study's sensitivity is beyond any Willans engine "
-            "(MODELS.md §3 rev.): the direction is reproduced, the size is reported.", ""] + lines
+            "(docs/models.md §3 rev.): the direction is reproduced, the size is reported.", ""] + lines
 
 
 def _summary_lines(results: dict[str, dict]) -> list[str]:

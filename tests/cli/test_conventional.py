@@ -55,9 +55,9 @@ def test_power_loss_car_reproduces_the_study_without_calibration(tables):
     rows = compare(load_targets()["conv-100kw-pl"], table)
     energy = [r for r in rows if r.section != "performance" and r.metric != "road_load_powertrain_eff_pct"]
     assert all(r.ok for r in energy), [(r.section, r.metric) for r in energy if not r.ok]
-    # power-limited and limited by the tyres (MODELS.md §10 rev.): the study's 7.6 s
+    # power-limited and limited by the tyres (docs/models.md §10 rev.): the study's 7.6 s
     assert table["performance"]["zero_to_60_s"] == pytest.approx(7.6, abs=0.5)
-    for cycle in ("hwfet", "us06"):  # our figure is net tractive over fuel, by definition (MODELS.md §9)
+    for cycle in ("hwfet", "us06"):  # our figure is net tractive over fuel, by definition (docs/models.md §9)
         m = table[cycle]
         assert m["road_load_powertrain_eff_pct"] == pytest.approx(100 * m["net_tractive_wh_per_km"] / m["fuel_wh_per_km"])
 

@@ -216,7 +216,7 @@ def test_charge_depleting_sequence_reaches_the_floor():
     CS floor, 10 %) empties within three repeats of the UDDS's first 333 s; then one CS repeat."""
     vehicle = load_vehicle("series-phev", small_pack(2.125))
     b = vehicle.params.battery
-    assert (b.soc_max, vehicle.cd_floor()) == (0.90, 0.10)   # VEHICLES.md: CD from 90 %, CS floor 10 %
+    assert (b.soc_max, vehicle.cd_floor()) == (0.90, 0.10)   # docs/vehicles.md: CD from 90 %, CS floor 10 %
     bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
     cycle = segment(bench, "udds", 333.0)
 

@@ -1,4 +1,4 @@
-"""Genset strategies (MODELS.md §11): thresholds, load following, the 30 s minimum on/off times."""
+"""Genset strategies (docs/models.md §11): thresholds, load following, the 30 s minimum on/off times."""
 
 import pytest
 
@@ -6,7 +6,7 @@ from ecus.hvsc import genset_strategy as st
 
 P = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45, soc_gain_kw_per_pct=4.0,
                            shortfall_assist=True)
-PLAIN = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45)   # MODELS.md §11 as written
+PLAIN = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45)   # docs/models.md §11 as written
 BANDED = st.GensetControlParams(soc_on=0.40, soc_off=0.80, soc_target=0.45,
                                 bands=st.CycleBands(us06=st.SocBand(0.57, 0.63, shortfall_assist=True)))
 

@@ -1,5 +1,5 @@
 """The parallel HVSCs on frames made up here: mode 5 only after 5 s of braking, the engine's 10 kW
-floor, the modes of MODELS.md §11, the minimum-BSFC line; the ECMS HVSC (``parallel_ecms``): battery
+floor, the modes of docs/models.md §11, the minimum-BSFC line; the ECMS HVSC (``parallel_ecms``): battery
 energy priced by the equivalence factor and the SOC, the floor, braking with the engine off at once."""
 
 from __future__ import annotations
@@ -234,7 +234,7 @@ def test_ecms_needs_a_machine_that_can_drive_alone():
         build(pm.EcmsParams, {"equivalence": -1.0}, "parallel.ecms")
 
 
-# --- the revised five modes (MODELS.md §11 rev., the study's 3.8 and 9.2-9.3) -----------------
+# --- the revised five modes (docs/models.md §11 rev., the study's 3.8 and 9.2-9.3) -----------------
 
 def hvsc_with(name: str = "pttr-hev", cycle: str = "udds", **control) -> ParallelHvsc:
     p = catalog.params(name)

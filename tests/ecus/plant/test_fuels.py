@@ -9,7 +9,7 @@ def test_mpgge_and_range_definitions():
 
 
 def test_range_from_the_tank_of_the_vehicles_own_fuel():
-    # MODELS.md §9 (rev.): 10 US gal x density x LHV
+    # docs/models.md §9 (rev.): 10 US gal x density x LHV
     assert fuels.tank_energy_wh(fuels.fuel("E10")) == pytest.approx(323_100, rel=1e-3)
     assert fuels.tank_energy_wh(fuels.fuel("E85")) == pytest.approx(237_100, rel=1e-3)
     assert fuels.tank_energy_wh(fuels.fuel("B20")) == pytest.approx(37.8541 * 0.855 * 11550.0)

@@ -101,7 +101,7 @@ def test_params_reject_out_of_range(field, value):
 def test_traction_limit_is_mu_times_the_driven_axles_weight():
     assert traction_limit_n(BASE) == math.inf  # no tyre_mu stated: the tyres never limit
     fwd = dataclasses.replace(BASE, tyre_mu=0.9, driven_axle_share=0.6)
-    assert traction_limit_n(fwd) == pytest.approx(0.9 * 0.6 * 1500 * 9.81)  # 7.9 kN, MODELS.md §10
+    assert traction_limit_n(fwd) == pytest.approx(0.9 * 0.6 * 1500 * 9.81)  # 7.9 kN, docs/models.md §10
     with pytest.raises(ValueError, match="tyre_mu"):
         dataclasses.replace(BASE, tyre_mu=-0.5)
     with pytest.raises(ValueError, match="driven_axle_share"):

@@ -17,7 +17,7 @@ def bev():
 
 @pytest.fixture(scope="module")
 def uqm(bev):
-    """The reference machine of MODELS.md §5: T_max = T_ref = 300 N·m, ω_max = ω_ref = 838 rad/s."""
+    """The reference machine of docs/models.md §5: T_max = T_ref = 300 N·m, ω_max = ω_ref = 838 rad/s."""
     return dataclasses.replace(bev, torque_max_nm=300.0, power_max_kw=125.0)
 
 
@@ -39,7 +39,7 @@ def test_loss_map_is_the_published_one_for_the_reference_machine(uqm):
     assert mot.loss_w(uqm, t, w) == pytest.approx(expected)
     assert mot.loss_w(uqm, -t, w) == mot.loss_w(uqm, t, w)
     assert mot.loss_w(uqm, 1e-9, 0.0) == pytest.approx(600.0)  # the inverter's C whenever it carries torque
-    assert mot.loss_w(uqm, 0.0, w) == 0.0  # asked for zero torque the machine is off (MODELS.md §5 rev.)
+    assert mot.loss_w(uqm, 0.0, w) == 0.0  # asked for zero torque the machine is off (docs/models.md §5 rev.)
     both = mot.loss_w(uqm, np.array([0.0, t]), np.array([w, w]))
     assert both[0] == 0.0 and both[1] == pytest.approx(expected)
 
