@@ -38,7 +38,7 @@ class History:
 
 @dataclass
 class RunResult:
-    """What ``hil run --json`` prints (DESIGN.md, results contract)."""
+    """What ``hil run --json`` prints (docs/results.md)."""
 
     vehicle: str
     cycle: str
