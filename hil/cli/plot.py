@@ -1,5 +1,6 @@
 """``hil plot NAME --cycle C --out FILE.png``: one lockstep run, drawn by the vehicle's ``plot``;
-``hil plot TRACE --signals A,B --out FILE.png``: signals of a recorded trace over time."""
+``hil plot TRACE --signals A+B,C --out FILE.png``: signals of a recorded trace over time (A and B
+overlaid in one panel, C below; value-table signals with their names)."""
 
 from __future__ import annotations
 
@@ -13,15 +14,16 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.runner import Bench, run_lockstep
 from hil.traces import open_reader
-from hil.traces.plot import collect, plot_series, resolve
+from hil.traces.plot import collect, panels, plot_series, resolve
 
 
 def add_subparser(sub) -> None:
     p = sub.add_parser("plot", help="plot a run of a vehicle over a cycle, or signals of a trace (needs matplotlib)")
     add_vehicle_options(p)
     p.add_argument("--cycle", default=None, metavar="C", help="udds, hwfet, us06 or a CSV path (a vehicle run)")
-    p.add_argument("--signals", default=None, metavar="A,B,...",
-                   help="NAME is a trace: plot these signals (Signal or Message.Signal) over time")
+    p.add_argument("--signals", default=None, metavar="A+B,C",
+                   help="NAME is a trace: plot these signals (Signal or Message.Signal) over time; a comma "
+                        "between panels, + overlays signals in one panel (e.g. TargetSpeed+VehicleSpeed)")
     p.add_argument("--out", required=True, metavar="FILE.png", help="PNG to write (its directory must exist)")
     p.set_defaults(func=_do_plot)
 
@@ -74,10 +76,12 @@ def _do_plot(args) -> int:
 
 def _plot_trace(args, out: Path) -> int:
     network = Network.from_file(args.dbc)
-    names = [n.strip() for n in args.signals.split(",") if n.strip()]
+    groups = panels(args.signals)
+    names = [n for g in groups for n in g]
     if not names:
-        raise HilError("--signals: expected one or more signal names, comma-separated")
-    wanted = resolve(network, names)
+        raise HilError("--signals: expected one or more signal names: comma between panels, + to overlay")
+    resolved = [resolve(network, g) for g in groups]
+    wanted = list(dict.fromkeys(key for g in resolved for key in g))
     reader = open_reader(args.name)
     series, decoder = collect(reader, network, wanted)
     warn_backsteps(reader)
@@ -85,7 +89,7 @@ def _plot_trace(args, out: Path) -> int:
     if empty:
         raise HilError(f"{args.name}: no frames of {', '.join(empty)} in the trace")
     try:
-        plot_series(series, network, f"{Path(args.name).name}: {', '.join(names)}", out)
+        plot_series(series, network, f"{Path(args.name).name}: {args.signals}", out, resolved)
     except OSError as exc:
         raise HilError(f"--out {out}: cannot write: {exc}") from None
     warning = decoder.stats.unknown_warning()

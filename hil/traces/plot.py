@@ -1,4 +1,6 @@
-"""Signals of a trace over time: one panel per signal, a PNG (matplotlib, imported on use)."""
+"""Signals of a trace over time, a PNG (matplotlib, imported on use): one panel per group of
+signals (``A+B,C``: A and B overlaid, C below); a signal with a DBC value table is drawn as steps
+with its value names as tick labels."""
 
 from __future__ import annotations
 
@@ -9,7 +11,13 @@ import can
 
 from hil.errors import HilError
 from hil.network import Network
-from hil.traces.decode import FrameDecoder, units
+from hil.traces.decode import FrameDecoder, units, value_names
+
+
+def panels(spec: str) -> list[list[str]]:
+    """``"A+B,C"`` → ``[["A", "B"], ["C"]]``: comma between panels, ``+`` within one."""
+    groups = [[n.strip() for n in group.split("+") if n.strip()] for group in spec.split(",")]
+    return [g for g in groups if g]
 
 
 def resolve(network: Network, names: Sequence[str]) -> list[tuple[str, str]]:
@@ -47,17 +55,30 @@ def collect(frames: Iterable[can.Message], network: Network, wanted: list[tuple[
     return series, decoder
 
 
-def plot_series(series, network: Network, title: str, out: Path) -> None:
+def plot_series(series, network: Network, title: str, out: Path,
+                groups: Sequence[Sequence[tuple[str, str]]] | None = None) -> None:
+    """One panel per group of ``(message, signal)`` (default: one per signal), all in ``series``."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    unit = units(network)
-    fig, axes = plt.subplots(len(series), 1, sharex=True, figsize=(10, 2.2 * len(series) + 0.8), squeeze=False)
-    for ax, ((m, s), (t, v)) in zip(axes[:, 0], series.items()):
-        ax.plot(t, v, lw=0.8)
-        ax.set_ylabel(f"{s}\n[{unit.get((m, s)) or '-'}]", fontsize=8)
-        ax.set_title(f"{m}.{s}", fontsize=8, loc="left")
+    groups = [list(g) for g in groups] if groups else [[key] for key in series]
+    unit, names = units(network), value_names(network)
+    fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(10, 2.2 * len(groups) + 0.8), squeeze=False)
+    for ax, group in zip(axes[:, 0], groups):
+        for m, s in group:
+            t, v = series[m, s]
+            ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if (m, s) in names else "default")
+        choices = {k: n for key in group for k, n in names.get(key, {}).items()}
+        if choices:
+            ax.set_yticks(sorted(choices), [choices[k] for k in sorted(choices)], fontsize=7)
+        units_here = sorted({unit.get(key) or "-" for key in group})
+        label = group[0][1] if len(group) == 1 else " / ".join(s for _, s in group)
+        ax.set_ylabel(f"{label}\n[{', '.join(units_here)}]", fontsize=8)
+        if len(group) > 1:
+            ax.legend(fontsize=7, loc="upper right")
+        else:
+            ax.set_title(f"{group[0][0]}.{group[0][1]}", fontsize=8, loc="left")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title, fontsize=9)
