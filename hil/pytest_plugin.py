@@ -34,7 +34,7 @@ import pytest
 
 from hil.codec import BAD_LENGTH, CRC_MISMATCH
 from hil.cycles import Cycle, load_cycle, truncate
-from hil.faults import FaultInjector, FaultSpec, load_scenario, parse_fault
+from hil.faults import FaultInjector, FaultSpec, check_fault_times, load_scenario, parse_fault
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -139,13 +139,17 @@ class HilBench:
              overrides: Mapping[str, object] | None = None) -> HilBench:
         """Choose the vehicle (``--set``-style ``overrides``) and what drives it: a cycle (its own
         driver) or ``pedals`` (a :class:`PedalScript`, run to its last point or ``duration_s``)."""
-        if self._result is not None:
-            raise RuntimeError("the bench has run already: load before asking it anything")
+        self._before_the_run("load")
         if (cycle is None) == (pedals is None):
             raise ValueError("bench.load: give a cycle or pedals")
         self._config = {"vehicle": vehicle, "cycle": cycle, "pedals": pedals, "duration_s": duration_s,
                         "overrides": dict(overrides or {})}
         return self
+
+    def _before_the_run(self, what: str) -> None:
+        """``RuntimeError`` once the bench has run: what is added then would not be part of the run."""
+        if self._result is not None:
+            raise RuntimeError(f"the bench has run already: {what} before asking it anything")
 
     def _cycle(self) -> tuple[Cycle, list]:
         c = self._config
@@ -167,6 +171,11 @@ class HilBench:
             raise RuntimeError("bench.load(vehicle, cycle=... or pedals=...) first")
         vehicle = load_vehicle(self._config["vehicle"], self._config["overrides"])
         cycle, substitute = self._cycle()
+        check_fault_times(self.injector_specs, cycle.duration_s)
+        for t_s, msg in self._frames_to_send:
+            if t_s > cycle.duration_s + 1e-9:
+                raise ValueError(f"can_bus.send: {self.network.by_id[msg.arbitration_id].name} at {t_s:g} s: "
+                                 f"the run ends at {cycle.duration_s:g} s")
         injector = FaultInjector(self.network, self.injector_specs)
         for t_s, msg in self._frames_to_send:
             injector.schedule_frame(t_s, msg)
@@ -236,6 +245,7 @@ class CanBusProbe:
         """Put one ``name`` frame with ``values`` (DBC start values for the rest, CRC set) on the bus at
         ``at_s``, beside the traffic of the run, before the frames sent in that tick; its alive counter
         is ``counter`` (default: 0, 1, ... per message)."""
+        self.bench._before_the_run("send")
         msg = self.bench.network.message(name)
         if counter is None:
             counter = self._counters.get(name, 0)
@@ -282,6 +292,7 @@ class FaultPlan:
 
     def add(self, spec: str) -> FaultSpec:
         """A spec ``KIND:TARGET@START[+DURATION][,key=value]`` (``hil.faults``)."""
+        self.bench._before_the_run("add faults")
         fault = parse_fault(spec, self.bench.network)
         self.bench.injector_specs.append(fault)
         return fault
@@ -293,6 +304,7 @@ class FaultPlan:
 
     def scenario(self, path: str | Path) -> list[FaultSpec]:
         """Every fault of a YAML scenario file."""
+        self.bench._before_the_run("add faults")
         specs = load_scenario(path, self.bench.network)
         self.bench.injector_specs += specs
         return specs
