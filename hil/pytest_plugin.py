@@ -2,7 +2,8 @@
 
 Registered under the entry point ``pytest11`` (``hil``), so any test in an
 environment with powertrain-hil installed gets the fixtures ``bench``,
-``can_bus`` and ``faults``::
+``can_bus`` and ``faults`` (and the session's ``hil_network``); docs/pytest.md
+documents every one, with examples that run as tests::
 
     def test_ecm_timeout_reaches_the_safe_state(bench, can_bus, faults):
         bench.load("conv-100kw", pedals=[(0, 30, 0), (3, 30, 0)])    # 30 % accelerator for 3 s
@@ -16,8 +17,9 @@ environment with powertrain-hil installed gets the fixtures ``bench``,
 A run happens once, at the first question asked of it (``run_until``,
 ``signal``, ``can_bus.expect``, ``faults.report``...); everything is then read
 from the frames recorded on the bus, stamped in run time (a frame's time is
-when it was sent). ``--hil-realtime --hil-bus udp_multicast|socketcan``
-runs the same tests paced by the wall clock over that bus (udp_multicast only
+when it was sent). Faults and frames are added before that run (after it they
+raise ``RuntimeError``). ``--hil-realtime --hil-bus udp_multicast|socketcan
+[--hil-channel CH]`` runs the same tests paced by the wall clock over that bus (udp_multicast only
 inside a private network namespace:
 ``unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; pytest ...'``).
 """
@@ -74,6 +76,7 @@ class PedalScript:
         self._out = {"DRIVER_Pedals": {"PedalValid": 1}}
 
     def at(self, t_s: float) -> tuple[float, float]:
+        """``(accel_pct, brake_pct)`` at ``t_s`` (s): the first point's before it, the last one's after."""
         i = bisect.bisect_right(self.t, t_s) - 1
         if i < 0:
             return self.app[0], self.bpp[0]
@@ -83,13 +86,17 @@ class PedalScript:
         return (self.app[i] + f * (self.app[i + 1] - self.app[i]), self.bpp[i] + f * (self.bpp[i + 1] - self.bpp[i]))
 
     def step(self, t_s: float, rx) -> dict:
+        """The ECU step: ``DRIVER_Pedals`` with the pedals at ``t_s`` (``PedalValid`` = 1)."""
         pedals = self._out["DRIVER_Pedals"]
         pedals["AccelPedalPos"], pedals["BrakePedalPos"] = self.at(t_s)
         return self._out
 
 
 class FrameLog:
-    """Every frame of a run by identifier, decoded on demand."""
+    """Every frame of a run by identifier, decoded on demand (``bench.log``).
+
+    ``times[frame_id]`` (run time, s) and ``data[frame_id]`` (bytes) list every frame the bus carried,
+    good or bad, DBC message or not; filled by the run (a bus listener), empty before it."""
 
     def __init__(self, network: Network) -> None:
         self.network = network
@@ -98,6 +105,7 @@ class FrameLog:
         self._decoded: dict[str, tuple[list[float], list[dict]]] = {}
 
     def __call__(self, msg: can.Message) -> None:
+        """The bus listener: note ``msg`` (its timestamp in run time)."""
         fid = msg.arbitration_id
         if fid not in self.times:
             self.times[fid], self.data[fid] = [], []
@@ -105,7 +113,8 @@ class FrameLog:
         self.data[fid].append(bytes(msg.data))
 
     def decoded(self, name: str) -> tuple[list[float], list[dict]]:
-        """``(times, values)`` of the frames of ``name`` whose CRC and length check."""
+        """``(times, values)`` of the frames of ``name`` whose CRC and length check: the data signals'
+        physical values, without alive counter and CRC. Does not run the bench (read it after)."""
         if name not in self._decoded:
             msg = self.network.message(name)
             times, values = [], []
@@ -118,11 +127,16 @@ class FrameLog:
         return self._decoded[name]
 
     def instants(self) -> list[float]:
+        """Every distinct time (s) a frame was sent, sorted."""
         return sorted({t for ts in self.times.values() for t in ts})
 
 
 class HilBench:
-    """The ``bench`` fixture: one vehicle, a cycle or a pedal script, the faults; run once, then queried."""
+    """The ``bench`` fixture: one vehicle, a cycle or a pedal script, the faults; run once, then queried.
+
+    ``realtime`` is ``(interface, channel)`` for a wall-clock run over python-can (``--hil-realtime``),
+    None for lockstep; ``t_s`` is the cursor (s) of :meth:`signal` and ``can_bus.expect``; ``log`` the
+    run's :class:`FrameLog`; ``injector_specs`` the faults added so far."""
 
     def __init__(self, network: Network, realtime: tuple[str, str] | None = None) -> None:
         self.network = network
@@ -137,8 +151,11 @@ class HilBench:
     def load(self, vehicle: str, *, cycle: str | Cycle | None = None,
              pedals: Sequence[tuple[float, float, float]] | None = None, duration_s: float | None = None,
              overrides: Mapping[str, object] | None = None) -> HilBench:
-        """Choose the vehicle (``--set``-style ``overrides``) and what drives it: a cycle (its own
-        driver) or ``pedals`` (a :class:`PedalScript`, run to its last point or ``duration_s``)."""
+        """Choose the vehicle (``--set``-style ``overrides``) and what drives it: a cycle (a name, a CSV
+        path or a :class:`Cycle`, with its own driver) or ``pedals`` (``(t_s, accel_pct, brake_pct)``
+        points, a :class:`PedalScript`, run to its last point); ``duration_s`` (s) cuts the run. Returns
+        the bench. ``ValueError`` unless exactly one of ``cycle`` and ``pedals``; ``RuntimeError`` after
+        the run. A bad vehicle, cycle or override raises :class:`hil.errors.HilError` at the run."""
         self._before_the_run("load")
         if (cycle is None) == (pedals is None):
             raise ValueError("bench.load: give a cycle or pedals")
@@ -164,7 +181,11 @@ class HilBench:
         return cycle, []
 
     def run(self) -> RunResult:
-        """Run now (once); later questions read this run."""
+        """Run now (once; later calls return the same result); later questions read this run.
+
+        ``RuntimeError`` before :meth:`load`; :class:`hil.faults.FaultSpecError` for a fault starting at
+        or after the run's end and ``ValueError`` for a frame sent after it (neither could happen);
+        :class:`hil.errors.HilError` for a bad vehicle, cycle or override."""
         if self._result is not None:
             return self._result
         if self._config is None:
@@ -189,6 +210,7 @@ class HilBench:
 
     @property
     def result(self) -> RunResult:
+        """The run's :class:`RunResult` (mode, metrics, timing, history, faults), running it if need be."""
         return self.run()
 
     def _lookup(self, name: str) -> tuple[str, str]:
@@ -198,8 +220,10 @@ class HilBench:
         return message, signal
 
     def signal(self, name: str, at_s: float | None = None):
-        """``"Message.Signal"`` in the last good frame sent at or before ``at_s`` (default: the cursor
-        ``t_s``); its DBC start value before the first (as an ECU sees it)."""
+        """``"Message.Signal"`` in the last good frame sent at or before ``at_s`` (s; default: the cursor
+        ``t_s``); its DBC start value before the first (as an ECU sees it). A physical value (int where
+        the DBC scale and offset are integers). Runs the bench. ``KeyError`` for a signal not in the
+        message, :class:`hil.errors.DbcError` for an unknown message."""
         message, signal = self._lookup(name)
         self.run()
         times, values = self.log.decoded(message)
@@ -207,15 +231,18 @@ class HilBench:
         return values[i][signal] if i >= 0 else self.network.message(message).start_values[signal]
 
     def series(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """Every good frame's ``(times, values)`` of ``"Message.Signal"``."""
+        """Every good frame's ``(times, values)`` of ``"Message.Signal"`` as arrays (s, physical values).
+        Runs the bench; errors as :meth:`signal`."""
         message, signal = self._lookup(name)
         self.run()
         times, values = self.log.decoded(message)
         return np.asarray(times), np.asarray([v[signal] for v in values])
 
     def run_until(self, condition: Callable[[], bool], timeout_s: float) -> float:
-        """Move the cursor frame by frame until ``condition()`` holds; returns that time.
-        Fails the test if it does not hold within ``timeout_s`` of the cursor."""
+        """Move the cursor frame instant by frame instant (from the cursor itself) until ``condition()``
+        holds; returns that time (s), the cursor left there. Fails the test (``AssertionError``) if it does
+        not hold within ``timeout_s`` (s) of the cursor, leaving the cursor at that timeout or the run's
+        last frame. Runs the bench."""
         self.run()
         start = self.t_s
         instants = self.log.instants()
@@ -229,7 +256,7 @@ class HilBench:
         raise AssertionError(f"condition not met within {timeout_s:g} s of t={start:g} s")
 
     def advance(self, t_s: float) -> HilBench:
-        """Put the cursor at ``t_s``."""
+        """Put the cursor at ``t_s`` (s); returns the bench. Runs nothing."""
         self.t_s = t_s
         return self
 
@@ -242,9 +269,11 @@ class CanBusProbe:
         self._counters: dict[str, int] = {}
 
     def send(self, name: str, at_s: float, counter: int | None = None, **values: float) -> None:
-        """Put one ``name`` frame with ``values`` (DBC start values for the rest, CRC set) on the bus at
-        ``at_s``, beside the traffic of the run, before the frames sent in that tick; its alive counter
-        is ``counter`` (default: 0, 1, ... per message)."""
+        """Put one ``name`` frame with ``values`` (physical; DBC start values for the rest, CRC set) on the
+        bus at ``at_s`` (s), beside the traffic of the run: at the first tick at or after ``at_s``, before
+        the frames sent in that tick. Its alive counter is ``counter`` (default: 0, 1, ... per message).
+        Before the run only (``RuntimeError`` after); a frame after the run's end is a ``ValueError``
+        when the bench runs; :class:`hil.errors.DbcError` for an unknown message."""
         self.bench._before_the_run("send")
         msg = self.bench.network.message(name)
         if counter is None:
@@ -255,14 +284,18 @@ class CanBusProbe:
             (at_s, can.Message(arbitration_id=msg.frame_id, is_extended_id=msg.is_extended_id, data=data, check=False)))
 
     def frames(self, name: str) -> list[tuple[float, dict]]:
-        """``(t_s, values)`` of every good frame of ``name``."""
+        """``(t_s, values)`` of every good frame of ``name``, in time order (values: the data signals'
+        physical values). Runs the bench."""
         self.bench.run()
         return list(zip(*self.bench.log.decoded(name)))
 
     def expect(self, name: str, after_s: float | None = None, within_ms: float | None = None,
                **expected) -> tuple[float, dict]:
-        """The first ``name`` frame sent at or after ``after_s`` (default: the cursor) whose signals
-        match ``expected`` (a value, or a predicate); with ``within_ms`` it must come within that time."""
+        """The first ``name`` frame sent at or after ``after_s`` (s; default: the cursor) whose signals
+        match ``expected`` (a value, compared with ``pytest.approx``, or a predicate); with ``within_ms``
+        (ms) it must come within that time of ``after_s``. Returns its ``(t_s, values)``; the cursor stays.
+        ``AssertionError`` if there is none, ``KeyError`` for a keyword that is no signal of ``name``.
+        Runs the bench."""
         self.bench.run()
         start = self.bench.t_s if after_s is None else after_s
         for t, values in self.frames(name):
@@ -277,10 +310,14 @@ class CanBusProbe:
 
     def assert_cycle_time(self, name: str | None = None, tolerance: float = 0.1) -> dict[str, tuple[float, float]]:
         """Every interval between two frames of ``name`` (or of each cyclic message seen) is its DBC
-        cycle time ± ``tolerance``; returns ``{message: (shortest, longest) interval in ms}``."""
+        cycle time ± ``tolerance`` (a fraction: 0.1 = ±10 %); returns ``{message: (shortest, longest)
+        interval in ms}``. ``AssertionError`` naming each message out of tolerance or with fewer than two
+        frames. Runs the bench."""
         return assert_cycle_time(self.bench, name, tolerance)
 
     def assert_no_frame_rejected(self) -> None:
+        """No receiver rejected a frame (CRC, length, repeated counter) and no alive counter skipped
+        (``timing["frames_rejected"]``, ``["counter_gaps"]``); else ``AssertionError``. Runs the bench."""
         assert_no_frame_rejected(self.bench)
 
 
@@ -291,19 +328,23 @@ class FaultPlan:
         self.bench = bench
 
     def add(self, spec: str) -> FaultSpec:
-        """A spec ``KIND:TARGET@START[+DURATION][,key=value]`` (``hil.faults``)."""
+        """A spec ``KIND:TARGET@START[+DURATION][,key=value]`` (``hil.faults``), parsed and checked
+        against the DBC at once (:class:`hil.faults.FaultSpecError`); returns it. Before the run only
+        (``RuntimeError`` after); one starting at or after the run's end fails the run."""
         self.bench._before_the_run("add faults")
         fault = parse_fault(spec, self.bench.network)
         self.bench.injector_specs.append(fault)
         return fault
 
     def inject(self, kind: str, target: str, at_s: float, for_s: float | None = None, **options) -> FaultSpec:
-        """The same as keywords: ``faults.inject("delay", "ECM_Status", 1.0, 0.5, by="50ms")``."""
+        """The same as keywords, ``at_s`` and ``for_s`` in s:
+        ``faults.inject("delay", "ECM_Status", 1.0, 0.5, by="50ms")``."""
         text = f"{kind}:{target}@{at_s!r}s" + ("" if for_s is None else f"+{for_s!r}s")
         return self.add(text + "".join(f",{k}={v}" for k, v in options.items()))
 
     def scenario(self, path: str | Path) -> list[FaultSpec]:
-        """Every fault of a YAML scenario file."""
+        """Every fault of a YAML scenario file (``faults:`` spec strings or ``{kind, target, at, for,
+        ...options}`` mappings, as ``hil run --scenario``); returns them. ``FaultSpecError`` names the file."""
         self.bench._before_the_run("add faults")
         specs = load_scenario(path, self.bench.network)
         self.bench.injector_specs += specs
@@ -311,7 +352,10 @@ class FaultPlan:
 
     @property
     def report(self) -> list[dict]:
-        """One entry per fault: start, ``detected_ms``, ``state``, ``reported_ms``, ``recovered_s`` ..."""
+        """One entry per fault, in the order added (runs the bench): ``fault``, ``kind``, ``target``,
+        ``start_s``, ``end_s``, ``frames_affected``, ``detected_ms``, ``diag_code``, ``state``,
+        ``entered_ms``, ``diag_codes``, ``reported_ms``, ``recovered_s``, ``recovery_ms``,
+        ``max_speed_error_kph`` (``hil.fault_report``; ms from the fault's start unless named ``_s``)."""
         return self.bench.run().faults or []
 
 
@@ -321,11 +365,13 @@ def within_ms(t_s: float, reference_s: float, n_ms: float) -> bool:
 
 
 def assert_within_ms(t_s: float | None, reference_s: float, n_ms: float, what: str = "event") -> None:
+    """:func:`within_ms` as an assertion naming ``what``; ``t_s`` None (the event never came) fails too."""
     assert t_s is not None and within_ms(t_s, reference_s, n_ms), \
         f"{what} at {t_s} s, expected within {n_ms:g} ms of {reference_s:g} s"
 
 
 def assert_cycle_time(bench: HilBench, name: str | None = None, tolerance: float = 0.1) -> dict:
+    """:meth:`CanBusProbe.assert_cycle_time` for ``bench``."""
     bench.run()
     names = [name] if name else [m.name for m in bench.network.by_name.values()
                                  if m.cycle_time_ns and m.frame_id in bench.log.times]
@@ -347,6 +393,7 @@ def assert_cycle_time(bench: HilBench, name: str | None = None, tolerance: float
 
 
 def assert_no_frame_rejected(bench: HilBench) -> None:
+    """:meth:`CanBusProbe.assert_no_frame_rejected` for ``bench``."""
     timing = bench.run().timing
     rejected, gaps = timing.get("frames_rejected", 0), timing.get("counter_gaps", timing.get("frames_lost", 0))
     assert rejected == 0 and gaps == 0, f"{rejected} frame(s) rejected, {gaps} lost (counter gaps)"
@@ -373,7 +420,7 @@ def bench(request, hil_network) -> HilBench:
 
 @pytest.fixture
 def can_bus(bench) -> CanBusProbe:
-    """The bench's bus by DBC name: ``send(name, at_s, **values)``, ``expect(name, after_s, within_ms,
+    """The bench's bus by DBC name: ``send(name, at_s, counter, **values)``, ``expect(name, after_s, within_ms,
     **values)``, ``frames(name)``, ``assert_cycle_time()``, ``assert_no_frame_rejected()``."""
     return CanBusProbe(bench)
 
