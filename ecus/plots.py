@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -307,26 +307,52 @@ def plot_series(params: VehicleParams, result: RunLike, out: str | os.PathLike[s
     _save(fig, out)
 
 
+def repeat_phases(distances_km: Sequence[float], cd_range_km: float, tol_km: float = 1e-6) -> list[str]:
+    """Per cycle repeat of a CD sequence: ``"CD"`` (driven before the CD range ends), ``"CD→CS"``
+    (the repeat in which it ends) or ``"CS"`` (after it)."""
+    phases, start = [], 0.0
+    for d in distances_km:
+        end = start + d
+        phases.append("CD" if end <= cd_range_km + tol_km else "CS" if start >= cd_range_km - tol_km else "CD→CS")
+        start = end
+    return phases
+
+
+PHASE_COLOURS = {"CD": "tab:blue", "CD→CS": "tab:purple", "CS": "tab:orange"}
+
+
 def plot_j1711(params: VehicleParams, cycle: str, runs, out: str | os.PathLike[str]) -> None:
-    """J1711-style figure of a plug-in: fuel and electricity (Wh/km) per cycle repeat, and the SOC
-    over the whole CD + CS sequence. ``runs`` is a ``charge.DepletingRuns``."""
+    """J1711-style figure of a plug-in: fuel and electricity (Wh/km) per cycle repeat, each repeat
+    marked charge depleting (CD), the one where CD ends (CD→CS) or charge sustaining (CS), and the
+    SOC over the whole sequence with the same phases shaded. ``runs`` is a ``charge.DepletingRuns``."""
     plt = _pyplot()
     fig, (ax_e, ax_s) = plt.subplots(2, 1, figsize=(10, 8))
     k = np.arange(1, len(runs.repeats) + 1)
     fuel = [r.metrics["fuel_wh_per_km"] for r in runs.repeats]
     elec = [r.metrics["net_battery_wh_per_km"] for r in runs.repeats]
+    phases = repeat_phases([r.metrics["distance_km"] for r in runs.repeats], runs.cd_range_km)
+    for x, phase in zip(k, phases):
+        ax_e.axvspan(x - 0.5, x + 0.5, color=PHASE_COLOURS[phase], alpha=0.08, lw=0)
     ax_e.bar(k - 0.2, fuel, 0.4, color="tab:red", label="fuel (Wh/km)")
     ax_e.bar(k + 0.2, elec, 0.4, color="tab:blue", label="battery DC, net (Wh/km)")
     ax_e.axhline(0.0, color="0.3", lw=0.8)
-    ax_e.set(xlabel=f"{cycle} repeat", ylabel="energy per km (Wh/km)", xticks=k)
+    ax_e.set(xlabel=f"{cycle} repeat", ylabel="energy per km (Wh/km)", xticks=k,
+             xticklabels=[f"{x}\n{p}" for x, p in zip(k, phases)])
+    for phase, colour in PHASE_COLOURS.items():
+        if phase in phases:
+            ax_e.bar([0], [0], color=colour, alpha=0.15, label=f"{phase} repeat")
+    ax_e.set_xlim(0.5, len(k) + 0.5)
     ax_e.grid(alpha=0.3, axis="y")
-    ax_e.legend(loc="upper left")
+    ax_e.legend(loc="upper left", fontsize=8)
     offsets = np.cumsum([0.0] + [float(r.history["t_s"][-1]) for r in runs.repeats[:-1]])
     t = np.concatenate([r.history["t_s"] + o for r, o in zip(runs.repeats, offsets)])
     soc = np.concatenate([r.history["BMS.soc"] for r in runs.repeats])
     soc_panel(ax_s, params, t, soc, _strategy_levels(params))
-    for o in offsets[1:]:
-        ax_s.axvline(o, color="0.75", lw=0.6)
+    ends = list(offsets[1:]) + [float(t[-1])]
+    for start, end, phase in zip(offsets, ends, phases):
+        ax_s.axvspan(start, end, color=PHASE_COLOURS[phase], alpha=0.08, lw=0)
+        ax_s.text((start + end) / 2, 1.0, phase, transform=ax_s.get_xaxis_transform(), ha="center", va="bottom",
+                  fontsize=8, color=PHASE_COLOURS[phase])
     fig.suptitle(f"{params.name} on repeated {cycle}: CD range {runs.cd_range_km:.1f} km "
                  f"({runs.battery_dc_wh / runs.cd_range_km:.0f} Wh/km DC), then charge sustaining")
     _save(fig, out)

@@ -56,3 +56,10 @@ def test_motor_map_is_efficiency_inside_the_envelope_both_ways() -> None:
     assert eff.mask[15].all() and eff.mask[:, 0].all()  # zero torque, zero speed
     values = eff.compressed()
     assert np.all((values > 0.0) & (values < 1.0)) and values.max() > 0.93
+
+
+def test_repeat_phases_mark_cd_the_transition_and_cs():
+    from ecus.plots import repeat_phases
+    assert repeat_phases([12.0, 12.0, 12.0, 12.0, 12.0], 36.05) == ["CD", "CD", "CD", "CD→CS", "CS"]
+    assert repeat_phases([12.0, 12.0, 12.0], 24.0) == ["CD", "CD", "CS"]
+    assert repeat_phases([12.0, 12.0], 30.0) == ["CD", "CD"]
