@@ -11,7 +11,8 @@ from importlib import import_module
 from hil import __version__
 from hil.errors import HilError
 
-SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report", "targets")
+SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report", "targets",
+               "monitor")
 EXIT_BAD_INPUT = 2
 
 

@@ -1,0 +1,202 @@
+"""``hil monitor``: a live terminal view of every message on the bus (curses).
+
+Like ``cantools monitor``, plus the bench's checks: per message its decoded
+signals (value-table names), period and jitter measured from the arrivals,
+counter and CRC health; a header line with the HVSC state and ``DiagCode`` by
+name. ``--bus``/``--channel`` as for ``hil run --realtime``; ``--trace FILE``
+plays a recording into the view instead, at its recorded pace times
+``--speed`` (``max``: as fast as it reads). ``q`` quits, so does Ctrl-C; the
+arrows and PgUp/PgDn scroll. When standard output is not a terminal, a
+``--trace`` is played at full speed and the last screen printed.
+
+``DiagCode`` inputs are named after the HVSC of ``--vehicle`` (default: the
+trace header's vehicle), else after the DBC (see :mod:`hil.diag`).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+
+import can
+
+from hil.cli.ecu import DEFAULT_CHANNELS
+from hil.clock import WallClock
+from hil.cycles import load_cycle
+from hil.diag import vehicle_inputs
+from hil.errors import HilError
+from hil.monitor import MonitorModel
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from hil.runner import python_can_connect
+from hil.traces import open_reader
+from hil.vehicles import load_vehicle
+
+#: screen refresh period (s)
+REFRESH_S = 0.1
+#: a screen this wide when printing without a terminal (characters)
+PLAIN_WIDTH = 132
+
+
+def add_subparser(sub) -> None:
+    p = sub.add_parser("monitor", help="live view of the bus: values, period, jitter, counter/CRC health")
+    p.add_argument("--bus", default="udp_multicast", metavar="INTERFACE",
+                   help="python-can interface: udp_multicast, socketcan, virtual, ...")
+    p.add_argument("--channel", default=None, metavar="CH",
+                   help="bus channel (default: vcan0 for socketcan, 239.74.163.2 for udp_multicast)")
+    p.add_argument("--trace", default=None, metavar="FILE", help="play a recorded trace instead of a bus")
+    p.add_argument("--speed", default="1", metavar="N|max", help="--trace: real-time factor, or max")
+    p.add_argument("--vehicle", default=None, metavar="NAME",
+                   help="whose HVSC names the DiagCode inputs (default: the trace's header, else the DBC)")
+    p.add_argument("--raw", action="store_true", help="numbers, not the DBC's value-table names")
+    p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
+    p.set_defaults(func=_do_monitor)
+
+
+def _speed(text: str) -> float | None:
+    if text == "max":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0:
+        raise HilError(f"--speed {text}: expected a positive real-time factor (1) or max")
+    return value
+
+
+class TraceSource:
+    """The frames of a trace, released at their recorded pace times ``speed`` (None: all at once)."""
+
+    def __init__(self, frames: Iterator[can.Message], speed: float | None) -> None:
+        self.frames, self.speed = frames, speed
+        self.clock = WallClock()
+        self.pending: can.Message | None = None
+        self.t0_s: float | None = None
+        self.done = False
+
+    def poll(self, timeout_s: float) -> list[can.Message]:
+        """The frames due within ``timeout_s`` (s), waiting for them; [] at the end of the trace."""
+        deadline_ns = self.clock.now_ns() + int(timeout_s * 1e9)
+        out: list[can.Message] = []
+        while not self.done:
+            msg = self.pending or next(self.frames, None)
+            self.pending = None
+            if msg is None:
+                self.done = True
+                break
+            if self.t0_s is None:
+                self.t0_s = msg.timestamp
+            if self.speed is not None:
+                due_ns = int((msg.timestamp - self.t0_s) / self.speed * 1e9)
+                if due_ns > deadline_ns:
+                    self.pending = msg
+                    break
+                if due_ns > self.clock.now_ns():
+                    self.clock.sleep_until(due_ns)
+            out.append(msg)
+        if self.done or not out:
+            self.clock.sleep_until(deadline_ns)
+        return out
+
+    def close(self) -> None:
+        pass
+
+
+class BusSource:
+    """The frames arriving on a python-can bus."""
+
+    def __init__(self, bus: can.BusABC) -> None:
+        self.bus, self.done = bus, False
+        self.clock = WallClock()
+
+    def poll(self, timeout_s: float) -> list[can.Message]:
+        """Every frame received within ``timeout_s`` (s)."""
+        deadline_ns = self.clock.now_ns() + int(timeout_s * 1e9)
+        out: list[can.Message] = []
+        while (left_ns := deadline_ns - self.clock.now_ns()) > 0:
+            msg = self.bus.recv(left_ns / 1e9)
+            if msg is not None:
+                out.append(msg)
+        return out
+
+    def close(self) -> None:
+        self.bus.shutdown()
+
+
+def _do_monitor(args) -> int:
+    network = Network.from_file(args.dbc)
+    speed = _speed(args.speed)
+    vehicle_name = args.vehicle
+    if args.trace:
+        reader = open_reader(args.trace)
+        header = reader.header
+        vehicle_name = vehicle_name or (header.vehicle if header else None)
+        cycle_name = header.cycle if header and header.cycle else "udds"
+    elif not sys.stdout.isatty():
+        raise HilError("hil monitor needs a terminal (or --trace FILE, whose last screen is then printed)")
+    inputs = None
+    if vehicle_name:
+        try:
+            inputs = vehicle_inputs(load_vehicle(vehicle_name), load_cycle(cycle_name if args.trace else "udds"))
+        except HilError:
+            if args.vehicle:
+                raise
+            # a header naming a vehicle this install does not know: the DBC names the inputs
+    if args.trace:
+        source = TraceSource(iter(reader), speed if sys.stdout.isatty() else None)
+        label = args.trace
+    else:
+        channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
+        source = BusSource(python_can_connect(args.bus, channel)("MONITOR", None))
+        label = f"{args.bus}:{channel}"
+    model = MonitorModel(network, inputs, raw=args.raw, source=label)
+    try:
+        if not sys.stdout.isatty():
+            while not source.done:
+                for msg in source.poll(REFRESH_S):
+                    model.update(msg)
+            print("\n".join(model.render(PLAIN_WIDTH, 10_000)))
+            return 0
+        import curses
+        try:
+            curses.wrapper(_screen, model, source)
+        except KeyboardInterrupt:   # curses.wrapper has restored the terminal
+            pass
+    finally:
+        source.close()
+    return 0
+
+
+def _screen(scr, model: MonitorModel, source) -> None:
+    """The curses loop: take frames, redraw every ``REFRESH_S``, handle keys, until ``q``."""
+    import curses
+    try:
+        curses.curs_set(0)
+    except curses.error:
+        pass
+    scr.nodelay(True)
+    scroll = 0
+    while True:
+        for msg in source.poll(REFRESH_S):
+            model.update(msg)
+        if source.done and not model.note:
+            model.note = "end of trace; q quits"
+        height, width = scr.getmaxyx()
+        lines = model.render(width - 1, height, scroll)
+        scroll = model.scroll
+        scr.erase()
+        for y, line in enumerate(lines):
+            attr = curses.A_BOLD if y < 3 else (curses.A_STANDOUT if y in model.alerts else curses.A_NORMAL)
+            try:
+                scr.addstr(y, 0, line, attr)
+            except curses.error:   # the bottom-right cell
+                pass
+        scr.refresh()
+        while (key := scr.getch()) != -1:
+            if key in (ord("q"), ord("Q")):
+                return
+            page = max(height - 4, 1)
+            step = {curses.KEY_DOWN: 1, curses.KEY_UP: -1, curses.KEY_NPAGE: page, curses.KEY_PPAGE: -page,
+                    curses.KEY_HOME: -10**9}.get(key, 0)
+            scroll = max(scroll + step, 0)
