@@ -6,7 +6,7 @@ counter and CRC health; a header line with the HVSC state and ``DiagCode`` by
 name. ``--bus``/``--channel`` as for ``hil run --realtime``; ``--trace FILE``
 plays a recording into the view instead, at its recorded pace times
 ``--speed`` (``max``: as fast as it reads). ``q`` quits, so does Ctrl-C; the
-arrows and PgUp/PgDn scroll. When standard output is not a terminal, a
+arrows and PgUp/PgDn scroll, Ctrl-L repaints. When standard output is not a terminal, a
 ``--trace`` is played at full speed and the last screen printed.
 
 ``DiagCode`` inputs are named after the HVSC of ``--vehicle`` (default: the
@@ -196,6 +196,8 @@ def _screen(scr, model: MonitorModel, source) -> None:
         while (key := scr.getch()) != -1:
             if key in (ord("q"), ord("Q")):
                 return
+            if key == 12:   # Ctrl-L: repaint the whole screen
+                scr.clear()
             page = max(height - 4, 1)
             step = {curses.KEY_DOWN: 1, curses.KEY_UP: -1, curses.KEY_NPAGE: page, curses.KEY_PPAGE: -page,
                     curses.KEY_HOME: -10**9}.get(key, 0)

@@ -1,0 +1,166 @@
+"""``hil monitor`` in a pseudo-terminal: a trace played into the screen, ``q`` and Ctrl-C quit with the
+terminal restored; a live udp_multicast bus; without a terminal, the last screen of a trace printed."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import re
+import select
+import signal
+import struct
+import subprocess
+import sys
+import termios
+import time
+
+import can
+import pytest
+
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+from tests.hil.traces.conftest import record, write
+
+ROWS, COLS = 50, 120
+RIGHT = re.compile(rb"\x1b\[([0-9]*)C")
+MOVE = re.compile(rb"\x1b\[[0-9]+;[0-9]+H|\r\n?")
+ANSI = re.compile(rb"\x1b(\[[0-9;?]*[ -/]*[@-~]|[()][0-9A-B]|[=>78M])")
+#: a group of our own, so that other benches' traffic on the default one stays out of the test
+GROUP = "239.74.163.219"
+
+
+@pytest.fixture(scope="module")
+def trace(tmp_path_factory):
+    return write(tmp_path_factory.mktemp("monitor") / "t.blf", record(2.0))
+
+
+class Screen:
+    """``hil monitor ...`` on the slave side of a pty of ROWS x COLS, TERM=xterm."""
+
+    def __init__(self, *args: str) -> None:
+        self.master, slave = os.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", ROWS, COLS, 0, 0))
+        env = {**os.environ, "TERM": "xterm", "LINES": str(ROWS), "COLUMNS": str(COLS)}
+        self.proc = subprocess.Popen([sys.executable, "-m", "hil", "monitor", *args], stdin=slave, stdout=slave,
+                                     stderr=slave, env=env, start_new_session=True,
+                                     preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
+        os.close(slave)
+        self.raw = b""
+
+    def read(self, timeout_s: float) -> None:
+        end = time.monotonic() + timeout_s
+        while (left := end - time.monotonic()) > 0 and select.select([self.master], [], [], left)[0]:
+            try:
+                chunk = os.read(self.master, 65536)
+            except OSError:   # the child closed the terminal
+                return
+            if not chunk:
+                return
+            self.raw += chunk
+
+    @property
+    def text(self) -> str:
+        """What was written, cursor moves right as spaces, to a new row as a new line, other escapes dropped."""
+        raw = RIGHT.sub(lambda m: b" " * int(m[1] or 1), self.raw)
+        return ANSI.sub(b"", MOVE.sub(b"\n", raw)).decode(errors="replace")
+
+    def repainted(self, *needles: str, timeout_s: float = 10.0) -> None:
+        """Wait for ``needles`` on a whole repainted screen (Ctrl-L): curses draws only what changed."""
+        end = time.monotonic() + timeout_s
+        while True:
+            self.read(0.3)
+            self.raw = b""
+            self.send(b"\x0c")
+            self.read(0.5)
+            if all(n in self.text for n in needles) or time.monotonic() > end:
+                break
+        missing = [n for n in needles if n not in self.text]
+        assert not missing, (missing, self.text[-3000:])
+
+    def wait_for(self, *needles: str, timeout_s: float = 10.0) -> None:
+        end = time.monotonic() + timeout_s
+        while not all(n in self.text for n in needles) and time.monotonic() < end:
+            self.read(0.1)
+        missing = [n for n in needles if n not in self.text]
+        assert not missing, (missing, self.text[-3000:])
+
+    def send(self, data: bytes) -> None:
+        os.write(self.master, data)
+
+    def exit_code(self, timeout_s: float = 5.0) -> int:
+        end = time.monotonic() + timeout_s
+        while self.proc.poll() is None and time.monotonic() < end:
+            self.read(0.1)
+        self.read(0.2)
+        return self.proc.wait(0.1)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        os.close(self.master)
+
+
+@pytest.fixture
+def screen():
+    opened: list[Screen] = []
+
+    def start(*args) -> Screen:
+        opened.append(Screen(*map(str, args)))
+        return opened[-1]
+    yield start
+    for s in opened:
+        s.close()
+
+
+def test_a_trace_on_screen_q_quits(screen, trace):
+    s = screen("--trace", trace, "--speed", "2")
+    s.wait_for("DRIVER_Pedals")
+    s.repainted("end of trace; q quits", "HVSC_Status", "DRIVER_Pedals", "ECM_Status", "HvscState: Ready",
+                "GearActual: Gear1", "HVSC Ready   DiagCode 0x0000 none", "2.0 s  |  ")   # 2 s at speed 2: 1 s
+    started = time.monotonic()
+    s.send(b"q")
+    assert s.exit_code() == 0 and time.monotonic() - started < 3.0
+    assert s.raw.rstrip().endswith(b"\x1b[?1049l") or b"\x1b[?1049l" in s.raw[-200:]   # screen restored
+    assert "Traceback" not in s.text
+
+
+def test_ctrl_c_exits_cleanly_with_the_terminal_restored(screen, trace):
+    s = screen("--trace", trace, "--speed", "0.2")          # still playing when interrupted
+    s.wait_for("DRIVER_Pedals")
+    s.send(b"\x03")
+    assert s.exit_code() == 0
+    assert b"\x1b[?1049l" in s.raw[-200:] and "Traceback" not in s.text and "interrupted" not in s.text
+
+
+def test_a_live_bus(screen):
+    network = Network.from_file(DBC_DEFAULT)
+    pedals, status = network.message("DRIVER_Pedals"), network.message("HVSC_Status")
+    s = screen("--bus", "udp_multicast", "--channel", GROUP)
+    s.wait_for(f"hil monitor udp_multicast:{GROUP}", "(no HVSC_Status yet)")   # listening
+    with can.Bus(interface="udp_multicast", channel=GROUP) as bus:
+        for i in range(150):   # 1.5 s: pedals every 10 ms, status every 100 ms
+            bus.send(can.Message(arbitration_id=pedals.frame_id, is_extended_id=False,
+                                 data=pedals.codec.encode({"AccelPedalPos": 12.5, "PedalValid": 1}, i % 16)))
+            if i % 10 == 0:
+                bus.send(can.Message(arbitration_id=status.frame_id, is_extended_id=False,
+                                     data=status.codec.encode({"HvscState": 2, "DiagCode": 0x5001}, i // 10 % 16)))
+            time.sleep(0.01)
+        s.repainted("DRIVER_Pedals", "AccelPedalPos: 12.5 %", "PedalValid: Valid",
+                    "HVSC Degraded   DiagCode 0x5001 lost_frames BENCH_Control (input named from the DBC")
+    s.send(b"q")
+    assert s.exit_code() == 0
+
+
+def test_without_a_terminal_a_trace_s_last_screen_is_printed(trace):
+    r = subprocess.run([sys.executable, "-m", "hil", "monitor", "--trace", str(trace)], capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    assert "HvscState: Ready" in r.stdout and "ECM_Status" in r.stdout
+    assert r.stdout.splitlines()[1] == "HVSC Ready   DiagCode 0x0000 none"
+
+
+def test_a_bus_needs_a_terminal(hil):
+    r = hil("monitor", "--bus", "virtual")
+    assert r.code == 2 and "needs a terminal" in r.err
+    assert hil("monitor", "--trace", "x.blf", "--speed", "0").code == 2
