@@ -111,3 +111,23 @@ def test_the_diag_code_by_name_of_the_vehicle_s_hvsc(network, frames):
     guessed.update(msg)
     assert guessed.hvsc_line().startswith("HVSC SafeState   DiagCode 0x1003 timeout BMS_Status (input named")
     assert MonitorModel(network).hvsc_line() == "HVSC  (no HVSC_Status yet)"
+
+
+def test_a_real_timeout_named_as_the_hvsc_means_it(network):
+    """drop:ECM_Status on conv-100kw: the monitor calls the HVSC's DiagCode ``timeout ECM_Status``."""
+    from hil.faults import parse_fault
+    from hil.runner import run_lockstep
+
+    vehicle, cycle = load_vehicle("conv-100kw"), truncate(load_cycle("udds"), 2.0)
+    frames: list = []
+    run_lockstep(vehicle, cycle, network, faults=[parse_fault("drop:ECM_Status@1s+0.5s", network)],
+                 listeners=[frames.append], metrics=False)
+    model = MonitorModel(network, vehicle_inputs(vehicle, cycle))
+    status = network.message("HVSC_Status").frame_id
+    for msg in frames:
+        model.update(msg)
+        if msg.arbitration_id == status and model.messages[status].values["DiagCode"]:
+            break
+    assert model.hvsc_line().startswith("HVSC SafeState   DiagCode 0x1003 timeout ECM_Status")
+    [row] = [line for line in model.render(WIDTH, HEIGHT) if line.startswith("0B0  ECM_Status")]
+    assert row.endswith("ok  SILENT")
