@@ -5,7 +5,7 @@ signals (value-table names), period and jitter measured from the arrivals,
 counter and CRC health; a header line with the HVSC state and ``DiagCode`` by
 name. ``--bus``/``--channel`` as for ``hil run --realtime``; ``--trace FILE``
 plays a recording into the view instead, at its recorded pace times
-``--speed`` (``max``: as fast as it reads). ``q`` quits, so does Ctrl-C; the
+``--speed`` (``max``: as fast as it reads). ``q`` quits, so do Ctrl-C and SIGTERM (the terminal restored); the
 arrows and PgUp/PgDn scroll, Ctrl-L repaints. When standard output is not a terminal, a
 ``--trace`` is played at full speed and the last screen printed.
 
@@ -15,8 +15,10 @@ trace header's vehicle), else after the DBC (see :mod:`hil.diag`).
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Iterator
+from itertools import chain
 
 import can
 
@@ -130,6 +132,9 @@ def _do_monitor(args) -> int:
     vehicle_name = args.vehicle
     if args.trace:
         reader = open_reader(args.trace)
+        frames = iter(reader)
+        first = next(frames, None)      # the reader knows the trace's header once it has started
+        frames = chain([first] if first is not None else [], frames)
         header = reader.header
         vehicle_name = vehicle_name or (header.vehicle if header else None)
         cycle_name = header.cycle if header and header.cycle else "udds"
@@ -144,7 +149,7 @@ def _do_monitor(args) -> int:
                 raise
             # a header naming a vehicle this install does not know: the DBC names the inputs
     if args.trace:
-        source = TraceSource(iter(reader), speed if sys.stdout.isatty() else None)
+        source = TraceSource(frames, speed if sys.stdout.isatty() else None)
         label = args.trace
     else:
         channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
@@ -159,10 +164,16 @@ def _do_monitor(args) -> int:
             print("\n".join(model.render(PLAIN_WIDTH, 10_000)))
             return 0
         import curses
+
+        def stop(signum, frame):
+            raise KeyboardInterrupt
+        previous = signal.signal(signal.SIGTERM, stop)   # SIGTERM too leaves the terminal as it was
         try:
             curses.wrapper(_screen, model, source)
         except KeyboardInterrupt:   # curses.wrapper has restored the terminal
             pass
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     finally:
         source.close()
     return 0

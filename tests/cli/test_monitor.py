@@ -133,6 +133,13 @@ def test_ctrl_c_exits_cleanly_with_the_terminal_restored(screen, trace):
     assert b"\x1b[?1049l" in s.raw[-200:] and "Traceback" not in s.text and "interrupted" not in s.text
 
 
+def test_sigterm_too_restores_the_terminal(screen, trace):
+    s = screen("--trace", trace, "--speed", "0.2")
+    s.wait_for("DRIVER_Pedals")
+    s.proc.send_signal(signal.SIGTERM)
+    assert s.exit_code() == 0 and b"\x1b[?1049l" in s.raw[-200:]
+
+
 def test_a_live_bus(screen):
     network = Network.from_file(DBC_DEFAULT)
     pedals, status = network.message("DRIVER_Pedals"), network.message("HVSC_Status")
@@ -152,12 +159,30 @@ def test_a_live_bus(screen):
     assert s.exit_code() == 0
 
 
+def _monitor(*args) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "hil", "monitor", *map(str, args)], capture_output=True,
+                          text=True, timeout=30)
+
+
 def test_without_a_terminal_a_trace_s_last_screen_is_printed(trace):
-    r = subprocess.run([sys.executable, "-m", "hil", "monitor", "--trace", str(trace)], capture_output=True,
-                       text=True, timeout=30)
+    r = _monitor("--trace", trace)
     assert r.returncode == 0, r.stderr
     assert "HvscState: Ready" in r.stdout and "ECM_Status" in r.stdout
     assert r.stdout.splitlines()[1] == "HVSC Ready   DiagCode 0x0000 none"
+
+
+def test_the_diag_code_named_after_the_trace_header_s_vehicle(tmp_path):
+    network = Network.from_file(DBC_DEFAULT)
+    status = network.message("HVSC_Status")
+    frames = record(1.0)
+    last = max(i for i, m in enumerate(frames) if m.arbitration_id == status.frame_id)
+    counter = status.codec.decode(bytes(frames[last].data), {})
+    frames[last].data = bytearray(status.codec.encode({"HvscState": 3, "DiagCode": 0x1003}, counter))
+    path = write(tmp_path / "t.asc", frames)
+    header = _monitor("--trace", path).stdout.splitlines()[1]
+    assert header == "HVSC SafeState   DiagCode 0x1003 timeout ECM_Status"          # conv-100kw's HVSC
+    assert _monitor("--trace", path, "--vehicle", "bev").stdout.splitlines()[1] == \
+        "HVSC SafeState   DiagCode 0x1003 timeout MCU_Limits"                          # another HVSC's third input
 
 
 def test_a_bus_needs_a_terminal(hil):
