@@ -7,6 +7,8 @@ import fcntl
 import os
 import re
 import select
+import shlex
+import shutil
 import signal
 import struct
 import subprocess
@@ -14,7 +16,6 @@ import sys
 import termios
 import time
 
-import can
 import pytest
 
 from hil.network import Network
@@ -37,11 +38,12 @@ def trace(tmp_path_factory):
 class Screen:
     """``hil monitor ...`` on the slave side of a pty of ROWS x COLS, TERM=xterm."""
 
-    def __init__(self, *args: str) -> None:
+    def __init__(self, *args: str, command: list[str] | None = None) -> None:
         self.master, slave = os.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", ROWS, COLS, 0, 0))
         env = {**os.environ, "TERM": "xterm", "LINES": str(ROWS), "COLUMNS": str(COLS)}
-        self.proc = subprocess.Popen([sys.executable, "-m", "hil", "monitor", *args], stdin=slave, stdout=slave,
+        command = command or [sys.executable, "-m", "hil", "monitor", *args]
+        self.proc = subprocess.Popen(command, stdin=slave, stdout=slave,
                                      stderr=slave, env=env, start_new_session=True,
                                      preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
         os.close(slave)
@@ -105,8 +107,8 @@ class Screen:
 def screen():
     opened: list[Screen] = []
 
-    def start(*args) -> Screen:
-        opened.append(Screen(*map(str, args)))
+    def start(*args, command=None) -> Screen:
+        opened.append(Screen(*map(str, args), command=command))
         return opened[-1]
     yield start
     for s in opened:
@@ -140,21 +142,41 @@ def test_sigterm_too_restores_the_terminal(screen, trace):
     assert s.exit_code() == 0 and b"\x1b[?1049l" in s.raw[-200:]
 
 
+#: as in tests/examples/test_foreign_hvsc.py: a private network namespace, multicast on its own loopback
+NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo"
+SENDER = f"""
+import time, can
+from hil.network import Network
+from hil.paths import DBC_DEFAULT
+network = Network.from_file(DBC_DEFAULT)
+pedals, status = network.message("DRIVER_Pedals"), network.message("HVSC_Status")
+time.sleep(2.0)   # the monitor is listening by then
+with can.Bus(interface="udp_multicast", channel="{GROUP}") as bus:
+    for i in range(300):   # 3 s: pedals every 10 ms, status every 100 ms
+        bus.send(can.Message(arbitration_id=pedals.frame_id, is_extended_id=False,
+                             data=pedals.codec.encode({{"AccelPedalPos": 12.5, "PedalValid": 1}}, i % 16)))
+        if i % 10 == 0:
+            bus.send(can.Message(arbitration_id=status.frame_id, is_extended_id=False,
+                                 data=status.codec.encode({{"HvscState": 2, "DiagCode": 0x5001}}, i // 10 % 16)))
+        time.sleep(0.01)
+"""
+
+
+def _netns_available() -> bool:
+    return shutil.which("unshare") is not None and subprocess.run(
+        ["unshare", "-n", "sh", "-c", NETNS], capture_output=True).returncode == 0
+
+
+@pytest.mark.skipif(not _netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_a_live_bus(screen):
-    network = Network.from_file(DBC_DEFAULT)
-    pedals, status = network.message("DRIVER_Pedals"), network.message("HVSC_Status")
-    s = screen("--bus", "udp_multicast", "--channel", GROUP)
+    """Sender and monitor in a network namespace of their own: nothing leaves this machine."""
+    py = shlex.quote(sys.executable)
+    script = (f"{NETNS} && ({py} -c {shlex.quote(SENDER)} &) && "
+              f"exec {py} -m hil monitor --bus udp_multicast --channel {GROUP}")
+    s = screen(command=["unshare", "-n", "sh", "-c", script])
     s.wait_for(f"hil monitor udp_multicast:{GROUP}", "(no HVSC_Status yet)")   # listening
-    with can.Bus(interface="udp_multicast", channel=GROUP) as bus:
-        for i in range(150):   # 1.5 s: pedals every 10 ms, status every 100 ms
-            bus.send(can.Message(arbitration_id=pedals.frame_id, is_extended_id=False,
-                                 data=pedals.codec.encode({"AccelPedalPos": 12.5, "PedalValid": 1}, i % 16)))
-            if i % 10 == 0:
-                bus.send(can.Message(arbitration_id=status.frame_id, is_extended_id=False,
-                                     data=status.codec.encode({"HvscState": 2, "DiagCode": 0x5001}, i // 10 % 16)))
-            time.sleep(0.01)
-        s.repainted("DRIVER_Pedals", "AccelPedalPos: 12.5 %", "PedalValid: Valid",
-                    "HVSC Degraded   DiagCode 0x5001 lost_frames BENCH_Control (input named from the DBC")
+    s.repainted("DRIVER_Pedals", "AccelPedalPos: 12.5 %", "PedalValid: Valid",
+                "HVSC Degraded   DiagCode 0x5001 lost_frames BENCH_Control (input named from the DBC")
     s.send(b"q")
     assert s.exit_code() == 0
 
