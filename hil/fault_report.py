@@ -6,9 +6,9 @@ table, ``DiagCode``). Two views, as on a real bench:
 - the controller's own: the DUT is wrapped (:class:`ObservedEcu`) so every
   change of the status it computes is noted at the step it happens, the way a
   measurement over XCP sees an internal variable. That gives ``detected_ms``
-  (fault start → first state other than Ready, its ``diag_code``), ``state``
+  (fault start → first state other than Ready, its ``diag_code`` and its name ``diag``), ``state``
   (the worst state of the episode) and ``entered_ms`` (when it was entered),
-  ``diag_codes`` (every code of the episode) and ``recovered_s`` (back to
+  ``diag_codes`` (every code of the episode, named in ``diags``) and ``recovered_s`` (back to
   Ready for good once the fault cleared; ``recovery_ms`` after its end, negative
   when the DUT stopped seeing a fault still active);
 - the bus: the first ``HVSC_Status`` frame reporting a state other than Ready
@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from hil.codec import BAD_LENGTH, CRC_MISMATCH
+from hil.diag import diag_name
 from hil.faults import FaultInjector
 from hil.network import Network
 
@@ -71,11 +72,15 @@ class FaultObserver:
             sig = network.db.get_message_by_name(STATUS_MESSAGE).get_signal_by_name(STATE_SIGNAL)
             choices = {int(k): str(v) for k, v in (sig.choices or {}).items()}
         self.state_names: Mapping[int, str] = choices
+        self.inputs: list[str] | None = None
 
     def wrap(self, ecus: Sequence) -> list:
         """The ECUs with the DUT (the sender of ``HVSC_Status``) observed."""
         dut = self.network.by_name[STATUS_MESSAGE].senders if STATUS_MESSAGE in self.network.by_name else ()
-        return [ObservedEcu(e, self.changes) if e.node in dut and STATUS_MESSAGE in e.tx else e for e in ecus]
+        observed = [e for e in ecus if e.node in dut and STATUS_MESSAGE in e.tx]
+        if observed:
+            self.inputs = sorted(observed[0].rx)  # what the DUT's DiagCode indexes (hil.diag)
+        return [ObservedEcu(e, self.changes) if e in observed else e for e in ecus]
 
     def __call__(self, msg) -> None:
         """A bus listener (frame timestamps in run time)."""
@@ -116,8 +121,8 @@ class FaultObserver:
             entry = {"fault": str(spec), "kind": spec.kind, "target": spec.target, "start_s": spec.start_s,
                      "end_s": spec.end_s, "frames_affected": active.frames_affected}
             detected = next(((t, s, d) for t, s, d in self.changes if t >= spec.start_s - 1e-9 and s != READY), None)
-            entry.update(detected_ms=None, diag_code=None, state=self._name(READY), entered_ms=None,
-                         diag_codes=[], reported_ms=None, recovered_s=None, recovery_ms=None)
+            entry.update(detected_ms=None, diag_code=None, diag=None, state=self._name(READY), entered_ms=None,
+                         diag_codes=[], diags=[], reported_ms=None, recovered_s=None, recovery_ms=None)
             if detected is not None:
                 t_det, _, diag = detected
                 clear_s = max(t_det, spec.end_s if spec.end_s is not None else spec.start_s)
@@ -125,9 +130,11 @@ class FaultObserver:
                 episode = [(t, s, d) for t, s, d in self.changes if t_det <= t and (back is None or t < back)]
                 worst = max(s for _, s, _ in episode)
                 t_worst = next(t for t, s, _ in episode if s == worst)
+                codes = list(dict.fromkeys(d for _, _, d in episode if d))
                 entry.update(detected_ms=round((t_det - spec.start_s) * 1e3, 3), diag_code=diag,
+                             diag=diag_name(self.network, diag, self.inputs),
                              state=self._name(worst), entered_ms=round((t_worst - spec.start_s) * 1e3, 3),
-                             diag_codes=list(dict.fromkeys(d for _, _, d in episode if d)))
+                             diag_codes=codes, diags=[diag_name(self.network, c, self.inputs) for c in codes])
                 on_bus = next((t for t, s, _ in self.bus_status if t >= t_det - 1e-9 and s != READY), None)
                 if on_bus is not None:
                     entry["reported_ms"] = round((on_bus - spec.start_s) * 1e3, 3)

@@ -58,3 +58,23 @@ def test_a_conventional_car_s_codes_need_its_inputs(network):
     assert diag_name(network, 0x2009, inputs) == "e2e input 9"
     assert diag_name(network, NO_PROPULSION_POWER, inputs) == "no_propulsion_power"
     assert diag_name(network, 0) == "none"
+
+
+def test_the_diagcode_table_in_the_docs_is_current():
+    import importlib.machinery
+    import importlib.util
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    loader = importlib.machinery.SourceFileLoader("diagcode_table", str(root / "tools" / "diagcode-table"))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("diagcode_table", loader))
+    loader.exec_module(module)
+    assert (root / "docs" / "diagcodes.md").read_text() == module.table(), \
+        "docs/diagcodes.md is stale: .venv/bin/python tools/diagcode-table > docs/diagcodes.md"
+
+
+def test_fault_reports_name_the_diag_code(hil):
+    r = hil("run", "conv-100kw", "--cycle", "udds", "--duration", "30", "--fault", "drop:ECM_Status@25s+1s", "--json")
+    assert r.code == 0, r.err
+    [fault] = r.json()["faults"]
+    assert fault["diag_code"] == 0x1003 and fault["diag"] == "timeout ECM_Status"
+    assert fault["diags"] == ["timeout ECM_Status"]
