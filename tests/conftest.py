@@ -43,3 +43,15 @@ def launch_cycle(tmp_path_factory):
     path = tmp_path_factory.mktemp("cycle") / "launch.csv"
     path.write_text("\n".join(rows) + "\n")
     return path
+
+
+def pytest_collection_modifyitems(config, items):
+    """Longest first, for ``-n auto`` (README): the QEMU guest's module, then the modules with a slow
+    test, then the rest, each module's tests kept together and in their order (so a module fixture is
+    set up once per worker). Without xdist the order changes nothing but the run's order."""
+    def rank(item):
+        return 0 if item.get_closest_marker("guest") else 1 if item.get_closest_marker("slow") else 2
+    module_rank: dict[str, int] = {}
+    for item in items:
+        module_rank[item.nodeid.split("::")[0]] = min(rank(item), module_rank.get(item.nodeid.split("::")[0], 2))
+    items.sort(key=lambda item: module_rank[item.nodeid.split("::")[0]])  # stable: collection order within

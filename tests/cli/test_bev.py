@@ -13,6 +13,7 @@ from hil.runner import Bench
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
+
 CYCLES = ("udds", "hwfet", "us06")
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -46,6 +47,7 @@ def cruise_cycle(tmp_path: Path) -> Path:
     return write_cycle(tmp_path / "cruise.csv", [0, 2, 10, 75, 80], [0, 0, 15, 15, 0])
 
 
+@pytest.mark.slow
 def test_table_is_within_the_studys_tolerance(bev):
     table, runs = bev
     rows = compare(load_targets()["bev"], table)
@@ -56,6 +58,7 @@ def test_table_is_within_the_studys_tolerance(bev):
     assert set(table) == {"udds", "hwfet", "combined", "us06", "performance"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cycle", CYCLES)
 def test_energy_balances(bev, cycle):
     """Battery internal energy = Σ losses + net tractive energy, within 0.5 % (we get < 0.01 %)."""
@@ -68,6 +71,7 @@ def test_energy_balances(bev, cycle):
     assert abs(m["energy_balance_error_pct"]) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cycle", CYCLES)
 def test_metrics_follow_their_definitions(bev, cycle):
     m = bev[1][cycle].metrics
@@ -83,6 +87,7 @@ def test_metrics_follow_their_definitions(bev, cycle):
     assert m["bms_over_limit_wh"] < 0.01 and m["soc_end"] < m["soc_start"] == pytest.approx(0.95)
 
 
+@pytest.mark.slow
 def test_regen_recovers_and_the_friction_brake_takes_about_the_rest(bev):
     m = bev[1]["udds"].metrics
     braking_kj = -m["braking_wh_per_km"] * m["distance_km"] * 3.6

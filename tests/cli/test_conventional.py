@@ -6,6 +6,7 @@ from hil.runner import Bench
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
+
 CONVENTIONAL = ("conv-100kw-pl", "conv-100kw", "conv-84kw", "conv-116kw", "conv-100kw-noacc",
                 "diesel-95kw", "diesel-78kw", "diesel-113kw")
 CYCLES = ("udds", "hwfet", "us06")
@@ -31,12 +32,14 @@ def tables():
     return table
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ("conv-100kw-pl", "conv-100kw", "diesel-95kw"))
 def test_reference_cars_follow_every_cycle(tables, name):
     assert tables(name)[1]["udds"].mode == ("lockstep" if name == OVER_CAN else "direct")
     assert {c: r.trace_misses for c, r in tables(name)[1].items()} == {c: 0 for c in CYCLES}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CONVENTIONAL)
 def test_energy_balances(tables, name):
     table, runs = tables(name)
@@ -50,6 +53,7 @@ def test_energy_balances(tables, name):
     assert set(table) == {"udds", "hwfet", "combined", "us06", "performance"}
 
 
+@pytest.mark.slow
 def test_power_loss_car_reproduces_the_study_without_calibration(tables):
     table, _ = tables("conv-100kw-pl")
     rows = compare(load_targets()["conv-100kw-pl"], table)
@@ -78,6 +82,7 @@ def test_every_road_load_efficiency_reference_is_its_own_tables_net_over_energy(
     assert checked >= 10
 
 
+@pytest.mark.slow
 def test_calibration_brings_conv_100kw_fuel_to_the_study_on_udds_and_hwfet(tables):
     table, _ = tables("conv-100kw")
     target = load_targets()["conv-100kw"]
@@ -85,6 +90,7 @@ def test_calibration_brings_conv_100kw_fuel_to_the_study_on_udds_and_hwfet(table
         assert table[cycle]["fuel_wh_per_km"] == pytest.approx(target[cycle]["fuel_wh_per_km"], rel=0.05)
 
 
+@pytest.mark.slow
 def test_engine_size_trend(tables):
     fuel = {n: tables(n)[0]["combined"]["fuel_wh_per_km"] for n in ("conv-84kw", "conv-100kw", "conv-116kw")}
     accel = {n: tables(n)[0]["performance"]["zero_to_60_s"] for n in fuel}
@@ -94,11 +100,13 @@ def test_engine_size_trend(tables):
     assert diesel["diesel-78kw"] < diesel["diesel-95kw"] < diesel["diesel-113kw"]
 
 
+@pytest.mark.slow
 def test_no_accessory_burns_less(tables):
     for cycle in CYCLES:
         assert tables("conv-100kw-noacc")[0][cycle]["fuel_wh_per_km"] < tables("conv-100kw")[0][cycle]["fuel_wh_per_km"]
 
 
+@pytest.mark.slow
 def test_performance_targets_of_conv_100kw(tables):
     perf = tables("conv-100kw")[0]["performance"]
     assert perf["zero_to_60_s"] == pytest.approx(9.1, abs=0.5)

@@ -11,6 +11,7 @@ import pytest
 from hil.cli import main
 
 
+
 def expect_error(result, *fragments):
     """One clear line, exit code 2, no traceback (as tests/cli/test_bad_input.py checks)."""
     assert result.code == 2, result.err
@@ -35,6 +36,7 @@ def runs():
     return out
 
 
+@pytest.mark.slow
 def test_the_json_reports_detection_and_recovery(runs):
     [entry] = runs["monitored"]["faults"]
     assert entry["fault"] == ECM_DROP and entry["start_s"] == 300.0 and entry["end_s"] == 301.0
@@ -44,6 +46,7 @@ def test_the_json_reports_detection_and_recovery(runs):
     assert entry["recovered_s"] == pytest.approx(301.21) and entry["recovery_ms"] == pytest.approx(210.0)
 
 
+@pytest.mark.slow
 def test_without_the_monitoring_nothing_is_detected(runs):
     [entry] = runs["blind"]["faults"]
     assert entry["detected_ms"] is None and entry["state"] == "Ready" and entry["recovered_s"] is None

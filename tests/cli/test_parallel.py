@@ -19,6 +19,7 @@ from ecus.vehicles.loader import load_file
 from hil.runner import Bench
 from hil.vehicles import load_vehicle
 
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 LOSSES = {"engine", "generator", "motor", "battery", "driveline", "friction_brake", "accessory"}
 
@@ -45,6 +46,7 @@ def runs():
             ("parallel-bas", "udds"): run_from("parallel-bas", "udds", 333.0, 0.55, bus=False)}
 
 
+@pytest.mark.slow
 def test_runs_follow_the_trace_and_balance_energy(runs):
     for key, r in runs.items():
         m = r.metrics
@@ -58,6 +60,7 @@ def test_runs_follow_the_trace_and_balance_energy(runs):
         assert all(v >= 0.0 for v in m["losses_kj"].values()), key
 
 
+@pytest.mark.slow
 def test_the_mode_is_a_column_and_its_shares_add_up(runs):
     seen = set()
     for key, r in runs.items():
@@ -78,6 +81,7 @@ def test_the_mode_is_a_column_and_its_shares_add_up(runs):
     assert m["fuel_wh_per_km"] < 0.01 * m["battery_dc_wh_per_km"]
 
 
+@pytest.mark.slow
 def test_mode_5_follows_5_s_of_braking_only(runs):
     for key, r in runs.items():
         h = r.history
@@ -88,6 +92,7 @@ def test_mode_5_follows_5_s_of_braking_only(runs):
         assert np.all(h["HVSC.engine_on"][five] == 0.0), key
 
 
+@pytest.mark.slow
 def test_the_engine_never_runs_below_10_kw_when_on(runs):
     """The ECM's own record: whenever it burns fuel its shaft power is at least 10 kW (the through-the-road
     cars; a belted car's engine follows the demand while its launch device slips)."""
@@ -103,6 +108,7 @@ def test_the_engine_never_runs_below_10_kw_when_on(runs):
     assert checked > 5000
 
 
+@pytest.mark.slow
 def test_the_belted_machine_turns_with_the_engine(runs):
     h = runs["parallel-bas", "udds"].history
     belt = load_vehicle("parallel-bas").params.parallel.belt_ratio
@@ -112,6 +118,7 @@ def test_the_belted_machine_turns_with_the_engine(runs):
     assert h["MCU.mech_neg_j"][-1] < 0.0 and h["MCU.mech_pos_j"][-1] > 0.0                 # regen and assist
 
 
+@pytest.mark.slow
 def test_the_fuel_bound_agrees_with_the_bench_and_lies_below_its_hvsc(runs):
     """The backward least-fuel model (ecus.fuel_bound) against the forward runs on the same segments,
     from the same start to the same end SOC: the electric drive's battery energy agrees to 2 % (the
@@ -134,6 +141,7 @@ def test_the_fuel_bound_agrees_with_the_bench_and_lies_below_its_hvsc(runs):
     assert bound["fuel_wh_per_km"] * bound["distance_km"] < 0.95 * m["fuel_wh_per_km"] * m["distance_km"]
 
 
+@pytest.mark.slow
 def test_ecms_follows_the_trace_near_the_least_fuel():
     """``parallel.strategy: ecms`` on the UDDS stretch: no trace miss, energy balance, the 10 kW floor,
     the engine off whenever braking; its fuel within 5 % of the least fuel from the same start to the
@@ -159,6 +167,7 @@ def drawn_wh_per_km(m) -> float:
     return m["fuel_wh_per_km"] + m["net_battery_wh_per_km"]
 
 
+@pytest.mark.slow
 def test_the_direct_path_gives_the_bus_path_results(runs, direct_us06):
     """The energy drawn (fuel + battery) and the mode shares agree; the split between fuel and battery
     does not to 0.5 % any more (the next test)."""
@@ -169,11 +178,13 @@ def test_the_direct_path_gives_the_bus_path_results(runs, direct_us06):
 
 @pytest.mark.xfail(strict=True, reason="known: with the US06's 5 kW threshold the bus path's one-frame-late "
                    "demand switches modes 1/4 more often (18 engine starts against 7 on 128 s): fuel 0.8 % apart")
+@pytest.mark.slow
 def test_the_direct_path_gives_the_bus_path_fuel(runs, direct_us06):
     assert direct_us06.metrics["fuel_wh_per_km"] == pytest.approx(runs["pttr-hev", "us06"].metrics["fuel_wh_per_km"],
                                                                   rel=0.005)
 
 
+@pytest.mark.slow
 def test_charge_depleting_runs_electrically_to_the_floor():
     """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted
     (none: without a high-demand state the engine is only used in CS, the study's 9.3)."""
@@ -192,6 +203,7 @@ def test_charge_depleting_runs_electrically_to_the_floor():
     assert 0.0 < charge.utility_factor(runs.cd_range_km) < 0.1
 
 
+@pytest.mark.slow
 def test_plot_draws_modes_on_the_engine_map(tmp_path, runs):
     pytest.importorskip("matplotlib")
     from matplotlib.image import imread
@@ -229,6 +241,7 @@ def test_a_rear_axle_car_needs_its_reducer(tmp_path):
         Catalog(tmp_path).params("pttr-hev")
 
 
+@pytest.mark.slow
 def test_j1711_plot_of_the_plug_in(tmp_path):
     pytest.importorskip("matplotlib")
     vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 0.5, "battery.r_int_ohm_kwh": 1.2 * 0.5 / 7.1})

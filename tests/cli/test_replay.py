@@ -7,6 +7,7 @@ import pytest
 from tests.hil.traces.conftest import write, record
 
 
+
 @pytest.fixture(scope="module")
 def trace(tmp_path_factory):
     """30 s of conv-100kw on the UDDS (launch at 20 s), recorded as BLF with its header."""
@@ -41,6 +42,7 @@ def test_a_trace_without_header_needs_the_vehicle(hil, trace, tmp_path):
     assert hil("replay", log, "--vehicle", "conv-100kw").code == 0
 
 
+@pytest.mark.realtime  # paced by the wall clock (--speed 1.0)
 def test_real_time_replay_reports_frame_timing(hil, tmp_path):
     short = write(tmp_path / "t.blf", record(1.0))
     r = hil("replay", short, "--speed", "1.0", "--json")

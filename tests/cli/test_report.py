@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 
+
 @pytest.fixture(scope="module")
 def engine_sweep(tmp_path_factory):
     from hil.cli import main
@@ -15,6 +16,7 @@ def engine_sweep(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_report_renders_validation_pareto_and_trend(hil, tmp_path, engine_sweep):
     image = pytest.importorskip("matplotlib.image")
     done = hil("report", "glider", "--sweep", engine_sweep, "--out", tmp_path / "r")

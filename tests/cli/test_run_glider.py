@@ -12,6 +12,7 @@ from hil.cli import main
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 
+
 CYCLES = ("udds", "hwfet", "us06")
 LINE = re.compile(r"^\((\d+)\.(\d{6})\) can0 ([0-9A-F]{3})#([0-9A-F]{16})$")
 
@@ -34,7 +35,8 @@ def udds_logged(tmp_path_factory):
     return cli_json("run", "glider", "--cycle", "udds", "--json", "--log", path), path
 
 
-@pytest.fixture(scope="module", params=CYCLES)
+#: the US06 (600 s over CAN) stays in the quick tier; the UDDS (its logged run) and the HWFET are slow
+@pytest.fixture(scope="module", params=[pytest.param(c, marks=pytest.mark.slow) if c != "us06" else c for c in CYCLES])
 def run(request, udds_logged):
     return udds_logged[0] if request.param == "udds" else cli_json("run", "glider", "--cycle", request.param, "--json")
 
@@ -57,6 +59,7 @@ def test_forward_net_wheel_energy_matches_the_backward_table(run, table):
     assert run["metrics"]["distance_km"] == pytest.approx(table[run["cycle"]]["distance_km"], rel=0.005)
 
 
+@pytest.mark.slow
 def test_log_has_every_frame_of_every_transmitter_for_the_whole_cycle(udds_logged):
     result, path = udds_logged
     network = Network.from_file(DBC_DEFAULT)
@@ -85,6 +88,7 @@ def test_log_has_every_frame_of_every_transmitter_for_the_whole_cycle(udds_logge
     assert len(stamps[network.message("DRIVER_Pedals").frame_id]) == n_ticks
 
 
+@pytest.mark.slow
 def test_two_logged_runs_are_byte_identical(udds_logged, tmp_path):
     second = tmp_path / "again.log"
     cli_json("run", "glider", "--cycle", "udds", "--json", "--log", second)

@@ -17,6 +17,7 @@ from ecus.vehicles import charge
 from hil.runner import Bench
 from hil.vehicles import load_vehicle
 
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 CARS = ("series-base", "series-phev")
 
@@ -75,6 +76,7 @@ def test_utility_factor_matches_j2841_fleet_values():
     assert charge.utility_factor(0.0) == 0.0
 
 
+@pytest.mark.slow
 def test_runs_follow_the_trace_and_balance_energy(runs):
     assert {k for k, r in runs.items() if r.mode == "lockstep"} == {("series-base", "thermostatic", c)
                                                                      for c in ("us06", "udds")}
@@ -90,6 +92,7 @@ def test_runs_follow_the_trace_and_balance_energy(runs):
         assert fuel_kj + battery_kj == pytest.approx(sum(m["losses_kj"].values()) + net_kj, rel=0.005)
 
 
+@pytest.mark.slow
 def test_genset_never_switches_within_30_s_of_its_last_switch(runs):
     switched = 0
     for key, r in runs.items():
@@ -101,6 +104,7 @@ def test_genset_never_switches_within_30_s_of_its_last_switch(runs):
     assert switched >= 8
 
 
+@pytest.mark.slow
 def test_strategies_differ_and_load_following_follows_the_load(runs):
     for car in CARS:
         thermo, follow = runs[car, "thermostatic", "udds"], runs[car, "load_following", "udds"]
@@ -117,6 +121,7 @@ def test_strategies_differ_and_load_following_follows_the_load(runs):
     assert lf.min() >= 10e3 - 1.0 and np.ptp(lf) > 10e3
 
 
+@pytest.mark.slow
 def test_thermostatic_runs_at_the_best_point_of_the_models(runs):
     from ecus.plant.genset import operating_line
 
@@ -130,6 +135,7 @@ def test_thermostatic_runs_at_the_best_point_of_the_models(runs):
         assert np.median(eff[h["GCU.on"] > 0]) == pytest.approx(max(line.efficiency), rel=0.01)
 
 
+@pytest.mark.slow
 def test_no_strategy_burns_less_than_the_fuel_bound(runs):
     """The least fuel of the components from each run's start to its end SOC (ecus.fuel_bound) is at or
     below what both strategies burned, to the backward model's 2 % agreement with the bench."""
@@ -151,6 +157,7 @@ def us06_run(end_s: float, label: str, overrides: dict | None = None):
 BAND_ALONE = {"hvsc.genset.bands.us06.shortfall_assist": False}
 
 
+@pytest.mark.slow
 def test_the_us06_band_is_the_studys_and_switches_the_genset_within_it():
     """The study's ±3 % (7.1) around the 80 % → 40 % band's middle, on the US06 only: over its first 130 s
     (to the stop) the band alone starts the genset at or below 57 % and stops it only above 63 %,
@@ -173,6 +180,7 @@ def test_the_us06_band_is_the_studys_and_switches_the_genset_within_it():
     assert wide.trace_misses > 0
 
 
+@pytest.mark.slow
 def test_the_us06_needs_the_shortfall_rule_beside_the_band():
     """Over the US06's first 250 s the band alone falls behind (the genset stops above 63 % while the
     motor asks for more than the battery's 50 kW); the default (band + shortfall rule) follows."""
@@ -194,6 +202,7 @@ def test_the_remedies_are_reported_beside_the_default():
     assert load_vehicle("series-phev").validation_variants()["shortfall rule"] == {"hvsc.genset.shortfall_assist": True}
 
 
+@pytest.mark.slow
 def test_charge_balance_iteration_converges():
     vehicle = load_vehicle("series-base", {"hvsc.strategy": "load_following"})
     bench = Bench(vehicle, bus=False)  # the procedure, not the bus: the direct path
@@ -211,6 +220,7 @@ def test_charge_balance_iteration_converges():
     assert m["soc_start"] == pytest.approx(starts[-1], abs=1e-4)
 
 
+@pytest.mark.slow
 def test_charge_depleting_sequence_reaches_the_floor():
     """A 2.125 kWh pack instead of 7.1 kWh (the same resistance; 1.7 kWh from the CD start, 90 %, to the
     CS floor, 10 %) empties within three repeats of the UDDS's first 333 s; then one CS repeat."""
@@ -240,6 +250,7 @@ def test_charge_depleting_sequence_reaches_the_floor():
         assert r.trace_misses == 0 and abs(r.metrics["energy_balance_error_pct"]) < 0.5
 
 
+@pytest.mark.slow
 def test_set_strategy_on_the_command_line(hil, tmp_path):
     cycle = tmp_path / "hill.csv"
     t = np.arange(0.0, 241.0)
@@ -278,6 +289,7 @@ def test_strategy_is_not_for_the_electric_car(hil):
     assert r.code == 2 and "hvsc" in r.err and "Traceback" not in r.err, r.err
 
 
+@pytest.mark.slow
 def test_plots_write_readable_pngs(hil, tmp_path):
     pytest.importorskip("matplotlib")
     from matplotlib.image import imread

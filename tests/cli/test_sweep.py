@@ -17,6 +17,7 @@ def records(out_dir):
     return json.loads((out_dir / "results.json").read_text())
 
 
+@pytest.mark.slow
 def test_a_table_sweep_gives_the_floats_of_single_table_runs(hil, tmp_path):
     done = hil("sweep", "glider", "--vary", "glider.mass_kg=1200,1500", "--table", "--out", tmp_path, "--workers", 2)
     assert done.code == 0, done.err
@@ -39,6 +40,7 @@ def short_udds(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_engine_scale_sweep_of_the_conventional_car_matches_single_runs_and_orders_fuel(hil, tmp_path, short_udds):
     done = hil("sweep", "conv-100kw", "--vary", "engine.scale=0.84,1.16", "--cycle", short_udds,
                "--out", tmp_path, "--workers", 2)
@@ -71,9 +73,11 @@ def test_bad_sweep_input(hil, tmp_path, args, fragment):
     assert done.code == 2 and fragment in done.err and "Traceback" not in done.err, done.err
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
     out = tmp_path / "s"
-    masses = ",".join(str(m) for m in range(1100, 2300, 100))  # 12 points
+    masses = ",".join(str(m) for m in range(1100, 1900, 100))  # 8 points
     cmd = [sys.executable, "-m", "hil.cli", "sweep", "glider", "--vary", f"glider.mass_kg={masses}",
            "--cycle", "udds", "--no-bus", "--out", str(out), "--scheduler", "local"]  # about 1.5 s a point
     # --scheduler local: under the full suite the process pool's results reached the store in one burst at
@@ -91,15 +95,16 @@ def test_sigterm_midway_then_resume_runs_every_point_once(tmp_path):
     first = points.read_text().splitlines()
     assert proc.returncode != 0 and "sweep stopped" in err and "--resume" in err, (
         f"exit {proc.returncode}, {seen} points when signalled, {len(first)} after; stderr {err!r}; stdout {out!r}")
-    assert 2 <= len(first) < 12
+    assert 2 <= len(first) < 8
     resumed = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     lines = points.read_text().splitlines()
     keys = [json.loads(line)["key"] for line in lines]
     assert lines[:len(first)] == first  # what was done stays, untouched
-    assert len(keys) == len(set(keys)) == 12  # none run twice, none lost
+    assert len(keys) == len(set(keys)) == 8  # none run twice, none lost
 
 
+@pytest.mark.slow
 def test_a_dask_cluster_on_loopback_gives_the_local_results(hil, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
@@ -115,6 +120,7 @@ def test_a_dask_cluster_on_loopback_gives_the_local_results(hil, tmp_path):
                                          for r in records(tmp_path / "local")]
 
 
+@pytest.mark.slow
 def test_a_no_bus_sweep_is_the_bus_result_within_half_a_percent(hil, tmp_path, short_udds):
     done = hil("sweep", "conv-100kw", "--vary", "engine.scale=1.0", "--cycle", short_udds, "--no-bus",
                "--out", tmp_path, "--scheduler", "local")

@@ -96,6 +96,7 @@ def test_bad_arguments(hil, args, fragments):
     expect_error(hil("targets", *args), *fragments)
 
 
+@pytest.mark.slow  # conv-100kw-pl's whole table
 def test_real_runs_of_cheap_vehicles_in_parallel(hil):
     done = hil("targets", "conv-100kw-pl", "glider", "--no-bus", "--json", "--jobs", "2")
     assert done.code == 0, done.err

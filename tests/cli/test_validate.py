@@ -8,6 +8,7 @@ import pytest
 from hil.cli.validate import _balance_lines, _bound_lines, _size_lines
 
 
+@pytest.mark.slow
 def test_validate_writes_the_document_saves_the_tables_and_ends_with_the_verdict(hil, tmp_path):
     out = tmp_path / "v" / "validation.md"
     done = hil("validate", "glider", "--out", out, "--strict", "--jobs", "1")

@@ -51,6 +51,8 @@ def test_the_example_crc_is_sae_j1850():
         assert module.crc8_j1850(data) == crc8_j1850(data)
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path, launch_cycle):
     py = shlex.quote(sys.executable)

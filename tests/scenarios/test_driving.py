@@ -51,6 +51,7 @@ def test_bms_discharge_limit_cuts_motor_torque(bench, can_bus, faults):
     can_bus.expect("HVSC_MotorCmd", after_s=t_back, within_ms=10, MotorTorqueReq=lambda v: v > 50.0)
 
 
+@pytest.mark.slow  # the whole HWFET over CAN
 def test_every_message_keeps_its_cycle_time_over_a_full_cycle(bench, can_bus):
     if bench.realtime:
         pytest.skip("a full cycle in real time takes its 765 s of wall time")

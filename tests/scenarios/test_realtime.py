@@ -18,6 +18,8 @@ def netns_available() -> bool:
         ["unshare", "-n", "sh", "-c", NETNS, "sh", "true"], capture_output=True).returncode == 0
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_a_bus_off_scenario_passes_in_real_time_over_udp_multicast():
     test = f"{HERE / 'test_faults_conventional.py'}::test_fault_is_detected_and_reaches_the_safe_state[busoff]"

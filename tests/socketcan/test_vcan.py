@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.guest  # a kernel vcan0: run in the QEMU guest (tests/test_vcan_guest.py)
+
 CHANNEL = "vcan0"
 ARPHRD_CAN = 280
 IFF_UP = 0x1
@@ -152,6 +154,7 @@ def test_codec_on_the_wire(open_bus):
     assert codec.decode(bytes(got.data), {}) == CRC_MISMATCH
 
 
+@pytest.mark.realtime
 def test_kernel_bcm_cyclic_sender_period(open_bus):
     """python-can's send_periodic on socketcan is the kernel's BCM; loose bounds under emulation."""
     period = 0.010
@@ -205,6 +208,7 @@ def _period_stats(stamps: list[float], period: float) -> dict:
             "err_p99_ms": errors[round(0.99 * (len(errors) - 1))] * 1e3, "err_max_ms": errors[-1] * 1e3}
 
 
+@pytest.mark.realtime
 def test_our_scheduler_against_the_kernel_bcm_side_by_side(open_bus):
     """Both 10 ms senders at once on vcan0, timed by one receiver's kernel timestamps."""
     from hil.runner import python_can_connect
@@ -282,6 +286,8 @@ def _hil(*args: str, timeout: float = 420.0) -> subprocess.CompletedProcess:
 
 @pytest.mark.skip(reason="regression under emulation, being traced: the six-process run no longer finishes "
                          "in the TCG guest within 420 s (it did in 1-2 min); it runs on the host over udp_multicast")
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_our_ecus_as_processes_on_vcan0(tmp_path):
     """The bench on the kernel's CAN stack: one process per ECU, kernel acceptance filters, a log."""
     _ensure_vcan0()
@@ -304,6 +310,8 @@ def test_our_ecus_as_processes_on_vcan0(tmp_path):
     assert {"080", "0A1", "0B0", "0C0", "0C8", "050"} <= senders  # DRIVER HVSC ECM TCM VDS BENCH
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_a_vanishing_interface_stops_the_run_with_a_clear_error_and_keeps_the_log(tmp_path):
     import sys
     _ensure_vcan0()

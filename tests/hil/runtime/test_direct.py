@@ -38,7 +38,11 @@ def network():
     return Network.from_file(DBC_DEFAULT)
 
 
-@pytest.mark.parametrize("name", vehicle_names())
+#: the quick tier (-m "not slow") compares two vehicles; every other vehicle (5-10 s each) is slow
+QUICK = ("glider", "conv-100kw")
+
+
+@pytest.mark.parametrize("name", [n if n in QUICK else pytest.param(n, marks=pytest.mark.slow) for n in vehicle_names()])
 def test_the_direct_path_equals_the_bus_path(name, network):
     cycle = truncate(load_cycle("udds"), SEGMENT_S)
     on_bus = run_lockstep(load_vehicle(name), cycle, network)

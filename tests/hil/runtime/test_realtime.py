@@ -27,6 +27,7 @@ def hil_json(*args, netns=False):
     return json.loads(proc.stdout)
 
 
+@pytest.mark.realtime
 def test_sleep_until_never_wakes_early():
     clock = WallClock()
     for k in range(1, 20):
@@ -42,6 +43,8 @@ def lockstep_segment(launch_cycle):
     return hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json")
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_udp_multicast_in_a_netns_matches_lockstep(launch_cycle, lockstep_segment):
     rt = hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json",
@@ -54,6 +57,8 @@ def test_udp_multicast_in_a_netns_matches_lockstep(launch_cycle, lockstep_segmen
     assert pedals["count"] == SEGMENT_S * 100 + 1 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_virtual_bus_realtime_run_reports_timing(launch_cycle, lockstep_segment):
     rt = hil_json("run", "conv-100kw", "--cycle", launch_cycle, "--json", "--realtime", "--bus", "virtual")
     timing = rt["timing"]
@@ -74,6 +79,8 @@ def test_bad_bus_options(hil, args, fragment):
     assert result.code == 2 and fragment in result.err and "Traceback" not in result.err, result.err
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_every_ecu_its_own_process_over_udp_multicast(launch_cycle, lockstep_segment, tmp_path):
     log = tmp_path / "rt.log"

@@ -23,6 +23,7 @@ from hil.traces import WRITERS, open_reader
 from hil.traces.candump import parse_line
 from hil.vehicles import load_vehicle
 
+
 SUFFIXES = sorted(WRITERS)
 SEGMENT_S = 400.0
 
@@ -43,11 +44,13 @@ def _same(a: can.Message, b: can.Message) -> bool:
     return a.arbitration_id == b.arbitration_id and bytes(a.data) == bytes(b.data)
 
 
+@pytest.mark.slow
 def test_the_candump_log_has_every_frame_of_the_run(udds_logs):
     result, _, reference = udds_logs
     assert len(reference) == result.timing["frames"] > 250_000
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", SUFFIXES)
 def test_python_can_reads_back_every_frame(udds_logs, suffix):
     _, paths, reference = udds_logs
@@ -58,6 +61,7 @@ def test_python_can_reads_back_every_frame(udds_logs, suffix):
     assert back[0].timestamp == 0.0 and back[-1].timestamp == pytest.approx(SEGMENT_S)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".asc", ".blf", ".trc", ".mf4"])
 def test_the_header_records_vehicle_cycle_and_dbc(udds_logs, suffix):
     reader = open_reader(udds_logs[1][suffix])
@@ -73,6 +77,7 @@ def _tool(name: str) -> str:
     return path
 
 
+@pytest.mark.slow
 def test_can_utils_log2asc_converts_the_candump_log(udds_logs, tmp_path):
     _, paths, reference = udds_logs
     out = tmp_path / "log2asc.asc"
@@ -81,6 +86,7 @@ def test_can_utils_log2asc_converts_the_candump_log(udds_logs, tmp_path):
     assert len(back) == len(reference) and all(_same(a, b) for a, b in zip(reference, back))
 
 
+@pytest.mark.slow
 def test_can_utils_asc2log_converts_the_asc_file(udds_logs, tmp_path):
     _, paths, reference = udds_logs
     out = tmp_path / "asc2log.log"
@@ -93,6 +99,7 @@ def test_can_utils_asc2log_converts_the_asc_file(udds_logs, tmp_path):
     assert max(abs(b.timestamp - t0 - a.timestamp) for a, b in zip(reference[::997], back[::997])) < 1e-5
 
 
+@pytest.mark.slow
 def test_asammdf_opens_the_mf4_and_finds_the_frames(udds_logs):
     from asammdf import MDF
     _, paths, reference = udds_logs
@@ -105,6 +112,7 @@ def test_asammdf_opens_the_mf4_and_finds_the_frames(udds_logs):
         assert "conv-100kw" in mdf.header.comment
 
 
+@pytest.mark.slow
 def test_cantools_decode_reads_the_candump_log(udds_logs, tmp_path):
     _, paths, reference = udds_logs
     head = tmp_path / "head.log"
@@ -118,6 +126,7 @@ def test_cantools_decode_reads_the_candump_log(udds_logs, tmp_path):
     assert lines[0].startswith("(0.000000) can0 080#") and "DRIVER_Pedals(" in lines[0]
 
 
+@pytest.mark.slow
 def test_cantools_logreader_reads_candump_and_trc_in_full(udds_logs):
     from cantools.logreader import Parser
     _, paths, reference = udds_logs
