@@ -13,7 +13,6 @@ from hil.runner import Bench
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
-
 CYCLES = ("udds", "hwfet", "us06")
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

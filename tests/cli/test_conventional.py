@@ -6,7 +6,6 @@ from hil.runner import Bench
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
-
 CONVENTIONAL = ("conv-100kw-pl", "conv-100kw", "conv-84kw", "conv-116kw", "conv-100kw-noacc",
                 "diesel-95kw", "diesel-78kw", "diesel-113kw")
 CYCLES = ("udds", "hwfet", "us06")

@@ -11,7 +11,6 @@ import pytest
 from hil.cli import main
 
 
-
 def expect_error(result, *fragments):
     """One clear line, exit code 2, no traceback (as tests/cli/test_bad_input.py checks)."""
     assert result.code == 2, result.err

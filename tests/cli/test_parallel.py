@@ -19,7 +19,6 @@ from ecus.vehicles.loader import load_file
 from hil.runner import Bench
 from hil.vehicles import load_vehicle
 
-
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 LOSSES = {"engine", "generator", "motor", "battery", "driveline", "friction_brake", "accessory"}
 

@@ -7,7 +7,6 @@ import pytest
 from tests.hil.traces.conftest import write, record
 
 
-
 @pytest.fixture(scope="module")
 def trace(tmp_path_factory):
     """30 s of conv-100kw on the UDDS (launch at 20 s), recorded as BLF with its header."""

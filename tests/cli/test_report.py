@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 
-
 @pytest.fixture(scope="module")
 def engine_sweep(tmp_path_factory):
     from hil.cli import main

@@ -12,7 +12,6 @@ from hil.cli import main
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 
-
 CYCLES = ("udds", "hwfet", "us06")
 LINE = re.compile(r"^\((\d+)\.(\d{6})\) can0 ([0-9A-F]{3})#([0-9A-F]{16})$")
 

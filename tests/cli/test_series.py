@@ -17,7 +17,6 @@ from ecus.vehicles import charge
 from hil.runner import Bench
 from hil.vehicles import load_vehicle
 
-
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 CARS = ("series-base", "series-phev")
 

@@ -23,7 +23,6 @@ from hil.traces import WRITERS, open_reader
 from hil.traces.candump import parse_line
 from hil.vehicles import load_vehicle
 
-
 SUFFIXES = sorted(WRITERS)
 SEGMENT_S = 400.0
 
