@@ -18,7 +18,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "vcan-guest"
-#: slow and wall-clock bound (the guest's kernel timers under TCG); tests/conftest.py runs it first
+#: slow and wall-clock bound (the guest's kernel timers under TCG): the README runs it alone, after the
+#: xdist run of the rest (beside another worker its BCM period and sender counts missed)
 pytestmark = [pytest.mark.slow, pytest.mark.guest, pytest.mark.realtime]
 TIMEOUT_S = 900  # the guest runs the bench in emulation (TCG): several minutes under load
 
