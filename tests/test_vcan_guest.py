@@ -18,6 +18,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "vcan-guest"
+#: slow and wall-clock bound (the guest's kernel timers under TCG): the README runs it alone, after the
+#: xdist run of the rest (beside another worker its BCM period and sender counts missed)
+pytestmark = [pytest.mark.slow, pytest.mark.guest, pytest.mark.realtime]
 TIMEOUT_S = 900  # the guest runs the bench in emulation (TCG): several minutes under load
 
 

@@ -15,6 +15,7 @@ def engine_sweep(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_report_renders_validation_pareto_and_trend(hil, tmp_path, engine_sweep):
     image = pytest.importorskip("matplotlib.image")
     done = hil("report", "glider", "--sweep", engine_sweep, "--out", tmp_path / "r")
