@@ -167,6 +167,7 @@ def _netns_available() -> bool:
         ["unshare", "-n", "sh", "-c", NETNS], capture_output=True).returncode == 0
 
 
+@pytest.mark.realtime
 @pytest.mark.skipif(not _netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_a_live_bus(screen):
     """Sender and monitor in a network namespace of their own: nothing leaves this machine."""

@@ -15,7 +15,8 @@ from tests.examples.test_foreign_hvsc import NETNS, netns_available
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
 
-pytestmark = pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
+pytestmark = [pytest.mark.slow, pytest.mark.realtime,
+              pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")]
 
 
 def _in_netns(script: str, timeout_s: float = 120):
