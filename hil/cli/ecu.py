@@ -2,9 +2,9 @@
 
 It opens its bus, prints ``READY``, waits for the BENCH node's start frame
 (BENCH_Control, RunState = Run) and then runs for ``--duration`` seconds, or
-until the bench stops (RunState other than Run) or goes silent (no
-BENCH_Control for ``BENCH_SILENT_S``), or SIGTERM/SIGINT. ``--report FILE``
-then writes its history, receive statistics and timing as JSON.
+until the bus goes silent for it (none of the frames it receives for
+``BENCH_SILENT_S``: the bench and its ECUs have stopped), or SIGTERM/SIGINT.
+``--report FILE`` then writes its history, receive statistics and timing as JSON.
 """
 
 from __future__ import annotations
@@ -20,14 +20,13 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.bench_node import RUN
 from hil.processes import child_report, wait_for_start
 from hil.runner import python_can_connect
 from hil.runtime.realtime import RealtimeRun
 from hil.vehicles import load_vehicle
 
 DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
-#: the bench sends BENCH_Control every 100 ms; this long without one, it has stopped
+#: this long without any frame the ECU receives (its inputs come every 10-100 ms), the run is over
 BENCH_SILENT_S = 1.0
 
 
@@ -35,7 +34,7 @@ def add_subparser(sub) -> None:
     p = sub.add_parser("ecu", help="run one ECU of a vehicle as its own real-time process",
                        description="One ECU of a vehicle alone in this process, in real time: it prints READY, "
                                    "waits for the bench's BENCH_Control start frame, runs, and stops with the "
-                                   "bench (or when the bench goes silent for 1 s, or on SIGTERM).")
+                                   "bench (when nothing it receives arrives for 1 s) or on SIGTERM.")
     p.add_argument("node", metavar="NODE", help="DBC node: DRIVER, HVSC, ECM, MCU, GCU, BMS, TCM, VDS")
     p.add_argument("--vehicle", required=True, metavar="NAME", help="the vehicle whose ECU this is (see `hil list`)")
     p.add_argument("--cycle", default="udds", metavar="C",
@@ -67,15 +66,16 @@ def _do_ecu(args) -> int:
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
     with RealtimeRun(network, [ecus[args.node]], connect) as run:
         print("READY", flush=True)
-        watch = BenchWatch(start_bus, network, run.clock)
+        watch = BenchWatch(run)
         try:
             with _stop_on_signals(watch):
                 t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
-                if t0 is not None:
-                    watch.last_heard_ns = run.clock.now_ns()
-                    run.run(duration, t0_ns=t0, until=watch.stopped)
         finally:
             start_bus.shutdown()
+        if t0 is not None:
+            with _stop_on_signals(watch):
+                watch.heard()
+                run.run(duration, t0_ns=t0, until=watch.stopped)
         report = child_report(run)
     if args.report:
         with open(args.report, "w") as f:
@@ -87,27 +87,31 @@ def _do_ecu(args) -> int:
 
 
 class BenchWatch:
-    """``stopped()``: the bench said stop, went silent for ``BENCH_SILENT_S``, or a signal came."""
+    """``stopped()``: the bus went silent for ``BENCH_SILENT_S`` (nothing this ECU receives arrived:
+    the bench and its ECUs have stopped) or a signal came. It reads the ECU's own receive counts, so
+    it opens no socket of its own (on a bus without kernel filters that one would take every frame)."""
 
-    def __init__(self, bus, network: Network, clock) -> None:
-        self.bus, self.clock = bus, clock
-        self.control = network.message("BENCH_Control")
-        self.last_heard_ns = clock.now_ns()
+    def __init__(self, run: RealtimeRun) -> None:
+        self.run = run
         self.signal: int | None = None
         self.reason: str | None = None
+        self.heard()
+
+    def heard(self) -> None:
+        self.last_count = self._received()
+        self.last_heard_ns = self.run.clock.now_ns()
+
+    def _received(self) -> int:
+        return sum(h.stats.accepted + h.stats.rejected for h in self.run.hosts)
 
     def stopped(self) -> bool:
-        values: dict = {}
-        while (msg := self.bus.recv(0.0)) is not None:
-            if msg.arbitration_id != self.control.frame_id or self.control.codec.decode(msg.data, values) < 0:
-                continue
-            self.last_heard_ns = self.clock.now_ns()
-            if values.get("RunState") != RUN:
-                self.reason = "the bench stopped the run"
+        now, count = self.run.clock.now_ns(), self._received()
+        if count != self.last_count:
+            self.last_count, self.last_heard_ns = count, now
         if self.signal is not None:
             self.reason = signal.Signals(self.signal).name
-        elif self.clock.now_ns() - self.last_heard_ns > BENCH_SILENT_S * 1e9:
-            self.reason = f"no BENCH_Control for {BENCH_SILENT_S:g} s"
+        elif now - self.last_heard_ns > BENCH_SILENT_S * 1e9:
+            self.reason = f"nothing received for {BENCH_SILENT_S:g} s"
         return self.reason is not None
 
 

@@ -131,7 +131,7 @@ def test_ctrl_c_exits_cleanly_with_the_terminal_restored(screen, trace):
     s = screen("--trace", trace, "--speed", "0.2")          # still playing when interrupted
     s.wait_for("DRIVER_Pedals")
     s.send(b"\x03")
-    assert s.exit_code() == 0
+    assert s.exit_code(timeout_s=15.0) == 0   # a clean exit, not a fast one: the q test times that
     assert b"\x1b[?1049l" in s.raw[-200:] and "Traceback" not in s.text and "interrupted" not in s.text
 
 
@@ -139,7 +139,7 @@ def test_sigterm_too_restores_the_terminal(screen, trace):
     s = screen("--trace", trace, "--speed", "0.2")
     s.wait_for("DRIVER_Pedals")
     s.proc.send_signal(signal.SIGTERM)
-    assert s.exit_code() == 0 and b"\x1b[?1049l" in s.raw[-200:]
+    assert s.exit_code(timeout_s=15.0) == 0 and b"\x1b[?1049l" in s.raw[-200:]
 
 
 #: as in tests/examples/test_foreign_hvsc.py: a private network namespace, multicast on its own loopback
