@@ -35,6 +35,13 @@ def trace(tmp_path_factory):
     return write(tmp_path_factory.mktemp("monitor") / "t.blf", record(2.0))
 
 
+def _terminal_child() -> None:
+    """In the child: the pty as controlling terminal, and SIGINT at its default, as a shell gives it
+    (an xdist worker ignores SIGINT, and a child that inherits that never gets KeyboardInterrupt)."""
+    fcntl.ioctl(0, termios.TIOCSCTTY, 0)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class Screen:
     """``hil monitor ...`` on the slave side of a pty of ROWS x COLS, TERM=xterm."""
 
@@ -45,7 +52,7 @@ class Screen:
         command = command or [sys.executable, "-m", "hil", "monitor", *args]
         self.proc = subprocess.Popen(command, stdin=slave, stdout=slave,
                                      stderr=slave, env=env, start_new_session=True,
-                                     preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
+                                     preexec_fn=_terminal_child)
         os.close(slave)
         self.raw = b""
 
