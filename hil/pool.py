@@ -9,6 +9,8 @@ clean-up.
 from __future__ import annotations
 
 import ctypes
+import multiprocessing
+import multiprocessing.pool
 import os
 import signal
 from concurrent.futures import ProcessPoolExecutor
@@ -16,7 +18,8 @@ from concurrent.futures import ProcessPoolExecutor
 PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent(parent_pid: int) -> None:
+def die_with_parent(parent_pid: int) -> None:
+    """A pool initializer: this worker gets SIGTERM when ``parent_pid`` dies (Linux)."""
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
@@ -28,5 +31,12 @@ def _die_with_parent(parent_pid: int) -> None:
 
 def worker_pool(workers: int) -> ProcessPoolExecutor:
     """A process pool of ``workers`` (at least 1) that dies with this process."""
-    return ProcessPoolExecutor(max_workers=max(1, workers), initializer=_die_with_parent,
+    return ProcessPoolExecutor(max_workers=max(1, workers), initializer=die_with_parent,
                                initargs=(os.getpid(),))
+
+
+def spawn_pool(workers: int) -> multiprocessing.pool.Pool:
+    """A ``multiprocessing`` pool of ``workers`` (at least 1), started by spawn, that dies with this
+    process; unlike the executor it can ``terminate()`` the tasks in flight."""
+    return multiprocessing.get_context("spawn").Pool(max(1, workers), initializer=die_with_parent,
+                                                     initargs=(os.getpid(),))

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import csv
 import json
-import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from hil.errors import HilError
+from hil.pool import spawn_pool
 from hil.sweep import Job, Point, flatten, run_point
 
 POINTS_FILE = "points.jsonl"
@@ -94,7 +94,7 @@ def _local(job: Job, points: Sequence[Point], workers: int) -> Iterator[Record]:
 
 
 def _processes(job: Job, points: Sequence[Point], workers: int) -> Iterator[Record]:
-    pool = multiprocessing.get_context("spawn").Pool(workers)
+    pool = spawn_pool(workers)
     try:
         yield from pool.imap_unordered(_run, [(job, p) for p in points])
         pool.close()

@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
@@ -50,6 +51,19 @@ def warn_backsteps(reader) -> None:
     warning = reader.backstep_warning()
     if warning:
         print(f"hil: warning: {warning}", file=sys.stderr)
+
+
+def real_time_factor(text: str) -> float | None:
+    """``--speed``: a positive real-time factor, or ``max`` (None: no pacing)."""
+    if text == "max":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0:
+        raise HilError(f"--speed {text}: expected a positive real-time factor (1.0) or max")
+    return value
 
 
 def print_json(data: Any) -> None:

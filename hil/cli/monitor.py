@@ -22,6 +22,7 @@ from itertools import chain
 
 import can
 
+from hil.cli.common import real_time_factor
 from hil.cli.ecu import DEFAULT_CHANNELS
 from hil.clock import WallClock
 from hil.cycles import load_cycle
@@ -54,17 +55,6 @@ def add_subparser(sub) -> None:
     p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
     p.set_defaults(func=_do_monitor)
 
-
-def _speed(text: str) -> float | None:
-    if text == "max":
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not value > 0:
-        raise HilError(f"--speed {text}: expected a positive real-time factor (1) or max")
-    return value
 
 
 class TraceSource:
@@ -128,7 +118,7 @@ class BusSource:
 
 def _do_monitor(args) -> int:
     network = Network.from_file(args.dbc)
-    speed = _speed(args.speed)
+    speed = real_time_factor(args.speed)
     vehicle_name = args.vehicle
     if args.trace:
         reader = open_reader(args.trace)

@@ -9,7 +9,7 @@ the HVSC sent in the recording. Exit 0 when every signal is within
 
 from __future__ import annotations
 
-from hil.cli.common import print_json, warn_backsteps
+from hil.cli.common import print_json, real_time_factor, warn_backsteps
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.network import Network
@@ -40,20 +40,9 @@ def add_subparser(sub) -> None:
     p.set_defaults(func=_do_replay)
 
 
-def _speed(text: str) -> float | None:
-    if text == "max":
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not value > 0:
-        raise HilError(f"--speed {text}: expected a positive real-time factor (1.0) or max")
-    return value
-
 
 def _do_replay(args) -> int:
-    speed = _speed(args.speed)
+    speed = real_time_factor(args.speed)
     if args.tolerance < 0:
         raise HilError(f"--tolerance {args.tolerance:g}: expected >= 0")
     network = Network.from_file(args.dbc)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import subprocess
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +20,7 @@ from hil import __version__, design_targets
 from hil.cli.targets import save_table
 from hil.network import Network
 from hil.paths import DBC_DEFAULT, ROOT, TARGETS
+from hil.pool import worker_pool
 from hil.runner import Bench
 from hil.validation import Comparison, compare, load_targets
 from hil.vehicles import load_vehicle, vehicle_names
@@ -224,7 +225,7 @@ def _run_all(names: list[str], targets: dict, jobs: int) -> tuple[dict, dict]:
              for label, ov in getattr(load_vehicle(n), "validation_variants", dict)().items()]
     work.sort(key=lambda w: -_cost(*w[2]))
     done: dict[tuple, Any] = {}
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with worker_pool(jobs) as pool:
         futures = {pool.submit(_timed, fn, *a): key for key, fn, a in work}
         for future in as_completed(futures):
             key = futures[future]

@@ -1,4 +1,4 @@
-"""``hil.pool.worker_pool``: no worker outlives its parent, even one killed with SIGKILL."""
+"""``hil.pool``: no worker of either pool outlives its parent, even one killed with SIGKILL."""
 
 import os
 import signal
@@ -8,13 +8,23 @@ import time
 
 import pytest
 
-PARENT = """
+EXECUTOR = """
 import sys, time
 from hil.pool import worker_pool
 with worker_pool(2) as pool:
     futures = [pool.submit(time.sleep, 60) for _ in range(2)]
     time.sleep(1.0)
     print(" ".join(str(p) for p in pool._processes), flush=True)
+    time.sleep(60)
+"""
+SPAWN = """
+import sys, time
+from hil.pool import spawn_pool
+if __name__ == "__main__":
+    pool = spawn_pool(2)
+    pool.map_async(time.sleep, [60, 60], chunksize=1)
+    time.sleep(3.0)
+    print(" ".join(str(p.pid) for p in pool._pool), flush=True)
     time.sleep(60)
 """
 
@@ -29,8 +39,11 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
-def test_workers_die_with_a_killed_parent():
-    parent = subprocess.Popen([sys.executable, "-c", PARENT], stdout=subprocess.PIPE, text=True)
+@pytest.mark.parametrize("parent_code", [EXECUTOR, SPAWN], ids=["worker_pool", "spawn_pool"])
+def test_workers_die_with_a_killed_parent(parent_code, tmp_path):
+    script = tmp_path / "parent.py"  # spawn re-imports the main module: it must be a file
+    script.write_text(parent_code)
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     workers = [int(p) for p in parent.stdout.readline().split()]
     assert len(workers) == 2 and all(_alive(p) for p in workers)
     parent.send_signal(signal.SIGKILL)
@@ -38,4 +51,7 @@ def test_workers_die_with_a_killed_parent():
     deadline = time.monotonic() + 5.0
     while any(_alive(p) for p in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not any(_alive(p) for p in workers)
+    survivors = [p for p in workers if _alive(p)]
+    for pid in survivors:  # a failing run leaves no orphans behind
+        os.kill(pid, signal.SIGKILL)
+    assert not survivors
