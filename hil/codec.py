@@ -57,9 +57,16 @@ def _crc_lines(length: int, crc_byte: int, src: str) -> list[str]:
     return lines + [f"c ^= {XOR_OUT}"]
 
 
+def field_limits(length: int, is_signed: bool) -> tuple[int, int]:
+    """The lowest and highest raw value a ``length``-bit field holds."""
+    if is_signed:
+        return -(1 << (length - 1)), (1 << (length - 1)) - 1
+    return 0, (1 << length) - 1
+
+
 def _raw_limits(sig) -> tuple[int, int]:
-    lo = -(1 << (sig.length - 1)) if sig.is_signed else 0
-    hi = (1 << (sig.length - 1)) - 1 if sig.is_signed else (1 << sig.length) - 1
+    """The raw values an encoder saturates to: the field, narrowed to the DBC's minimum and maximum."""
+    lo, hi = field_limits(sig.length, sig.is_signed)
     scale, offset = sig.scale, sig.offset
     if sig.minimum is not None and sig.maximum is not None and scale:
         a, b = sorted(((sig.minimum - offset) / scale, (sig.maximum - offset) / scale))

@@ -67,11 +67,8 @@ class FaultObserver:
         for name in (STATUS_MESSAGE, SPEED_ERROR[0]):
             if name in network.by_name:
                 self._watch[network.by_name[name].frame_id] = (name, network.by_name[name].codec.decode)
-        choices = {}
-        if STATUS_MESSAGE in network.by_name:
-            sig = network.db.get_message_by_name(STATUS_MESSAGE).get_signal_by_name(STATE_SIGNAL)
-            choices = {int(k): str(v) for k, v in (sig.choices or {}).items()}
-        self.state_names: Mapping[int, str] = choices
+        status = network.by_name.get(STATUS_MESSAGE)
+        self.state_names: Mapping[int, str] = dict(status.signal_info[STATE_SIGNAL].choices) if status else {}
         self.inputs: list[str] | None = None
 
     def wrap(self, ecus: Sequence) -> list:

@@ -40,7 +40,6 @@ import can
 import yaml
 
 from hil.clock import Clock
-from hil.e2e import crc8_j1850
 from hil.ecu import Connect
 from hil.errors import HilError
 from hil.network import Network
@@ -206,15 +205,12 @@ def _spec_text(item) -> str:
 
 def _range_raw(spec: FaultSpec, network: Network) -> int:
     """The raw value a ``range`` fault writes: ``value=`` encoded, or the field's extreme beyond the DBC range."""
-    sig = network.db.get_message_by_name(spec.message).get_signal_by_name(spec.signal)
-    lo_raw = -(1 << (sig.length - 1)) if sig.is_signed else 0
-    hi_raw = (1 << (sig.length - 1)) - 1 if sig.is_signed else (1 << sig.length) - 1
-    phys = sorted((lo_raw * sig.scale + sig.offset, hi_raw * sig.scale + sig.offset))
-    lo = sig.minimum if sig.minimum is not None else phys[0]
-    hi = sig.maximum if sig.maximum is not None else phys[1]
+    sig = network.signal(spec.message, spec.signal)
+    lo_raw, hi_raw = sig.field_raw
+    lo, hi = sig.physical_range
     if "value" in spec.options:
         value = spec.options["value"]
-        raw = round((value - sig.offset) / sig.scale)
+        raw = sig.to_raw(value)
         if lo <= value <= hi or not lo_raw <= raw <= hi_raw:
             raise FaultSpecError(f"fault {str(spec)!r}: value={value:g} must be outside {spec.target}'s range "
                                  f"[{lo:g}, {hi:g}] and fit its {sig.length}-bit field")
@@ -369,31 +365,22 @@ class FaultInjector:
                                  data=b"\xff" * 8, check=False))
 
     def _counter(self, msg: can.Message) -> int:
-        m = self.network.by_id[msg.arbitration_id]
-        sig = self.network.db.get_message_by_name(m.name).get_signal_by_name(m.codec.layout.counter_signal)
-        return (int.from_bytes(bytes(msg.data), "little") >> sig.start) & 15
+        return self.network.by_id[msg.arbitration_id].counter_of(msg.data)
 
     def _stuck_raw(self, spec: FaultSpec, msg: can.Message) -> int:
-        dbmsg = self.network.db.get_message_by_name(spec.message)
         if "value" in spec.options:
-            sig = dbmsg.get_signal_by_name(spec.signal)
-            return round((spec.options["value"] - sig.offset) / sig.scale)
-        return int(dbmsg.decode(bytes(msg.data), decode_choices=False, scaling=False)[spec.signal])
+            return self.network.signal(spec.message, spec.signal).to_raw(spec.options["value"])
+        return int(self.network.message(spec.message).raw_values(msg.data)[spec.signal])
 
     def _rewrite(self, msg: can.Message, counter: int | None = None, signal: tuple[str, int] | None = None):
         """A copy of ``msg`` with its counter or one raw signal replaced and the CRC made valid again."""
         m = self.network.by_id[msg.arbitration_id]
-        dbmsg = self.network.db.get_message_by_name(m.name)
-        raw = dbmsg.decode(bytes(msg.data), decode_choices=False, scaling=False)
+        raw = {}
         if counter is not None:
             raw[m.codec.layout.counter_signal] = counter
         if signal is not None:
             raw[signal[0]] = signal[1]
-        data = bytearray(dbmsg.encode(raw, scaling=False, strict=False))
-        crc = m.codec.layout.crc_byte
-        if crc is not None:
-            data[crc] = crc8_j1850(data[:crc] + data[crc + 1:])
-        return _copy(msg, data)
+        return _copy(msg, m.rewrite(msg.data, raw))
 
     def finish(self) -> None:
         """After the last tick: frames still held by a delay are lost with the run's end."""

@@ -44,17 +44,17 @@ class Reaction:
 def reactions(network: Network) -> list[Reaction]:
     """The command → reaction pairs the DBC declares with ``HilReactionTo``."""
     found = []
-    for message in network.db.messages:
-        for signal in message.signals:
-            attribute = (signal.dbc.attributes.get(ATTRIBUTE) if signal.dbc else None)
-            if attribute is None or not attribute.value:
+    for message in network.messages:
+        for signal in message.signal_info.values():
+            target = signal.attributes.get(ATTRIBUTE)
+            if not target:
                 continue
-            cmd_message, _, cmd_signal = str(attribute.value).partition(".")
-            try:
-                command = network.db.get_message_by_name(cmd_message).get_signal_by_name(cmd_signal)
-            except KeyError:
+            cmd_message, _, cmd_signal = str(target).partition(".")
+            commanding = network.by_name.get(cmd_message)
+            command = commanding.signal_info.get(cmd_signal) if commanding else None
+            if command is None:
                 raise DbcError(f"{network.path}: {message.name}.{signal.name} has {ATTRIBUTE} "
-                               f"{attribute.value!r}, which is not a Message.Signal of the DBC") from None
+                               f"{target!r}, which is not a Message.Signal of the DBC")
             found.append(Reaction(cmd_message, cmd_signal, message.name, signal.name,
                                   0.5 * max(abs(command.scale), abs(signal.scale))))
     return found

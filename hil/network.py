@@ -1,15 +1,60 @@
-"""The network: every message of the DBC compiled once, indexed by name and id."""
+"""The network: every message of the DBC compiled once, indexed by name and id.
+
+This module and :mod:`hil.codec` are the only door to the DBC: everything else
+reads a message's layout, raw bounds, value names and attributes from
+:class:`CompiledMessage` and :class:`SignalInfo`, never from cantools.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-from hil.codec import Codec, compile_codec
+from hil.codec import Codec, compile_codec, field_limits
 from hil.dbc import load_dbc
+from hil.e2e import crc8_j1850
 from hil.errors import DbcError
 from hil.schedule import to_ns
+
+
+@dataclass(frozen=True)
+class SignalInfo:
+    """One signal's layout and scaling: physical = raw * scale + offset."""
+
+    name: str
+    start: int  # bit, as the DBC numbers it
+    length: int  # bits
+    is_signed: bool
+    scale: float
+    offset: float
+    minimum: float | None  # physical, from the DBC (None: not given)
+    maximum: float | None
+    unit: str
+    choices: Mapping[int, str]  # raw value -> name (the DBC value table)
+    attributes: Mapping[str, Any]  # the signal's DBC attributes (BA_ SG_)
+
+    @property
+    def field_raw(self) -> tuple[int, int]:
+        """The lowest and highest raw value the bit field holds."""
+        return field_limits(self.length, self.is_signed)
+
+    @property
+    def physical_range(self) -> tuple[float, float]:
+        """The DBC's minimum and maximum, each defaulting to the field's extreme."""
+        lo, hi = sorted(r * self.scale + self.offset for r in self.field_raw)
+        return (lo if self.minimum is None else self.minimum, hi if self.maximum is None else self.maximum)
+
+    def to_raw(self, value: float) -> int:
+        """The raw integer that encodes physical ``value`` (rounded, not saturated)."""
+        return round((value - self.offset) / self.scale)
+
+
+def _signal_info(s) -> SignalInfo:
+    attributes = {k: a.value for k, a in (s.dbc.attributes.items() if s.dbc else ())}
+    return SignalInfo(s.name, s.start, s.length, s.is_signed, s.scale, s.offset, s.minimum, s.maximum,
+                      s.unit or "", {int(k): str(v) for k, v in (s.choices or {}).items()}, attributes)
 
 
 @dataclass(frozen=True)
@@ -26,10 +71,42 @@ class CompiledMessage:
     signals: tuple[str, ...]  # data signals, counter and CRC excluded
     start_values: Mapping[str, float]
     codec: Codec
+    signal_info: Mapping[str, SignalInfo]  # every signal, counter and CRC included, in DBC order
+    attributes: Mapping[str, Any]  # the message's DBC attributes (BA_ BO_), e.g. GenMsgCycleTime
+    _db_message: Any = field(repr=False, compare=False)
 
     @property
     def has_e2e(self) -> bool:
         return self.codec.layout.counter_signal is not None and self.codec.layout.crc_signal is not None
+
+    def counter_of(self, data: bytes) -> int | None:
+        """The alive counter a payload carries, without any check (None: the message has none)."""
+        name = self.codec.layout.counter_signal
+        if name is None:
+            return None
+        return (int.from_bytes(bytes(data), "little") >> self.signal_info[name].start) & 15
+
+    def raw_values(self, data: bytes) -> dict[str, int]:
+        """Every signal's raw integer in a payload, unchecked (counter and CRC included)."""
+        return self._db_message.decode(bytes(data), decode_choices=False, scaling=False)
+
+    def physical_values(self, data: bytes) -> dict[str, float]:
+        """The data signals' physical values, without the length, CRC or counter checks; {} if the
+        payload cannot be decoded at all."""
+        try:
+            decoded = self._db_message.decode(bytes(data), decode_choices=False, scaling=True)
+        except Exception:  # cantools raises many types for a payload it cannot read
+            return {}
+        return {k: v for k, v in decoded.items() if k in self.signals}
+
+    def rewrite(self, data: bytes, raw: Mapping[str, int]) -> bytes:
+        """``data`` with the named signals' raw values replaced and the CRC made valid again."""
+        values = {**self.raw_values(data), **raw}
+        out = bytearray(self._db_message.encode(values, scaling=False, strict=False))
+        crc = self.codec.layout.crc_byte
+        if crc is not None:
+            out[crc] = crc8_j1850(out[:crc] + out[crc + 1:])
+        return bytes(out)
 
 
 def _compile_message(m) -> CompiledMessage:
@@ -43,15 +120,16 @@ def _compile_message(m) -> CompiledMessage:
         senders=tuple(m.senders), receivers=receivers,
         signals=tuple(s.name for s in data),
         start_values={s.name: (s.raw_initial or 0) * s.scale + s.offset for s in data},
-        codec=codec)
+        codec=codec, signal_info={s.name: _signal_info(s) for s in m.signals},
+        attributes={k: a.value for k, a in (m.dbc.attributes.items() if m.dbc else ())}, _db_message=m)
 
 
 class Network:
     """Nodes and compiled messages of one DBC. The frame path never touches the parser."""
 
     def __init__(self, path: str | Path, db) -> None:
+        """``db``: the cantools database of ``path`` (as :func:`hil.dbc.load_dbc` gives it)."""
         self.path = Path(path)
-        self.db = db
         self.nodes = tuple(n.name for n in db.nodes)
         try:
             compiled = [_compile_message(m) for m in db.messages]
@@ -63,6 +141,18 @@ class Network:
     @classmethod
     def from_file(cls, path: str | Path) -> Network:
         return cls(path, load_dbc(path))
+
+    @property
+    def messages(self) -> tuple[CompiledMessage, ...]:
+        """Every message, in DBC order."""
+        return tuple(self.by_name.values())
+
+    def signal(self, message: str, signal: str) -> SignalInfo:
+        """One signal of one message (DbcError naming what is missing)."""
+        info = self.message(message).signal_info.get(signal)
+        if info is None:
+            raise DbcError(f"{self.path}: message {message} has no signal {signal!r}")
+        return info
 
     def message(self, name: str) -> CompiledMessage:
         try:

@@ -92,12 +92,7 @@ class FrameDecoder:
         return Decoded(msg.timestamp, compiled.frame_id, compiled.name, values, counter, fault)
 
     def _unchecked(self, compiled: CompiledMessage, data: bytes) -> dict[str, float]:
-        try:
-            decoded = self.network.db.get_message_by_frame_id(compiled.frame_id).decode(
-                data, decode_choices=False, scaling=True)
-        except Exception:  # a payload cantools cannot decode at all: no values
-            return {}
-        return {k: v for k, v in decoded.items() if k in compiled.signals}
+        return compiled.physical_values(data)
 
 
 def signal_filter(pattern: str | None):
@@ -110,16 +105,15 @@ def signal_filter(pattern: str | None):
 
 
 def units(network: Network) -> dict[tuple[str, str], str]:
-    return {(m.name, s.name): s.unit or "" for m in network.db.messages for s in m.signals}
+    return {(m.name, s.name): s.unit for m in network.messages for s in m.signal_info.values()}
 
 
 def value_names(network: Network) -> dict[tuple[str, str], dict[int, str]]:
     """``(message, signal) -> {raw value: name}`` for every signal with a DBC value table."""
-    return {(m.name, s.name): {int(k): str(v) for k, v in s.choices.items()}
-            for m in network.db.messages for s in m.signals if s.choices}
+    return {(m.name, s.name): dict(s.choices) for m in network.messages for s in m.signal_info.values() if s.choices}
 
 
 def matching_signals(network: Network, pattern: str | None) -> list[tuple[str, str]]:
     """The ``(message, signal)`` pairs of the DBC that ``pattern`` (``signal_filter``) selects."""
     wanted = signal_filter(pattern)
-    return [(m.name, s.name) for m in network.db.messages for s in m.signals if wanted(m.name, s.name)]
+    return [(m.name, s) for m in network.messages for s in m.signal_info if wanted(m.name, s)]

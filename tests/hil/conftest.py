@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from hil.dbc import load_dbc
 from hil.network import Network
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,6 +28,6 @@ def network(dbc_path) -> Network:
 
 
 @pytest.fixture(scope="session")
-def db(network):
-    """The cantools database behind ``network`` (loaded strictly by hil.dbc)."""
-    return network.db
+def db(dbc_path):
+    """The DBC as cantools reads it (loaded strictly by hil.dbc): an oracle independent of hil.network."""
+    return load_dbc(dbc_path)

@@ -112,3 +112,62 @@ def test_fallback_codec_through_a_host(fixtures_dir):
     finally:
         tx.bus.shutdown()
         rx.bus.shutdown()
+
+
+def test_signal_info_agrees_with_cantools(network, db):
+    for m in db.messages:
+        info = network.message(m.name).signal_info
+        assert list(info) == [s.name for s in m.signals]
+        for s in m.signals:
+            i = info[s.name]
+            assert (i.start, i.length, i.is_signed, i.scale, i.offset) == (s.start, s.length, s.is_signed,
+                                                                           s.scale, s.offset)
+            assert i.choices == {int(k): str(v) for k, v in (s.choices or {}).items()}
+    status = network.signal("HVSC_Status", "HvscState")
+    assert "Ready" in status.choices.values()
+    assert network.message("BENCH_Control").attributes["GenMsgCycleTime"] == 100
+
+
+def test_reaction_attributes_are_read_through_the_network(network):
+    torque = network.signal("ECM_Status", "EngineTorque")
+    assert torque.attributes["HilReactionTo"] == "HVSC_EngineCmd.EngineTorqueReq"
+
+
+def test_field_and_physical_range(network):
+    pedal = network.signal("DRIVER_Pedals", "AccelPedalPos")
+    lo_raw, hi_raw = pedal.field_raw
+    assert (lo_raw, hi_raw) == ((-(1 << (pedal.length - 1)), (1 << (pedal.length - 1)) - 1) if pedal.is_signed
+                                else (0, (1 << pedal.length) - 1))
+    assert pedal.physical_range == (pedal.minimum, pedal.maximum)
+    assert pedal.to_raw(pedal.offset + 3 * pedal.scale) == 3
+
+
+def test_rewrite_sets_a_raw_signal_and_keeps_the_crc_valid(network):
+    m = network.message("ECM_Status")
+    data = m.codec.encode({"EngineTorque": 50.0}, 7)
+    raw = network.signal("ECM_Status", "EngineTorque").to_raw(80.0)
+    out = m.rewrite(data, {"EngineTorque": raw})
+    values = {}
+    assert m.codec.decode(out, values) == 7 and values["EngineTorque"] == pytest.approx(80.0)
+    assert m.counter_of(out) == 7 and m.raw_values(out)["EngineTorque"] == raw
+    assert m.physical_values(b"\x00") == {}  # too short for cantools: no values, no exception
+
+
+def test_unknown_signal_is_a_dbc_error(network):
+    with pytest.raises(DbcError, match="no signal 'Nope'"):
+        network.signal("ECM_Status", "Nope")
+
+
+def test_only_the_network_door_imports_cantools():
+    import ast
+    from pathlib import Path
+    door = {"dbc.py"}
+    hil = Path(__file__).resolve().parents[2] / "hil"
+    importers = []
+    for path in hil.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            if any(n.split(".")[0] == "cantools" for n in names) and path.name not in door:
+                importers.append(str(path.relative_to(hil)))
+    assert importers == []
