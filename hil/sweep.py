@@ -22,7 +22,9 @@ import yaml
 from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
+from hil.results import RunResult
 from hil.runner import Bench, run_lockstep
+from hil.tables import vehicle_table
 
 #: a run whose samples are more than this share off the trace (> 2 mph) is a failed point
 TRACE_MISS_STORM = 0.10
@@ -89,19 +91,9 @@ def expand(vary: Mapping[str, Sequence[Any]]) -> list[Point]:
     return [Point(i, tuple(zip(keys, combo))) for i, combo in enumerate(itertools.product(*vary.values()))]
 
 
-class _CountingBench(Bench):
-    """The bench of one point, remembering the trace misses of each named cycle it ran."""
-
-    def __init__(self, vehicle, network, bus: bool) -> None:
-        super().__init__(vehicle, network, bus=bus)
-        self.misses: dict[str, tuple[int, int]] = {}
-
-    def run(self, cycle):
-        result = super().run(cycle)
-        if isinstance(cycle, str):
-            samples = len(next(iter(result.history.values()), ()))
-            self.misses[cycle] = (result.trace_misses, samples)
-        return result
+def _misses(result: RunResult) -> tuple[int, int]:
+    """``(trace misses, samples)`` of a run."""
+    return result.trace_misses, len(next(iter(result.history.values()), ()))
 
 
 def run_point(job: Job, point: Point) -> dict[str, Any]:
@@ -114,12 +106,13 @@ def run_point(job: Job, point: Point) -> dict[str, Any]:
         vehicle = load_vehicle(job.vehicle, {**dict(job.fixed), **dict(point.overrides)})
         network = Network.from_file(job.dbc)
         if job.cycle is None:
-            bench = _CountingBench(vehicle, network, job.bus)
-            results, misses = vehicle.table(bench), bench.misses
+            done = vehicle_table(vehicle, network, bus=job.bus)
+            results = done.table
+            misses = {c: _misses(r) for c, r in done.bench.named_runs.items()}
         else:
             run = run_lockstep(vehicle, Bench(vehicle, network).cycle(job.cycle), network, bus=job.bus)
             results = dict(run.metrics)
-            misses = {job.cycle: (run.trace_misses, len(next(iter(run.history.values()), ())))}
+            misses = {job.cycle: _misses(run)}
         record["trace_misses"] = {c: m for c, (m, _) in misses.items()}
         storms = [f"{c}: {m} of {n} samples" for c, (m, n) in misses.items() if n and m > TRACE_MISS_STORM * n]
         if storms:

@@ -15,6 +15,7 @@ from hil.network import Network
 from hil.runner import Bench, run_lockstep
 from hil.traces import open_reader
 from hil.traces.plot import collect, panels, plot_series, resolve
+from hil.vehicles import j1711_plotter, run_plotter
 
 
 def add_subparser(sub) -> None:
@@ -49,16 +50,16 @@ def _do_plot(args) -> int:
         return _plot_trace(args, out)
     if args.cycle is None and not Path(args.name).suffix:
         vehicle, network = load(args)
-        sequence = getattr(vehicle, "plot_j1711", None)
-        if callable(sequence):  # a plug-in: the charge-depleting + charge-sustaining sequence
+        sequence = j1711_plotter(vehicle)
+        if sequence is not None:  # a plug-in: the charge-depleting + charge-sustaining sequence
             sequence(Bench(vehicle, network, progress_factory()), out)
             print(f"{vehicle.name}: charge-depleting sequence; wrote {out}")
             return 0
     if args.cycle is None:
         raise HilError("hil plot NAME needs --cycle C (a vehicle run) or --signals A,B (NAME is a trace)")
     vehicle, network = load(args)
-    plot = getattr(vehicle, "plot", None)
-    if not callable(plot):
+    plot = run_plotter(vehicle)
+    if plot is None:
         raise HilError(f"vehicle {vehicle.name!r} ({type(vehicle).__name__}) has no plot method")
     cycle = load_cycle(args.cycle)
     progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)

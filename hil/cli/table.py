@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from hil.cli.common import add_vehicle_options, load, print_columns, print_json, print_mapping, progress_factory
-from hil.runner import Bench
+from hil.tables import vehicle_table
 
 CYCLE_SECTIONS = ("udds", "hwfet", "combined", "us06")
 
@@ -19,7 +19,7 @@ def add_subparser(sub) -> None:
 
 def _do_table(args) -> int:
     vehicle, network = load(args)
-    table = vehicle.table(Bench(vehicle, network, progress_factory(), bus=not args.no_bus))
+    table = vehicle_table(vehicle, network, bus=not args.no_bus, progress_factory=progress_factory()).table
     if args.json:
         print_json(table)
     else:

@@ -1,7 +1,7 @@
 """``hil targets NAME... | --all [--from DIR] [--json]``: vehicles against the study's design targets.
 
-Each vehicle's table is computed as by ``hil table`` (several vehicles in
-parallel worker processes) or read from ``DIR/NAME.json`` (``--from``; ``hil
+Each vehicle's table is computed as by ``hil table`` (``hil.tables.compute_table``; several
+vehicles in parallel worker processes) or read from ``DIR/NAME.json`` (``--from``; ``hil
 validate`` saves every table in ``docs/results/``), then judged by
 ``hil.design_targets``.
 """
@@ -21,7 +21,7 @@ from hil.pool import worker_pool
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.runner import Bench
+from hil.tables import compute_table
 from hil.vehicles import load_vehicle, vehicle_names
 
 
@@ -39,13 +39,6 @@ def add_subparser(sub) -> None:
     p.add_argument("--json", action="store_true",
                    help="print {vehicle: {target: {value, limit, sense, met, margin, margin_pct, source}}}")
     p.set_defaults(func=_do_targets)
-
-
-def compute_table(name: str, overrides: Mapping[str, object] | None = None, bus: bool = True,
-                  dbc: str | Path = DBC_DEFAULT, progress=None) -> dict[str, Any]:
-    """``hil table NAME --json`` of one vehicle (picklable, for worker processes)."""
-    vehicle = load_vehicle(name, overrides)
-    return vehicle.table(Bench(vehicle, Network.from_file(dbc), progress, bus=bus))
 
 
 def table_path(directory: str | Path, name: str) -> Path:

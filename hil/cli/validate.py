@@ -21,9 +21,9 @@ from hil.cli.targets import save_table
 from hil.network import Network
 from hil.paths import DBC_DEFAULT, ROOT, TARGETS
 from hil.pool import worker_pool
-from hil.runner import Bench
+from hil.tables import compute_table, vehicle_table
 from hil.validation import Comparison, compare, load_targets
-from hil.vehicles import load_vehicle, vehicle_names
+from hil.vehicles import ProcedureBench, Vehicle, kept_runs, load_vehicle, validation_variants, vehicle_names
 
 RUN_CYCLES = ("udds", "hwfet", "us06")
 SUMMARY = (("udds", "fuel_wh_per_km"), ("hwfet", "fuel_wh_per_km"), ("us06", "fuel_wh_per_km"),
@@ -44,32 +44,29 @@ def add_subparser(sub) -> None:
     p.set_defaults(func=_do_validate)
 
 
-def forward_runs(vehicle, bench: Bench) -> dict[str, Any]:
+def forward_runs(vehicle: Vehicle, bench: ProcedureBench) -> dict[str, Any]:
     """The run of each of ``RUN_CYCLES`` after the table: a hybrid's charge-balanced run that its table
     kept (``cs_runs``; run again from the start SOC it reports, 10 ms into the run, it gives the same
     figures but the SOC's, so it is not run again), else the bench's run of the cycle (a conventional
     car's table has run it already: the bench keeps it)."""
-    kept = getattr(vehicle, "cs_runs", None) or {}
+    kept = kept_runs(vehicle)
     return {cycle: kept[cycle] if cycle in kept else bench.run(cycle) for cycle in RUN_CYCLES}
 
 
 def evaluate(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """The table of a vehicle and a summary of its forward runs (picklable, for worker processes)."""
     vehicle = load_vehicle(name, overrides)
-    bench = Bench(vehicle, Network.from_file(DBC_DEFAULT))
-    table = vehicle.table(bench)
+    done = vehicle_table(vehicle, Network.from_file(DBC_DEFAULT))
     runs = {}
-    for cycle, r in forward_runs(vehicle, bench).items():
+    for cycle, r in forward_runs(vehicle, done.bench).items():
         runs[cycle] = {"trace_misses": r.trace_misses, **{k: r.metrics.get(k) for k in (
             "max_speed_error_mph", "net_tractive_wh_per_km", "energy_balance_error_pct")}}
-    variants = getattr(vehicle, "validation_variants", dict)()
-    return {"table": table, "runs": runs, "variants": variants}
+    return {"table": done.table, "runs": runs, "variants": validation_variants(vehicle)}
 
 
 def variant_table(name: str, overrides: dict[str, Any]) -> dict[str, Any]:
     """A variant's table, on the direct path (which tests/hil/runtime/test_direct.py holds to the bus)."""
-    vehicle = load_vehicle(name, overrides)
-    return vehicle.table(Bench(vehicle, Network.from_file(DBC_DEFAULT), bus=False))
+    return compute_table(name, overrides, bus=False)
 
 
 def _sources() -> str:
@@ -222,7 +219,7 @@ def _run_all(names: list[str], targets: dict, jobs: int) -> tuple[dict, dict]:
     job's wall time is printed as it ends."""
     work = [(("table", n, ""), evaluate, (n,)) for n in names]
     work += [(("variant", n, label), variant_table, (n, ov)) for n in names if n in targets
-             for label, ov in getattr(load_vehicle(n), "validation_variants", dict)().items()]
+             for label, ov in validation_variants(load_vehicle(n)).items()]
     work.sort(key=lambda w: -_cost(*w[2]))
     done: dict[tuple, Any] = {}
     with worker_pool(jobs) as pool:
