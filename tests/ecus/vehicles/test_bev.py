@@ -10,6 +10,7 @@ import pytest
 
 from ecus.plant.motor import propel_torque_for_dc_nm
 from hil.runner import Bench
+from hil.tables import vehicle_table
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
@@ -21,10 +22,8 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 def bev():
     """`hil table bev` and its three forward runs, computed once on the direct path (tests/hil/runtime/
     test_direct.py holds it to the bus path; `hil validate` runs the table over CAN)."""
-    vehicle = load_vehicle("bev")
-    bench = Bench(vehicle, bus=False)
-    table = vehicle.table(bench)
-    return table, {c: bench.run(c) for c in CYCLES}  # the table's runs, kept by the bench
+    done = vehicle_table(load_vehicle("bev"), bus=False)
+    return done.table, {c: done.bench.run(c) for c in CYCLES}  # the table's runs, kept by the bench
 
 
 def write_cycle(path: Path, knots_t, knots_v) -> Path:

@@ -2,7 +2,7 @@
 
 import pytest
 
-from hil.runner import Bench
+from hil.tables import vehicle_table
 from hil.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
@@ -24,9 +24,8 @@ def tables():
 
     def table(name):
         if name not in cache:
-            vehicle = load_vehicle(name)
-            bench = Bench(vehicle, bus=name == OVER_CAN)
-            cache[name] = (vehicle.table(bench), {c: bench.run(c) for c in CYCLES})
+            done = vehicle_table(load_vehicle(name), bus=name == OVER_CAN)
+            cache[name] = (done.table, {c: done.bench.run(c) for c in CYCLES})
         return cache[name]
     return table
 
