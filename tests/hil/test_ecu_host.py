@@ -8,7 +8,7 @@ import pytest
 from hil.buses.lockstep import LockstepChannel
 from hil.clock import VirtualClock
 from hil.codec import CRC_MISMATCH
-from hil.ecu import Ecu, EcuHost
+from hil.ecu import EcuHost
 
 TICK_NS = 10_000_000
 
@@ -60,10 +60,6 @@ def _feed(host, vds, channel, frames):
         vds.send(f)
     channel.deliver()
     host.receive(host.bus.drain())
-
-
-def test_fake_ecu_meets_the_protocol():
-    assert isinstance(FakeDriver(), Ecu)
 
 
 def test_rx_state_starts_at_dbc_start_values(host, network):

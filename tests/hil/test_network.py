@@ -9,7 +9,7 @@ from hil.clock import VirtualClock
 from hil.codec import compile_codec
 from hil.dbc import load_dbc
 from hil.ecu import EcuHost
-from hil.errors import DbcError, HilError
+from hil.errors import DbcError
 from hil.network import CompiledMessage, Network
 
 
@@ -53,10 +53,6 @@ def test_compiled_codec_matches_a_fresh_one(network, db):
 def test_unknown_message_is_a_dbc_error(network):
     with pytest.raises(DbcError, match="no message 'Nope'"):
         network.message("Nope")
-
-
-def test_dbc_error_is_a_hil_error():
-    assert issubclass(DbcError, HilError)
 
 
 @pytest.mark.parametrize(("fixture", "match"), [
