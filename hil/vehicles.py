@@ -107,11 +107,6 @@ class KeepsChargeBalancedRuns(Protocol):
     cs_runs: Mapping[str, RunResult]
 
 
-def performance_of(vehicle: Vehicle) -> Callable[[ProcedureBench], dict[str, float | None]] | None:
-    """The vehicle's performance procedure, or None (a glider)."""
-    return vehicle.performance if isinstance(vehicle, HasPerformance) else None
-
-
 def run_plotter(vehicle: Vehicle) -> Callable[[RunResult, str | PathLike[str]], None] | None:
     """The vehicle's plot of a run, or None."""
     return vehicle.plot if isinstance(vehicle, PlotsRun) else None

@@ -91,9 +91,9 @@ def test_capabilities_are_where_the_procedures_expect_them(shipped):
 
 def test_the_accessors_give_nothing_for_a_vehicle_without_the_capability(shipped):
     glider, car = shipped["glider"], shipped["conv-100kw"]
-    assert vehicles.performance_of(glider) is None and vehicles.j1711_plotter(glider) is None
+    assert vehicles.j1711_plotter(glider) is None
     assert vehicles.validation_variants(glider) == {} and vehicles.kept_runs(glider) == {}
-    assert vehicles.performance_of(car) == car.performance and vehicles.run_plotter(car) == car.plot
+    assert vehicles.run_plotter(car) == car.plot
     assert vehicles.validation_variants(car) == car.validation_variants() != {}
     hybrid = shipped["pttr-hev"]
     assert vehicles.j1711_plotter(hybrid) == hybrid.plot_j1711 and vehicles.kept_runs(hybrid) == {}
