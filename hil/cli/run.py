@@ -7,7 +7,7 @@ import sys
 from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
-from hil.faults import fault_specs
+from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS
 from hil.runner import run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
@@ -35,7 +35,7 @@ def add_subparser(sub) -> None:
                    help="with --processes: leave NODE to an outside process (e.g. HVSC)")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: KIND:TARGET@START[+DURATION][,key=value], e.g. drop:ECM_Status@300s+1s; "
-                        "kinds drop delay duplicate corrupt freeze stuck range babble busoff (hil/faults.py); "
+                        f"kinds {kind_names()} (docs/faults.md); "
                         "repeatable; --json gains `faults`")
     p.add_argument("--scenario", action="append", default=[], metavar="FILE",
                    help="a YAML scenario file: `faults:` a list of fault specs; repeatable")
