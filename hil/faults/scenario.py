@@ -32,7 +32,7 @@ def load_scenario(path: str | Path, network: Network) -> list[FaultSpec]:
     return specs
 
 
-def _spec_text(item) -> str:
+def _spec_text(item: object) -> str:
     """A mapping ``{kind, target, at, for, ...options}`` as a spec string."""
     if isinstance(item, str):
         return item

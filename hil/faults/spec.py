@@ -7,7 +7,7 @@ options come from the registry (:mod:`hil.faults.registry`); nothing here names 
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from hil.errors import HilError
@@ -74,7 +74,7 @@ def parse_time_s(text: str, what: str, spec: str) -> float:
     return value
 
 
-def _parse_number(text: str, key: str, spec: str, convert) -> float:
+def _parse_number(text: str, key: str, spec: str, convert: Callable[[str], float]) -> float:
     try:
         return convert(text.strip())
     except ValueError:
