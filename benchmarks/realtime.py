@@ -154,7 +154,7 @@ def recorder_load(seconds: float, per_tick: int = 40) -> dict:
                                   stdout=subprocess.PIPE, text=True)
         with RealtimeRun(network, [BenchEcu("load")], python_can_connect("udp_multicast", GROUP), record=True) as run, \
                 CandumpWriter(log) as writer:
-            run.listeners.append(writer.on_message_received)
+            run.add_listener(writer)
             run.run(seconds + 3.0)
         sent = int(sender.communicate(timeout=30)[0])
         payloads = [int.from_bytes(bytes.fromhex(line.split("#")[1]), "little")

@@ -26,6 +26,7 @@ treat its inputs as fresh.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -72,7 +73,9 @@ RX_STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_error
 
 
 @dataclass
-class _TxSlot:
+class TxSlot:
+    """One message a node sends: its latest values and its period in ticks."""
+
     name: str
     frame_id: int
     extended: bool
@@ -80,6 +83,41 @@ class _TxSlot:
     encode: object
     values: dict = field(default_factory=dict)
     counter: int = 0
+
+
+#: a send schedule precomputes the due slots of each tick phase up to this many ticks (else it filters)
+MAX_PHASES = 10_000
+
+
+class TxSchedule:
+    """"Send what is due": each ``tx`` message at its DBC cycle time, with the latest values the ECU gave.
+
+    The host encodes the due slots into frames; the direct transport hands their values over."""
+
+    def __init__(self, ecu: Ecu, network: Network, tick_ns: int) -> None:
+        self.slots: list[TxSlot] = []
+        for m in (network.message(n) for n in ecu.tx):
+            if m.cycle_time_ns % to_ns(ecu.period_s):
+                raise DbcError(f"{network.path}: message {m.name} has a cycle time of {m.cycle_time_ns / 1e6:g} ms, "
+                               f"not a multiple of node {ecu.node}'s period {ecu.period_s * 1e3:g} ms")
+            self.slots.append(TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns),
+                                     m.codec.encode))
+        self._n_phases = math.lcm(*(s.every for s in self.slots)) if self.slots else 1
+        if self._n_phases > MAX_PHASES:
+            self._phases = None
+        else:
+            self._phases = [tuple(s for s in self.slots if p % s.every == 0) for p in range(self._n_phases)]
+
+    def due(self, out: Mapping[str, Signals], tick: int) -> Sequence[TxSlot]:
+        """Keep the latest values of ``out`` (a message the ECU left out keeps its last) and return the
+        slots due at ``tick``, in ``tx`` order."""
+        for slot in self.slots:
+            values = out.get(slot.name)
+            if values is not None:
+                slot.values = values
+        if self._phases is not None:
+            return self._phases[tick % self._n_phases]
+        return [s for s in self.slots if tick % s.every == 0]
 
 
 class EcuHost:
@@ -108,13 +146,7 @@ class EcuHost:
                 status["last_s"] = 0.0
                 self._fresh.append((status, [0]))
             self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None], status)
-        self._tx = []
-        for m in (network.message(n) for n in ecu.tx):
-            if m.cycle_time_ns % to_ns(ecu.period_s):
-                raise DbcError(f"{network.path}: message {m.name} has a cycle time of {m.cycle_time_ns / 1e6:g} ms, "
-                               f"not a multiple of node {self.node}'s period {ecu.period_s * 1e3:g} ms")
-            self._tx.append(_TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns),
-                                    m.codec.encode))
+        self.tx = TxSchedule(ecu, network, tick_ns)
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
         if attach is not None:
@@ -123,7 +155,7 @@ class EcuHost:
     @property
     def tx_schedule(self) -> list[tuple[str, int]]:
         """``(message, every n ticks)`` of what this host sends."""
-        return [(slot.name, slot.every) for slot in self._tx]
+        return [(slot.name, slot.every) for slot in self.tx.slots]
 
     def receive(self, frames) -> None:
         """Check and decode frames; accepted values update ``rx_state``."""
@@ -168,13 +200,10 @@ class EcuHost:
             if status["accepted"] != seen[0]:
                 seen[0] = status["accepted"]
                 status["last_s"] = t_s
-        out = self.ecu.step(t_s, self.rx_state)
-        send = self.bus.send
-        for slot in self._tx:
-            values = out.get(slot.name)
-            if values is not None:
-                slot.values = values
-            if tick % slot.every == 0:
+        due = self.tx.due(self.ecu.step(t_s, self.rx_state), tick)
+        if due:
+            send = self.bus.send
+            for slot in due:
                 data = slot.encode(slot.values, slot.counter)
                 slot.counter = (slot.counter + 1) & 15
                 send(can.Message(arbitration_id=slot.frame_id, is_extended_id=slot.extended,

@@ -17,6 +17,7 @@ from hil.cycles import Cycle, load_cycle
 from hil.ecu import Ecu
 from hil.fault_report import FaultObserver
 from hil.faults import FaultInjector, FaultSpec, check_fault_times
+from hil.latency import ReactionMeter
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -38,35 +39,37 @@ def _logs(paths: Sequence[str | Path], vehicle: Vehicle, cycle: Cycle, network: 
 
 def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequence[str | Path] = (),
                  progress: Callable[[float], None] | None = None, bitrate_bps: int | None = None,
-                 bus: bool = True, faults: Sequence[FaultSpec] | FaultInjector = (), listeners: Sequence[Listener] = (),
+                 faults: Sequence[FaultSpec] | FaultInjector = (), listeners: Sequence[Listener] = (),
                  substitute: Sequence[Ecu] = (), metrics: bool = True) -> RunResult:
     """One lockstep run; every frame goes over the bus and into each log (and a modelled wire).
 
-    ``bus=False`` is the direct path (``--no-bus``): the same ECUs and schedule, values handed over
-    without frames, so there is nothing to log or time on a wire. ``faults`` are injected between the
-    hosts and the bus (the result's ``faults`` says what the DUT did about each); ``listeners`` see
-    every frame; ``substitute`` replaces the vehicle's ECUs of the same nodes (a scripted driver);
-    ``metrics=False`` skips the vehicle's metrics (runs that are no drive cycle)."""
+    ``faults`` are injected between the hosts and the bus (the result's ``faults`` says what the DUT
+    did about each); ``listeners`` see every frame; ``substitute`` replaces the vehicle's ECUs of the
+    same nodes (a scripted driver); ``metrics=False`` skips the vehicle's metrics (runs that are no
+    drive cycle)."""
     ecus = _ecus(vehicle, cycle, network, substitute)
-    if not bus:
-        if logs or bitrate_bps or faults:
-            raise HilError("--no-bus sends no frames: it cannot --log, model a --bitrate or inject a --fault")
-        with DirectRun(network, ecus) as direct:
-            history = direct.run(cycle.duration_s, progress)
-        arrays = history.arrays()
-        metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
-        return RunResult(vehicle.name, cycle.name, "direct", metrics_, misses, direct.timing(), arrays, notes=notes)
     injector, observer, ecus = _fault_session(network, faults, ecus, cycle.duration_s)
     with LockstepRun(network, ecus, bitrate_bps=bitrate_bps, faults=injector) as run, \
             _logs(logs, vehicle, cycle, network, "virtual") as listener:
-        if listener is not None:
-            run.add_listener(listener)
-        for extra in ([observer] if observer else []) + list(listeners):
+        for extra in ([listener] if listener is not None else []) + ([observer] if observer else []) + list(listeners):
             run.add_listener(extra)
         history = run.run(cycle.duration_s, progress)
-    arrays = history.arrays()
+    return _result(vehicle, cycle, "lockstep", history.arrays(), run.timing(), metrics, observer)
+
+
+def run_direct(vehicle: Vehicle, cycle: Cycle, network: Network,
+               progress: Callable[[float], None] | None = None, metrics: bool = True) -> RunResult:
+    """One run on the direct path (``--no-bus``): the same ECUs and schedule as :func:`run_lockstep`,
+    values handed over without frames, so there is nothing to log, time on a wire or inject into."""
+    with DirectRun(network, _ecus(vehicle, cycle, network)) as run:
+        history = run.run(cycle.duration_s, progress)
+    return _result(vehicle, cycle, "direct", history.arrays(), run.timing(), metrics)
+
+
+def _result(vehicle: Vehicle, cycle: Cycle, mode: str, arrays, timing: dict, metrics: bool = True,
+            observer: FaultObserver | None = None) -> RunResult:
     metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
-    return RunResult(vehicle.name, cycle.name, "lockstep", metrics_, misses, run.timing(), arrays,
+    return RunResult(vehicle.name, cycle.name, mode, metrics_, misses, timing, arrays,
                      faults=observer.report() if observer else None, notes=notes)
 
 
@@ -158,21 +161,19 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
         connect = injector.wrap(connect, clock)
     with RealtimeRun(network, ecus, connect, clock=clock, record=True) as run, \
             _logs(logs, vehicle, cycle, network, "wall") as listener:
+        run.add_listener(ReactionMeter(network), report="reaction_latency")
         if listener is not None:
-            run.listeners.append(listener)
+            run.add_listener(listener)
         t0 = clock.now_ns() + START_MARGIN_NS
         extra = ([observer] if observer else []) + list(listeners)
         if extra:
-            run.listeners.append(_run_time_stamps(extra, clock, t0))
+            run.add_listener(_run_time_stamps(extra, clock, t0))
         if injector is not None:
             injector.t0_ns = t0
         history = run.run(duration, progress, t0_ns=t0)
-    arrays = history.arrays()
-    metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
-    return RunResult(vehicle.name, cycle.name, "realtime", metrics_, misses, timing, arrays,
-                     faults=observer.report() if observer else None, notes=notes)
+    return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer)
 
 
 #: real time: tick 0 this far after the hosts are up, so the faults and listeners share its origin
@@ -210,9 +211,10 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
         try:
             with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
-                run.listeners.append(lambda msg: heard.update((msg.arbitration_id,)))
+                run.add_listener(ReactionMeter(network), report="reaction_latency")
+                run.add_listener(lambda msg: heard.update((msg.arbitration_id,)))
                 if listener is not None:
-                    run.listeners.append(listener)
+                    run.add_listener(listener)
                 run.run(duration_s, progress)
                 parent = processes.child_report(run)
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
@@ -266,12 +268,15 @@ class Bench:
                      np.zeros_like(t) if grade is None else np.asarray(grade, dtype=float))
 
     def run(self, cycle: str | Cycle) -> RunResult:
-        """A lockstep run of the bench's vehicle; runs of named cycles are done once and kept."""
+        """A lockstep (or direct) run of the bench's vehicle; runs of named cycles are done once and kept."""
         if isinstance(cycle, str) and cycle in self._runs:
             return self._runs[cycle]
         loaded = cycle if isinstance(cycle, Cycle) else load_cycle(cycle)
         progress = self._progress(f"{self.vehicle.name} {loaded.name}", loaded.duration_s)
-        result = run_lockstep(self.vehicle, loaded, self.network, progress=progress, bus=self.bus)
+        if self.bus:
+            result = run_lockstep(self.vehicle, loaded, self.network, progress=progress)
+        else:
+            result = run_direct(self.vehicle, loaded, self.network, progress=progress)
         if isinstance(cycle, str):
             self._runs[cycle] = result
         return result

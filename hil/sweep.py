@@ -22,7 +22,7 @@ import yaml
 from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
-from hil.runner import Bench, run_lockstep
+from hil.runner import Bench, run_direct, run_lockstep
 
 #: a run whose samples are more than this share off the trace (> 2 mph) is a failed point
 TRACE_MISS_STORM = 0.10
@@ -117,7 +117,7 @@ def run_point(job: Job, point: Point) -> dict[str, Any]:
             bench = _CountingBench(vehicle, network, job.bus)
             results, misses = vehicle.table(bench), bench.misses
         else:
-            run = run_lockstep(vehicle, Bench(vehicle, network).cycle(job.cycle), network, bus=job.bus)
+            run = (run_lockstep if job.bus else run_direct)(vehicle, Bench(vehicle, network).cycle(job.cycle), network)
             results = dict(run.metrics)
             misses = {job.cycle: (run.trace_misses, len(next(iter(run.history.values()), ())))}
         record["trace_misses"] = {c: m for c, (m, _) in misses.items()}

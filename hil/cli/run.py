@@ -9,7 +9,7 @@ from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs
 from hil.cli.ecu import DEFAULT_CHANNELS
-from hil.runner import run_lockstep, run_processes, run_realtime
+from hil.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
 
@@ -75,8 +75,12 @@ def _do_run(args) -> int:
         if args.duration is not None:
             cycle = truncate(cycle, args.duration)
         progress = progress_factory()(f"{vehicle.name} {cycle.name}", cycle.duration_s)
-        result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate, bus=not args.no_bus,
-                              faults=faults)
+        if not args.no_bus:
+            result = run_lockstep(vehicle, cycle, network, args.log, progress, args.bitrate, faults=faults)
+        elif args.log or args.bitrate:
+            raise HilError("--no-bus sends no frames: it cannot --log, model a --bitrate or inject a --fault")
+        else:
+            result = run_direct(vehicle, cycle, network, progress)
     if args.json:
         print_json(result.to_json())
     else:

@@ -1,104 +1,97 @@
-"""Direct runtime (``--no-bus``): the lockstep schedule with signal values handed over instead of frames.
+"""Direct transport (``--no-bus``): the lockstep schedule with signal values handed over instead of frames.
 
 The same ECU objects, the same tick grid, the same send schedule (each
-message at its DBC cycle time) and the same one-tick delivery delay as the
-lockstep bus; what is skipped is packing, counters, CRC and decoding, so
-values are not quantised to the DBC's scaling. For sweeps of thousands of
-points. ``tests/hil/runtime/test_direct.py`` holds it to the bus path within
-0.5 % on every shipped vehicle.
+message at its DBC cycle time, ``hil.ecu.TxSchedule``) and the same one-tick
+delivery delay as the lockstep bus; what is skipped is packing, counters, CRC
+and decoding, so values are not quantised to the DBC's scaling. For sweeps of
+thousands of points. ``tests/hil/runtime/test_direct.py`` holds it to the bus
+path within 0.5 %.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
-from hil.ecu import Ecu, common_tick_ns
-from hil.errors import StepError
+from hil.clock import WallClock
+from hil.ecu import Ecu, TxSchedule, common_tick_ns
+from hil.errors import HilError
 from hil.network import Network
-from hil.results import History
+from hil.runtime.loop import Activate, FrameListener, Run
 from hil.schedule import every_ticks, to_ns
 
-Progress = Callable[[float], None]
 
-
-class _Node:
-    """One ECU with its receive state (DBC start values until the first delivery) and its send slots."""
+class DirectNode:
+    """One ECU with its receive state (DBC start values until the first delivery) and its send schedule."""
 
     def __init__(self, ecu: Ecu, network: Network, tick_ns: int) -> None:
         self.ecu = ecu
+        self.node = ecu.node
         self.every = every_ticks(to_ns(ecu.period_s), tick_ns)
         self.rx_state = {name: dict(network.message(name).start_values) for name in ecu.rx}
-        self.slots = [[name, every_ticks(network.message(name).cycle_time_ns, tick_ns), {}] for name in ecu.tx]
+        self.tx = TxSchedule(ecu, network, tick_ns)
 
 
-class DirectRun:
+class DirectTransport:
     """ECUs stepped on the lockstep grid; what one sends in tick k, its receivers see in tick k+1."""
 
-    def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1) -> None:
+    bus_errors: tuple[type[BaseException], ...] = ()
+    end_tick = None
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu]) -> None:
         self.tick_ns = common_tick_ns(network, ecus)
-        self.nodes = [_Node(ecu, network, self.tick_ns) for ecu in ecus]
+        self.wall_clock = WallClock()
+        self.nodes = [DirectNode(ecu, network, self.tick_ns) for ecu in ecus]
         self.receivers: dict[str, list[dict]] = {}
         for node in self.nodes:
             for name, state in node.rx_state.items():
                 self.receivers.setdefault(name, []).append(state)
-        self.history = History(save_interval)
+        self.pending: list[tuple[str, dict]] = []
         self.messages = 0
-        self.wall_s = self.duration_s = 0.0
 
-    def run(self, duration_s: float, progress: Progress | None = None) -> History:
-        n_ticks = to_ns(duration_s) // self.tick_ns + 1
-        snapshotters = [(n.ecu.node, n.ecu.snapshot) for n in self.nodes if hasattr(n.ecu, "snapshot")]
-        history, interval = self.history, self.history.save_interval
-        report_every = max(1, n_ticks // 200)
-        pending: list[tuple[str, dict]] = []
-        start = time.perf_counter()
-        for k in range(n_ticks):
-            self._deliver(pending)
-            pending = []
-            t_s = k * self.tick_ns / 1e9
-            for node in self.nodes:
-                if k % node.every == 0:
-                    self._step(node, k, t_s, pending)
-            if k % interval == 0:
-                history.record(t_s, {name: snap() for name, snap in snapshotters})
-            if progress is not None and k % report_every == 0:
-                progress(t_s)
-        self._deliver(pending)
-        self.wall_s = time.perf_counter() - start
-        self.duration_s = duration_s
-        return history
+    def add_listener(self, listener: FrameListener) -> None:
+        raise HilError("--no-bus sends no frames: there is nothing to listen to")
 
-    def _step(self, node: _Node, k: int, t_s: float, pending: list) -> None:
-        try:
-            out = node.ecu.step(t_s, node.rx_state)
-        except Exception as exc:
-            raise StepError(t_s, node.ecu.node, f"{type(exc).__name__}: {exc}") from exc
-        for slot in node.slots:
-            name, every = slot[0], slot[1]
-            values = out.get(name)
-            if values is not None:
-                slot[2] = values
-            if k % every == 0:
-                pending.append((name, dict(slot[2])))  # a copy: the ECU may reuse its dict
+    def activation(self, node: DirectNode) -> Activate:
+        step, rx_state, due = node.ecu.step, node.rx_state, node.tx.due
 
-    def _deliver(self, pending: list[tuple[str, dict]]) -> None:
+        def activate(k: int, t_s: float) -> None:
+            slots = due(step(t_s, rx_state), k)
+            if slots:
+                pending = self.pending
+                for slot in slots:
+                    pending.append((slot.name, dict(slot.values)))  # a copy: the ECU may reuse its dict
+        return activate
+
+    def start(self, t0_ns: int) -> None:
+        self.pending = []
+
+    def begin_tick(self, k: int) -> None:
+        """What was handed over in tick k-1 reaches its receivers."""
+        pending, self.pending = self.pending, []
         receivers = self.receivers
         for name, values in pending:
             for state in receivers.get(name, ()):
                 state.update(values)
         self.messages += len(pending)
 
-    def timing(self) -> dict:
-        return {"bus": "none (--no-bus: signals handed over directly)", "messages": self.messages,
-                "tick_ms": self.tick_ns / 1e6, "wall_s": round(self.wall_s, 3),
-                "realtime_factor": round(self.duration_s / self.wall_s, 1) if self.wall_s > 0 else None}
+    def finish(self, n_ticks: int) -> None:
+        self.begin_tick(n_ticks)
+
+    def stop(self) -> None:
+        pass
+
+    def timing(self, duration_s: float, wall_s: float, reports: dict) -> dict:
+        return reports | {
+            "bus": "none (--no-bus: signals handed over directly)", "messages": self.messages,
+            "tick_ms": self.tick_ns / 1e6, "wall_s": round(wall_s, 3),
+            "realtime_factor": round(duration_s / wall_s, 1) if wall_s > 0 else None}
 
     def close(self) -> None:
         pass
 
-    def __enter__(self) -> DirectRun:
-        return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+class DirectRun(Run):
+    """ECUs on the direct transport, ready to run for a duration."""
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1) -> None:
+        super().__init__(DirectTransport(network, ecus), save_interval)

@@ -1,4 +1,4 @@
-"""Real-time runtime: ECUs paced by the wall clock against absolute deadlines, on any python-can bus.
+"""Real-time transport: ECUs paced by the wall clock against absolute deadlines, on any python-can bus.
 
 Tick k is due at ``t0 + k·tick``; the runtime sleeps until then (and spins the
 last fraction of a millisecond), so sleep overshoot never accumulates. Catch-up
@@ -12,24 +12,21 @@ from __future__ import annotations
 
 import gc
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import can
 
 from hil.bus_timing import frame_bits
 from hil.clock import WallClock
 from hil.ecu import Connect, Ecu, EcuHost, common_tick_ns
-from hil.errors import HilError, StepError
-from hil.latency import ReactionMeter
+from hil.errors import HilError
 from hil.network import Network
-from hil.results import History
-from hil.schedule import deadline_ns, to_ns
+from hil.runtime.loop import Activate, FrameListener, Run
+from hil.schedule import deadline_ns
 from hil.timing import TimingRecorder
 
-
+#: the recorder endpoint is drained this often, so socket buffers never overflow
 RECORD_PERIOD_NS = 1_000_000
-#: how often a run's ``until()`` is asked (s)
-UNTIL_EVERY_S = 0.05
 
 
 RT_PRIORITY = 10
@@ -62,18 +59,19 @@ def drain(bus: can.BusABC) -> list[can.Message]:
     return frames
 
 
-class RealtimeRun:
+class RealtimeTransport:
     """ECU hosts stepped in real time, each on its own bus endpoint opened by ``connect``."""
+
+    bus_errors: tuple[type[BaseException], ...] = (can.CanError,)
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
                  record: bool = False) -> None:
-        """``record=True`` opens one more endpoint that takes every frame: for the listeners (logs) and
-        to measure the command → reaction latency of the pairs the DBC declares (``hil.latency``)."""
-        # the recorder drains every RECORD_PERIOD_NS so socket buffers never overflow
+        """``record=True`` opens one more endpoint that takes every frame, for the frame listeners."""
         self.tick_ns = common_tick_ns(network, ecus, [RECORD_PERIOD_NS] if record else [])
-        self.clock = clock or WallClock()
+        self.clock = self.wall_clock = clock or WallClock()
         self.network = network
         self.hosts: list[EcuHost] = []
+        self.recorder_bus: can.BusABC | None = None
         try:
             for ecu in ecus:
                 self.hosts.append(EcuHost(ecu, network, connect, self.tick_ns))
@@ -83,68 +81,58 @@ class RealtimeRun:
         except BaseException:
             self.close()
             raise
+        self.nodes = self.hosts
         self.recorder_bus = connect("RECORDER", None) if record else None
-        self.history = History()
+        self.end_tick = self._record if record else None
         self.timing_recorder = TimingRecorder()
-        self.reaction_meter = ReactionMeter(network) if record else None
-        self.listeners: list[Callable[[can.Message], None]] = [self.reaction_meter] if record else []
-        self.wall_s = 0.0
-        self.duration_s = 0.0
+        self.listeners: list[FrameListener] = []
+        self.scheduler: str | None = None
+        self._gc_was_enabled = False
+        self.t0_ns = 0
+        self.late_ns = 0
 
-    def run(self, duration_s: float, progress: Callable[[float], None] | None = None,
-            t0_ns: int | None = None, until: Callable[[], bool] | None = None) -> History:
-        """Run ticks 0..N of ``[0, duration_s]``; tick 0 is at ``t0_ns`` on the clock (default: now).
-        ``until()``, asked every ``UNTIL_EVERY_S``, ends the run early when it returns True."""
+    def add_listener(self, listener: FrameListener) -> None:
+        """Every frame the recorder endpoint takes (``record=True``), drained every ``RECORD_PERIOD_NS``."""
+        if self.recorder_bus is None:
+            raise HilError("this real-time run records no frames (record=False)")
+        self.listeners.append(listener)
+
+    def start(self, t0_ns: int) -> None:
+        self.t0_ns = t0_ns
         self.scheduler = realtime_priority()
-        gc_was_enabled = gc.isenabled()
+        self._gc_was_enabled = gc.isenabled()
         gc.disable()  # a collection in the loop is a deadline miss; collect between runs instead
-        self.duration_s = duration_s
-        try:
-            return self._loop(to_ns(duration_s) // self.tick_ns + 1, t0_ns, progress, until)
-        finally:
-            normal_priority()
-            if gc_was_enabled:
-                gc.enable()
 
-    def _loop(self, n_ticks: int, t0_ns: int | None, progress, until=None) -> History:
-        clock, tick, recorder = self.clock, self.tick_ns, self.timing_recorder
-        snapshotters = [(h.node, h.ecu.snapshot) for h in self.hosts if hasattr(h.ecu, "snapshot")]
-        due = [(h, [(name, every, every * tick) for name, every in h.tx_schedule]) for h in self.hosts]
-        t0 = clock.now_ns() if t0_ns is None else t0_ns
-        report_every = max(1, n_ticks // 200)
-        until_every = max(1, to_ns(UNTIL_EVERY_S) // tick)
-        for k in range(n_ticks):
-            late = clock.sleep_until(deadline_ns(t0, k, tick))
-            if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
-                os.sched_yield()
-            t_s = k * tick / 1e9
-            for host, schedule in due:
-                if k % host.every:
-                    continue
-                recorder.activation(host.node, late, k * tick, host.every * tick // 2)
-                try:
-                    host.receive(drain(host.bus))
-                    host.step(k, t_s)
-                except can.CanError as exc:
-                    raise HilError(f"t={t_s:.3f} s, node {host.node}: bus failed: {exc}") from None
-                except Exception as exc:
-                    raise StepError(t_s, host.node, f"{type(exc).__name__}: {exc}") from exc
-                sent_ns = clock.now_ns() - t0
-                for name, every, period_ns in schedule:
-                    if k % every == 0:
-                        recorder.sent(name, period_ns, sent_ns)
-            if self.recorder_bus is not None:
-                self._record()
-            self.history.record(t_s, {node: snap() for node, snap in snapshotters})
-            if progress is not None and k % report_every == 0:
-                progress(t_s)
-            if until is not None and k % until_every == 0 and until():
-                self.duration_s = t_s
-                break
-        self.wall_s = (clock.now_ns() - t0) / 1e9
+    def stop(self) -> None:
+        normal_priority()
+        if self._gc_was_enabled:
+            gc.enable()
+
+    def begin_tick(self, k: int) -> None:
+        """Sleep until tick k is due."""
+        tick = self.tick_ns
+        self.late_ns = late = self.clock.sleep_until(deadline_ns(self.t0_ns, k, tick))
+        if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
+            os.sched_yield()
+
+    def activation(self, host: EcuHost) -> Activate:
+        tick, clock, recorder = self.tick_ns, self.clock, self.timing_recorder
+        schedule = [(name, every, every * tick) for name, every in host.tx_schedule]
+        node, every_ns, allowed_ns = host.node, host.every * tick, host.every * tick // 2
+
+        def activate(k: int, t_s: float) -> None:
+            recorder.activation(node, self.late_ns, k * tick, allowed_ns)
+            host.receive(drain(host.bus))
+            host.step(k, t_s)
+            sent_ns = clock.now_ns() - self.t0_ns
+            for name, every, period_ns in schedule:
+                if k % every == 0:
+                    recorder.sent(name, period_ns, sent_ns)
+        return activate
+
+    def finish(self, n_ticks: int) -> None:
         if self.recorder_bus is not None:
             self._record()
-        return self.history
 
     def _record(self) -> None:
         try:
@@ -155,29 +143,38 @@ class RealtimeRun:
             for msg in frames:
                 listener(msg)
 
-    def timing(self) -> dict:
+    def timing(self, duration_s: float, wall_s: float, reports: dict) -> dict:
         lost = sum(h.stats.counter_gaps for h in self.hosts)
-        report = self.timing_recorder.report(lost)
+        report = self.timing_recorder.report(lost) | reports
         bits = self.timing_recorder.bits_sent(
             lambda name: frame_bits(self.network.message(name).length, self.network.message(name).is_extended_id))
-        if self.reaction_meter is not None:
-            report["reaction_latency"] = self.reaction_meter.report()
-        if self.wall_s:
-            report["bus_load_pct"] = round(100.0 * bits / (BUS_LOAD_BITRATE_BPS * self.wall_s), 2)
-        report.update({"scheduler": getattr(self, "scheduler", None), "frames_rejected": sum(h.stats.rejected for h in self.hosts),
+        if wall_s:
+            report["bus_load_pct"] = round(100.0 * bits / (BUS_LOAD_BITRATE_BPS * wall_s), 2)
+        report.update({"scheduler": self.scheduler, "frames_rejected": sum(h.stats.rejected for h in self.hosts),
                        "frames_received": sum(h.stats.accepted for h in self.hosts),
-                       "tick_ms": self.tick_ns / 1e6, "wall_s": round(self.wall_s, 3),
-                       "realtime_factor": round(self.duration_s / self.wall_s, 3) if self.wall_s else None})
+                       "tick_ms": self.tick_ns / 1e6, "wall_s": round(wall_s, 3),
+                       "realtime_factor": round(duration_s / wall_s, 3) if wall_s else None})
         return report
 
     def close(self) -> None:
         for h in self.hosts:
             h.bus.shutdown()
-        if getattr(self, "recorder_bus", None) is not None:
+        if self.recorder_bus is not None:
             self.recorder_bus.shutdown()
 
-    def __enter__(self) -> RealtimeRun:
-        return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+class RealtimeRun(Run):
+    """ECU hosts stepped in real time over any python-can bus (see :class:`RealtimeTransport`)."""
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
+                 record: bool = False) -> None:
+        self.realtime = RealtimeTransport(network, ecus, connect, clock, record)
+        super().__init__(self.realtime)
+
+    @property
+    def hosts(self) -> list[EcuHost]:
+        return self.realtime.hosts
+
+    @property
+    def clock(self) -> WallClock:
+        return self.realtime.clock

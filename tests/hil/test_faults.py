@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock
-from hil.ecu import RX_STATUS_FIELDS, EcuHost
+from hil.ecu import RX_STATUS_FIELDS
 from hil.faults import FaultInjector, parse_fault
+from hil.runtime.lockstep import LockstepRun
 
 TICK_NS = 10_000_000
 
@@ -42,21 +41,15 @@ class Driver:
 
 
 def _run(network, spec=None, ticks=30):
-    clock = VirtualClock()
-    channel = LockstepChannel(clock)
+    """Ticks 0..ticks-1 of VDS and the driver on the real lockstep loop, with the fault ``spec`` injected."""
     injector = FaultInjector(network, [parse_fault(spec, network)] if spec else [])
-    connect = injector.wrap(channel.connect, clock)
     driver = Driver()
-    hosts = [EcuHost(Vds(), network, connect, TICK_NS), EcuHost(driver, network, connect, TICK_NS)]
     frames = []
-    channel.add_tap(frames.append)
-    for k in range(ticks):
-        clock.set_ns(k * TICK_NS)
-        channel.deliver()
-        for h in hosts:
-            h.receive(h.bus.drain())
-            h.step(k, k * TICK_NS / 1e9)
-    return driver, hosts[1], injector, frames
+    with LockstepRun(network, [Vds(), driver], faults=injector) as run:
+        assert run.tick_ns == TICK_NS
+        run.add_listener(frames.append)
+        run.run((ticks - 1) * TICK_NS / 1e9)
+    return driver, run.hosts[1], injector, frames
 
 
 def test_the_host_keeps_age_and_e2e_counts_for_a_monitoring_ecu(network):

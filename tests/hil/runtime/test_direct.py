@@ -7,7 +7,7 @@ import pytest
 from hil.cycles import load_cycle, truncate
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_lockstep
+from hil.runner import run_direct, run_lockstep
 from hil.vehicles import load_vehicle, vehicle_names
 
 SEGMENT_S = 250.0  # the UDDS's first hill: launches, cruise, braking to a stop
@@ -46,7 +46,7 @@ QUICK = ("glider", "conv-100kw")
 def test_the_direct_path_equals_the_bus_path(name, network):
     cycle = truncate(load_cycle("udds"), SEGMENT_S)
     on_bus = run_lockstep(load_vehicle(name), cycle, network)
-    direct = run_lockstep(load_vehicle(name), cycle, network, bus=False)
+    direct = run_direct(load_vehicle(name), cycle, network)
     assert direct.mode == "direct" and direct.trace_misses == on_bus.trace_misses
     a, b = comparable(on_bus.metrics), comparable(direct.metrics)
     assert a.keys() == b.keys() and len(a) >= 3
@@ -60,8 +60,9 @@ def test_the_direct_path_equals_the_bus_path(name, network):
         assert abs(direct.metrics["energy_balance_error_pct"]) < 0.5
 
 
-def test_the_direct_path_refuses_logs_and_a_wire(network, tmp_path):
+def test_the_direct_path_has_no_frames_to_listen_to(network):
     from hil.errors import HilError
-    with pytest.raises(HilError, match="--no-bus sends no frames"):
-        run_lockstep(load_vehicle("glider"), truncate(load_cycle("udds"), 30), network,
-                     logs=[tmp_path / "x.log"], bus=False)
+    from hil.runtime.direct import DirectRun
+    with DirectRun(network, load_vehicle("glider").build_ecus(load_cycle("udds"))) as run, \
+            pytest.raises(HilError, match="--no-bus sends no frames"):
+        run.add_listener(lambda msg: None)
