@@ -90,7 +90,7 @@ MAX_PHASES = 10_000
 
 
 class TxSchedule:
-    """"Send what is due": each ``tx`` message at its DBC cycle time, with the latest values the ECU gave.
+    """Send what is due: each ``tx`` message at its DBC cycle time, with the latest values the ECU gave.
 
     The host encodes the due slots into frames; the direct transport hands their values over."""
 
@@ -202,12 +202,13 @@ class EcuHost:
                 status["last_s"] = t_s
         due = self.tx.due(self.ecu.step(t_s, self.rx_state), tick)
         if due:
-            send = self.bus.send
+            send, message = self.bus.send, can.Message
             for slot in due:
                 data = slot.encode(slot.values, slot.counter)
                 slot.counter = (slot.counter + 1) & 15
-                send(can.Message(arbitration_id=slot.frame_id, is_extended_id=slot.extended,
-                                 data=data, check=False))
+                # positional (a third faster than keywords): timestamp, arbitration_id, is_extended_id,
+                # is_remote_frame, is_error_frame, channel, dlc (None: from data), data
+                send(message(0.0, slot.frame_id, slot.extended, False, False, None, None, data))
 
 
 def common_tick_ns(network: Network, ecus: Sequence[Ecu], extra_periods_ns: Sequence[int] = ()) -> int:

@@ -56,7 +56,9 @@ class LockstepTransport:
         receive, drain, step = host.receive, host.bus.drain, host.step
 
         def activate(k: int, t_s: float) -> None:
-            receive(drain())
+            frames = drain()
+            if frames:
+                receive(frames)
             step(k, t_s)
         return activate
 

@@ -124,3 +124,17 @@ def test_a_slow_pattern_filters_each_tick():
     Run(t).run(0.02)
     assert [c for c in t.calls if isinstance(c, tuple) and c[0] in "AB"] == [
         ("A", 0, 0.0), ("B", 0, 0.0), ("A", 1, 0.01), ("A", 2, 0.02)]
+
+
+def test_the_send_schedule_keeps_the_latest_values_and_gives_the_due_slots(network):
+    from hil.ecu import TxSchedule
+
+    class Driver:
+        node, period_s, rx = "DRIVER", 0.01, {}
+        tx = {"DRIVER_Pedals": ("AccelPedalPos",), "DRIVER_Status": ("TargetSpeed",)}
+
+    tx = TxSchedule(Driver(), network, TICK_NS)
+    assert [s.name for s in tx.due({"DRIVER_Status": {"TargetSpeed": 1.0}}, 0)] == ["DRIVER_Pedals", "DRIVER_Status"]
+    assert [s.name for s in tx.due({"DRIVER_Status": {"TargetSpeed": 2.0}}, 1)] == ["DRIVER_Pedals"]
+    status = tx.due({}, 10)[1]
+    assert status.name == "DRIVER_Status" and status.values == {"TargetSpeed": 2.0} and tx.slots[0].values == {}
