@@ -23,7 +23,7 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.results import RunResult
-from hil.runner import Bench, run_lockstep
+from hil.runner import Bench, run_direct, run_lockstep
 from hil.tables import vehicle_table
 
 #: a run whose samples are more than this share off the trace (> 2 mph) is a failed point
@@ -110,7 +110,7 @@ def run_point(job: Job, point: Point) -> dict[str, Any]:
             results = done.table
             misses = {c: _misses(r) for c, r in done.bench.named_runs.items()}
         else:
-            run = run_lockstep(vehicle, Bench(vehicle, network).cycle(job.cycle), network, bus=job.bus)
+            run = (run_lockstep if job.bus else run_direct)(vehicle, Bench(vehicle, network).cycle(job.cycle), network)
             results = dict(run.metrics)
             misses = {job.cycle: _misses(run)}
         record["trace_misses"] = {c: m for c, (m, _) in misses.items()}
