@@ -104,11 +104,14 @@ def test_the_accessors_give_nothing_for_a_vehicle_without_the_capability(shipped
 def test_vehicle_table_hands_the_procedure_a_bench_that_keeps_each_named_run_once(monkeypatch):
     ran = []
 
-    def fake_run(vehicle, cycle, network, progress=None, bus=True):
-        ran.append((cycle.name, bus))
-        return SimpleNamespace(cycle=cycle.name)
+    def fake(bus):
+        def run(vehicle, cycle, network, progress=None):
+            ran.append((cycle.name, bus))
+            return SimpleNamespace(cycle=cycle.name)
+        return run
 
-    monkeypatch.setattr(hil.runner, "run_lockstep", fake_run)
+    monkeypatch.setattr(hil.runner, "run_lockstep", fake(True))
+    monkeypatch.setattr(hil.runner, "run_direct", fake(False))
 
     class Procedure:
         name = "fake"
