@@ -32,8 +32,9 @@ from typing import Protocol, runtime_checkable
 
 import can
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
+from hil.e2e import NEXT_COUNTER
 from hil.errors import DbcError
+from hil.frame_check import STATUS_FIELDS, FrameChecker
 from hil.network import Network
 from hil.schedule import every_ticks, tick_ns, to_ns
 
@@ -68,7 +69,7 @@ class RxStats:
 
 
 #: the per-message fields of ``attach_rx_status`` (see the module docstring)
-RX_STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps")
+RX_STATUS_FIELDS = STATUS_FIELDS
 
 
 @dataclass
@@ -91,23 +92,16 @@ class EcuHost:
         self.ecu = ecu
         self.node = ecu.node
         self.every = every_ticks(to_ns(ecu.period_s), tick_ns)
-        self.stats = RxStats()
         self.rx_state: dict[str, dict[str, float]] = {}
-        self._rx: dict[int, tuple] = {}
+        self.checker = FrameChecker(network, ecu.rx)
+        self._rx: dict[int, tuple] = {}  # frame id -> (check, scratch, rx_state of the message)
+        for name, check in self.checker.by_name.items():
+            self.rx_state[name] = dict(check.message.start_values)
+            self._rx[check.message.frame_id] = (check.check, {}, self.rx_state[name])
         attach = getattr(ecu, "attach_rx_status", None)
-        self.rx_status: dict[str, dict[str, float]] | None = {} if attach is not None else None
-        self._fresh: list[tuple[dict, list]] = []  # (status, [accepted at the last step])
-        for name in ecu.rx:
-            msg = network.message(name)
-            state = dict(msg.start_values)
-            self.rx_state[name] = state
-            status = None
-            if self.rx_status is not None:
-                status = self.rx_status[name] = dict.fromkeys(RX_STATUS_FIELDS, 0)
-                status["cycle_s"] = (msg.cycle_time_ns or 0) / 1e9
-                status["last_s"] = 0.0
-                self._fresh.append((status, [0]))
-            self._rx[msg.frame_id] = (msg.codec.decode, state, {}, [None], status)
+        self.rx_status: dict[str, dict[str, float]] | None = None
+        if attach is not None:
+            self.rx_status = {name: check.status for name, check in self.checker.by_name.items()}
         self._tx = []
         for m in (network.message(n) for n in ecu.tx):
             if m.cycle_time_ns % to_ns(ecu.period_s):
@@ -125,49 +119,27 @@ class EcuHost:
         """``(message, every n ticks)`` of what this host sends."""
         return [(slot.name, slot.every) for slot in self._tx]
 
+    @property
+    def stats(self) -> RxStats:
+        """The receive counts over every message this host receives."""
+        total = self.checker.total
+        return RxStats(*(total(f) for f in ("accepted", "crc_errors", "length_errors", "stale_counter",
+                                            "counter_gaps")))
+
     def receive(self, frames) -> None:
-        """Check and decode frames; accepted values update ``rx_state``."""
-        stats = self.stats
+        """Check and decode frames (:mod:`hil.frame_check`); accepted values update ``rx_state``."""
         rx = self._rx
         for msg in frames:
             entry = rx.get(msg.arbitration_id)
-            if entry is None:
-                continue
-            decode, state, scratch, last, status = entry
-            counter = decode(msg.data, scratch)
-            if counter < 0:
-                if counter == CRC_MISMATCH:
-                    stats.crc_errors += 1
-                    if status is not None:
-                        status["crc_errors"] += 1
-                elif counter == BAD_LENGTH:
-                    stats.length_errors += 1
-                    if status is not None:
-                        status["length_errors"] += 1
-                continue
-            previous = last[0]
-            if counter != NO_COUNTER and previous is not None:
-                if counter == previous:
-                    stats.stale_counter += 1
-                    if status is not None:
-                        status["stale_counter"] += 1
-                    continue
-                gap = (counter - previous - 1) % 16
-                stats.counter_gaps += gap
-                if status is not None:
-                    status["counter_gaps"] += gap
-            last[0] = counter
-            state.update(scratch)
-            stats.accepted += 1
-            if status is not None:
-                status["accepted"] += 1
+            if entry is not None:
+                check, scratch, state = entry
+                if check(msg.data, scratch) >= 0:
+                    state.update(scratch)
 
     def step(self, tick: int, t_s: float) -> None:
         """Run the ECU's task and send what is due at this tick."""
-        for status, seen in self._fresh:
-            if status["accepted"] != seen[0]:
-                seen[0] = status["accepted"]
-                status["last_s"] = t_s
+        if self.rx_status is not None:  # only for an ECU that reads it
+            self.checker.stamp(t_s)
         out = self.ecu.step(t_s, self.rx_state)
         send = self.bus.send
         for slot in self._tx:
@@ -176,7 +148,7 @@ class EcuHost:
                 slot.values = values
             if tick % slot.every == 0:
                 data = slot.encode(slot.values, slot.counter)
-                slot.counter = (slot.counter + 1) & 15
+                slot.counter = NEXT_COUNTER[slot.counter]
                 send(can.Message(arbitration_id=slot.frame_id, is_extended_id=slot.extended,
                                  data=data, check=False))
 

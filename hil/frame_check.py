@@ -1,0 +1,110 @@
+"""The one receiver check of a frame: length, CRC, alive counter and freshness.
+
+A :class:`MessageCheck` follows one message at one receiver. Calling it with a
+payload decodes the payload with the message's compiled codec and checks it,
+in this order:
+
+- a wrong length is rejected (``BAD_LENGTH``), then a CRC that does not match
+  (``CRC_MISMATCH``); neither touches the counter it follows, so the frame
+  after a corrupted one shows a gap of 1;
+- a counter equal to the last accepted one is rejected (``STALE``);
+- anything else is accepted, and the verdict is the number of frames missing
+  between the last accepted counter and this one (0 for the next counter, the
+  first frame and a message without a counter).
+
+The counts since the start are in ``status``, one dict per message with the
+fields ``STATUS_FIELDS`` (the ECU contract's ``attach_rx_status`` mapping, see
+:mod:`hil.ecu`): ``accepted``, ``crc_errors``, ``length_errors``,
+``stale_counter``, ``counter_gaps``, and for freshness ``cycle_s`` (the DBC
+cycle time, 0.0 without one) and ``last_s`` (when a new frame was last
+accepted, as :meth:`FrameChecker.stamp` notes it in the receiver's own time).
+:func:`silent` is the freshness rule over such times.
+
+A receiver that only needs to know whether the values are readable (a bus
+listener) takes every verdict ``>= STALE`` as readable: a repeated counter
+still carries intact values. The per-frame work is the codec's decode, two
+comparisons, one table lookup (:data:`hil.e2e.COUNTER_STEPS`) and one count.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from hil.codec import BAD_LENGTH, CRC_MISMATCH
+from hil.e2e import COUNTER_STEPS, NO_COUNTER, REPEATED
+from hil.network import CompiledMessage, Network
+
+#: verdict of a frame whose alive counter repeats the last accepted one
+STALE = -3
+#: a verdict ``>= READABLE`` is a frame whose length and CRC check (accepted or stale)
+READABLE = STALE
+#: the fields of :attr:`MessageCheck.status`
+STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps")
+
+__all__ = ["BAD_LENGTH", "CRC_MISMATCH", "STALE", "READABLE", "STATUS_FIELDS", "MessageCheck", "FrameChecker",
+           "silent"]
+
+
+class MessageCheck:
+    """The checks of one message's frames at one receiver: ``check(data, out) -> verdict``.
+
+    ``out`` receives the data signals' physical values (whatever the verdict, they are only
+    meaningful when it is ``>= READABLE``). ``counter`` is the last accepted alive counter
+    (``NO_COUNTER`` before the first and for a message without one)."""
+
+    __slots__ = ("message", "decode", "counter", "status", "_seen")
+
+    def __init__(self, message: CompiledMessage) -> None:
+        self.message = message
+        self.decode = message.codec.decode
+        self.counter = NO_COUNTER
+        self.status: dict[str, float] = dict.fromkeys(STATUS_FIELDS, 0)
+        self.status["cycle_s"] = (message.cycle_time_ns or 0) / 1e9
+        self.status["last_s"] = 0.0
+        self._seen = 0  # accepted, at the last stamp
+
+    def check(self, data: bytes, out: dict) -> int:
+        """Decode ``data`` into ``out``, check and count it; the verdict (see the module docstring)."""
+        counter = self.decode(data, out)
+        if counter < 0:
+            self.status["crc_errors" if counter == CRC_MISMATCH else "length_errors"] += 1
+            return counter
+        gap = COUNTER_STEPS[self.counter][counter]
+        status = self.status
+        if gap == REPEATED:
+            status["stale_counter"] += 1
+            return STALE
+        self.counter = counter
+        if gap:
+            status["counter_gaps"] += gap
+        status["accepted"] += 1
+        return gap
+
+
+class FrameChecker:
+    """One :class:`MessageCheck` per message of a receiver, by frame id (``checks``), and their totals."""
+
+    def __init__(self, network: Network, names: Iterable[str] | None = None) -> None:
+        """``names``: the messages received (default: every message of the DBC)."""
+        messages = network.messages if names is None else [network.message(n) for n in names]
+        self.checks: dict[int, MessageCheck] = {m.frame_id: MessageCheck(m) for m in messages}
+        self.by_name: dict[str, MessageCheck] = {c.message.name: c for c in self.checks.values()}
+
+    def total(self, field: str) -> int:
+        """One count (a ``STATUS_FIELDS`` name) summed over the messages."""
+        return sum(c.status[field] for c in self.checks.values())
+
+    def stamp(self, t_s: float) -> None:
+        """Freshness: note ``t_s`` as ``last_s`` of every message with a new frame accepted since the last
+        stamp."""
+        for check in self.checks.values():
+            status = check.status
+            if status["accepted"] != check._seen:
+                check._seen = status["accepted"]
+                status["last_s"] = t_s
+
+
+def silent(last_s: float | None, now_s: float, cycle_ms: float | None, cycles: float) -> bool:
+    """Freshness: nothing since ``last_s`` (s) for more than ``cycles`` cycle times (``cycle_ms``, ms) by
+    ``now_s`` (s); never for a message without a cycle time or before its first frame."""
+    return cycle_ms is not None and last_s is not None and now_s - last_s > cycles * cycle_ms / 1e3
