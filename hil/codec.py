@@ -13,10 +13,9 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from hil.e2e import CRC8_TABLE, INIT, XOR_OUT, crc8_j1850
+from hil.e2e import COUNTER_MASK, CRC8_TABLE, INIT, NO_COUNTER, XOR_OUT, crc8_j1850
 
-#: ``decode`` return values besides a counter 0..15.
-NO_COUNTER = 16
+#: ``decode`` return values besides a counter 0..15 (and ``NO_COUNTER``, from :mod:`hil.e2e`).
 CRC_MISMATCH = -1
 BAD_LENGTH = -2
 
@@ -97,8 +96,8 @@ def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
         dec.append(f"    out[{s.name!r}] = x * {s.scale!r} + {s.offset!r}")
     if layout.counter_signal is not None:
         c = message.get_signal_by_name(layout.counter_signal)
-        enc.append(f"    r |= (counter & 15) << {c.start}")
-        dec.append(f"    return (r >> {c.start}) & 15")
+        enc.append(f"    r |= (counter & {COUNTER_MASK}) << {c.start}")
+        dec.append(f"    return (r >> {c.start}) & {COUNTER_MASK}")
     else:
         dec.append(f"    return {NO_COUNTER}")
     if layout.crc_byte is not None:
@@ -124,7 +123,7 @@ def _compile_fallback(message, layout: E2ELayout) -> tuple[Encode, Decode]:
         for name, (lo, hi) in bounds.items():
             full[name] = min(max(full[name], lo), hi)
         if layout.counter_signal:
-            full[layout.counter_signal] = counter & 15
+            full[layout.counter_signal] = counter & COUNTER_MASK
         data = bytearray(message.encode(full, scaling=True, strict=False))
         if crc_byte is not None:
             data[crc_byte] = crc8_j1850(data[:crc_byte] + data[crc_byte + 1:])

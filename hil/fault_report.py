@@ -22,9 +22,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH
 from hil.diag import diag_name
 from hil.faults import FaultInjector
+from hil.frame_check import READABLE, FrameChecker
 from hil.network import Network
 
 STATUS_MESSAGE, STATE_SIGNAL, DIAG_SIGNAL = "HVSC_Status", "HvscState", "DiagCode"
@@ -63,10 +63,8 @@ class FaultObserver:
         self.changes: list[tuple[float, int, int]] = []      # controller: (t, state, diag)
         self.bus_status: list[tuple[float, int, int]] = []   # bus: HVSC_Status frames (t, state, diag)
         self.speed_error: list[tuple[float, float]] = []
-        self._watch = {}
-        for name in (STATUS_MESSAGE, SPEED_ERROR[0]):
-            if name in network.by_name:
-                self._watch[network.by_name[name].frame_id] = (name, network.by_name[name].codec.decode)
+        self._watch = {check.message.frame_id: (check.message.name, check.check) for check in FrameChecker(
+            network, [n for n in (STATUS_MESSAGE, SPEED_ERROR[0]) if n in network.by_name]).checks.values()}
         status = network.by_name.get(STATUS_MESSAGE)
         self.state_names: Mapping[int, str] = dict(status.signal_info[STATE_SIGNAL].choices) if status else {}
         self.inputs: list[str] | None = None
@@ -84,9 +82,9 @@ class FaultObserver:
         watched = self._watch.get(msg.arbitration_id)
         if watched is None:
             return
-        name, decode = watched
+        name, check = watched
         values: dict[str, float] = {}
-        if decode(bytes(msg.data), values) in (CRC_MISMATCH, BAD_LENGTH):
+        if check(bytes(msg.data), values) < READABLE:  # a repeated counter still reports its values
             return
         if name == STATUS_MESSAGE:
             self.bus_status.append((msg.timestamp, int(values[STATE_SIGNAL]), int(values[DIAG_SIGNAL])))

@@ -4,8 +4,8 @@ A :class:`MessageCheck` follows one message at one receiver. Calling it with a
 payload decodes the payload with the message's compiled codec and checks it,
 in this order:
 
-- a wrong length is rejected (``BAD_LENGTH``), then a CRC that does not match
-  (``CRC_MISMATCH``); neither touches the counter it follows, so the frame
+- a wrong length is rejected (``LENGTH_ERROR``), then a CRC that does not match
+  (``CRC_ERROR``); neither touches the counter it follows, so the frame
   after a corrupted one shows a gap of 1;
 - a counter equal to the last accepted one is rejected (``STALE``);
 - anything else is accepted, and the verdict is the number of frames missing
@@ -20,9 +20,10 @@ cycle time, 0.0 without one) and ``last_s`` (when a new frame was last
 accepted, as :meth:`FrameChecker.stamp` notes it in the receiver's own time).
 :func:`silent` is the freshness rule over such times.
 
-A receiver that only needs to know whether the values are readable (a bus
-listener) takes every verdict ``>= STALE`` as readable: a repeated counter
-still carries intact values. The per-frame work is the codec's decode, two
+So a verdict ``>= 0`` is an accepted frame. A receiver that only needs to know
+whether the values are readable (a bus listener) takes every verdict
+``>= READABLE`` (accepted or ``STALE``): a repeated counter still carries
+intact values. The per-frame work is the codec's decode, two
 comparisons, one table lookup (:data:`hil.e2e.COUNTER_STEPS`) and one count.
 """
 
@@ -30,18 +31,18 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH
+from hil.codec import CRC_MISMATCH
 from hil.e2e import COUNTER_STEPS, NO_COUNTER, REPEATED
 from hil.network import CompiledMessage, Network
 
-#: verdict of a frame whose alive counter repeats the last accepted one
-STALE = -3
+#: verdicts of a rejected frame: its alive counter repeats the last accepted one; its CRC, its length is wrong
+STALE, CRC_ERROR, LENGTH_ERROR = -1, -2, -3
 #: a verdict ``>= READABLE`` is a frame whose length and CRC check (accepted or stale)
 READABLE = STALE
 #: the fields of :attr:`MessageCheck.status`
 STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps")
 
-__all__ = ["BAD_LENGTH", "CRC_MISMATCH", "STALE", "READABLE", "STATUS_FIELDS", "MessageCheck", "FrameChecker",
+__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "READABLE", "STATUS_FIELDS", "MessageCheck", "FrameChecker",
            "silent"]
 
 
@@ -67,8 +68,11 @@ class MessageCheck:
         """Decode ``data`` into ``out``, check and count it; the verdict (see the module docstring)."""
         counter = self.decode(data, out)
         if counter < 0:
-            self.status["crc_errors" if counter == CRC_MISMATCH else "length_errors"] += 1
-            return counter
+            if counter == CRC_MISMATCH:
+                self.status["crc_errors"] += 1
+                return CRC_ERROR
+            self.status["length_errors"] += 1
+            return LENGTH_ERROR
         gap = COUNTER_STEPS[self.counter][counter]
         status = self.status
         if gap == REPEATED:

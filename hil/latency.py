@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH
 from hil.errors import DbcError
+from hil.frame_check import READABLE, MessageCheck
 from hil.network import Network
 
 ATTRIBUTE = "HilReactionTo"
@@ -76,7 +76,7 @@ class ReactionMeter:
     """Feed every frame (``on_frame(msg)``, a python-can listener callable); read ``report()``."""
 
     def __init__(self, network: Network, pairs: list[Reaction] | None = None) -> None:
-        self._decoders: dict[int, tuple] = {}
+        self._checks: dict[int, object] = {}  # frame id -> MessageCheck.check
         self._commands: dict[int, list[_Pair]] = {}
         self._reactions: dict[int, list[_Pair]] = {}
         self.pairs = [_Pair(r) for r in (reactions(network) if pairs is None else pairs)]
@@ -84,15 +84,16 @@ class ReactionMeter:
             r = pair.reaction
             for name, index in ((r.command_message, self._commands), (r.reaction_message, self._reactions)):
                 message = network.message(name)
-                self._decoders[message.frame_id] = message.codec.decode
+                if message.frame_id not in self._checks:
+                    self._checks[message.frame_id] = MessageCheck(message).check
                 index.setdefault(message.frame_id, []).append(pair)
 
     def __call__(self, msg) -> None:
-        decode = self._decoders.get(msg.arbitration_id)
-        if decode is None:
+        check = self._checks.get(msg.arbitration_id)
+        if check is None:
             return
         values: dict[str, float] = {}
-        if decode(bytes(msg.data), values) in (CRC_MISMATCH, BAD_LENGTH):
+        if check(bytes(msg.data), values) < READABLE:  # a repeated counter still carries the values
             return
         t = msg.timestamp
         for pair in self._commands.get(msg.arbitration_id, ()):

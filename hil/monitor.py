@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import can
 
 from hil.diag import diag_name
+from hil.frame_check import silent
 from hil.network import CompiledMessage, Network
 from hil.traces.decode import FrameDecoder, units, value_names
 
@@ -81,8 +82,7 @@ class MessageState:
 
     def silent(self, now_s: float) -> bool:
         """No frame for ``SILENT_CYCLES`` cycle times before ``now_s`` (s)."""
-        cycle = self.cycle_ms
-        return cycle is not None and self.last_s is not None and now_s - self.last_s > SILENT_CYCLES * cycle / 1e3
+        return silent(self.last_s, now_s, self.cycle_ms, SILENT_CYCLES)
 
     def health(self, now_s: float) -> str:
         """``ok``, or the fault counts and the latest fault with its age (s)."""

@@ -14,7 +14,7 @@ from typing import Any
 
 from hil.codec import Codec, compile_codec, field_limits
 from hil.dbc import load_dbc
-from hil.e2e import crc8_j1850
+from hil.e2e import COUNTER_MASK, crc8_j1850
 from hil.errors import DbcError
 from hil.schedule import to_ns
 
@@ -84,7 +84,7 @@ class CompiledMessage:
         name = self.codec.layout.counter_signal
         if name is None:
             return None
-        return (int.from_bytes(bytes(data), "little") >> self.signal_info[name].start) & 15
+        return (int.from_bytes(bytes(data), "little") >> self.signal_info[name].start) & COUNTER_MASK
 
     def raw_values(self, data: bytes) -> dict[str, int]:
         """Every signal's raw integer in a payload, unchecked (counter and CRC included)."""

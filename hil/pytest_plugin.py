@@ -34,9 +34,10 @@ import can
 import numpy as np
 import pytest
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH
 from hil.cycles import Cycle, load_cycle, truncate
+from hil.e2e import NEXT_COUNTER
 from hil.faults import FaultInjector, FaultSpec, check_fault_times, load_scenario, parse_fault
+from hil.frame_check import READABLE, MessageCheck
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -114,13 +115,15 @@ class FrameLog:
 
     def decoded(self, name: str) -> tuple[list[float], list[dict]]:
         """``(times, values)`` of the frames of ``name`` whose CRC and length check: the data signals'
-        physical values, without alive counter and CRC. Does not run the bench (read it after)."""
+        physical values, without alive counter and CRC (a repeated counter still counts: its values are
+        intact). Does not run the bench (read it after)."""
         if name not in self._decoded:
             msg = self.network.message(name)
+            check = MessageCheck(msg).check
             times, values = [], []
             for t, data in zip(self.times.get(msg.frame_id, ()), self.data.get(msg.frame_id, ())):
                 out: dict[str, float] = {}
-                if msg.codec.decode(data, out) not in (CRC_MISMATCH, BAD_LENGTH):
+                if check(data, out) >= READABLE:
                     times.append(t)
                     values.append(out)
             self._decoded[name] = times, values
@@ -278,7 +281,7 @@ class CanBusProbe:
         msg = self.bench.network.message(name)
         if counter is None:
             counter = self._counters.get(name, 0)
-            self._counters[name] = (counter + 1) & 15
+            self._counters[name] = NEXT_COUNTER[counter]
         data = msg.codec.encode({**msg.start_values, **values}, counter)
         self.bench._frames_to_send.append(
             (at_s, can.Message(arbitration_id=msg.frame_id, is_extended_id=msg.is_extended_id, data=data, check=False)))

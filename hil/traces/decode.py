@@ -1,11 +1,11 @@
 """Frames → physical signal values with the network's codecs, flagging end-to-end faults.
 
-Per message the alive counter is followed: a repeated counter is ``stale``,
-a jump ``gap N`` (N frames missing); a payload whose CRC-8 does not match is
-``crc`` (its values are still shown, decoded without the check; like a
-receiver, the decoder drops its counter, so the next frame shows ``gap 1``),
-a wrong length ``length``. Frames whose id the DBC does not define are counted, not
-decoded.
+Per message the checks are a receiver's (:mod:`hil.frame_check`): a repeated
+counter is ``stale``, a jump ``gap N`` (N frames missing); a payload whose CRC-8
+does not match is ``crc`` (its values are still shown, decoded without the
+check; like a receiver, the decoder drops its counter, so the next frame shows
+``gap 1``), a wrong length ``length``. Frames whose id the DBC does not define
+are counted, not decoded.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ from fnmatch import fnmatchcase
 
 import can
 
-from hil.codec import BAD_LENGTH, CRC_MISMATCH, NO_COUNTER
+from hil.e2e import NO_COUNTER
+from hil.frame_check import CRC_ERROR, LENGTH_ERROR, STALE, FrameChecker
 from hil.network import CompiledMessage, Network
 
 
@@ -54,38 +55,36 @@ class DecodeStats:
 
 
 class FrameDecoder:
-    """Decodes frame after frame, remembering each message's last counter."""
+    """Decodes frame after frame, checking each message as one receiver does (``checker``)."""
 
     def __init__(self, network: Network) -> None:
         self.network = network
         self.stats = DecodeStats()
-        self._last_counter: dict[int, int] = {}
+        self.checker = FrameChecker(network)
 
     def decode(self, msg: can.Message) -> Decoded | None:
         """The frame's values and fault, or None for an id not in the DBC."""
         self.stats.frames += 1
-        compiled = self.network.by_id.get(msg.arbitration_id)
-        if compiled is None:
+        check = self.checker.checks.get(msg.arbitration_id)
+        if check is None:
             self.stats.unknown_ids[msg.arbitration_id] += 1
             return None
+        compiled = check.message
         data = bytes(msg.data)
         values: dict[str, float] = {}
-        result = compiled.codec.decode(data, values)
+        verdict = check.check(data, values)
         fault, counter = None, None
-        if result == BAD_LENGTH:
+        if verdict == LENGTH_ERROR:
             fault = "length"
-        elif result == CRC_MISMATCH:
+        elif verdict == CRC_ERROR:
             fault = "crc"
             values = self._unchecked(compiled, data)
-        elif result != NO_COUNTER:
-            counter = result
-            last = self._last_counter.get(compiled.frame_id)
-            if last is not None:
-                if counter == last:
-                    fault = "stale"
-                elif (counter - last) % 16 != 1:
-                    fault = f"gap {(counter - last - 1) % 16}"
-            self._last_counter[compiled.frame_id] = counter
+        else:
+            counter = None if check.counter == NO_COUNTER else check.counter
+            if verdict == STALE:
+                fault = "stale"
+            elif verdict:
+                fault = f"gap {verdict}"
         if fault is not None:
             self.stats.faults[(compiled.name, fault.split()[0])] += 1
         self.stats.decoded += 1
