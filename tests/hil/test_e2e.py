@@ -63,3 +63,22 @@ def test_next_counter_wraps():
     for _ in range(40):
         seq.append(e2e.next_counter(seq[-1]))
     assert seq == [k % 16 for k in range(41)]
+
+
+def test_counter_gap_counts_the_counters_in_between():
+    assert e2e.counter_gap(3, 4) == 0
+    assert e2e.counter_gap(0, 3) == 2
+    assert e2e.counter_gap(15, 1) == 1  # 0 missing, across the wrap
+    assert e2e.counter_gap(7, 7) == 15
+    assert all(e2e.counter_gap(c, e2e.next_counter(c)) == 0 for c in range(16))
+
+
+def test_the_per_frame_tables_are_the_two_functions():
+    assert e2e.NEXT_COUNTER == tuple(e2e.next_counter(c) for c in range(16))
+    steps = e2e.COUNTER_STEPS
+    for last in range(16):
+        for c in range(16):
+            assert steps[last][c] == (e2e.REPEATED if c == last else e2e.counter_gap(last, c))
+    assert set(steps[e2e.NO_COUNTER]) == {0}  # nothing accepted yet: nothing to compare
+    assert {row[e2e.NO_COUNTER] for row in steps} == {0}  # a message without a counter
+    assert e2e.COUNTER_MASK == 15 and e2e.NO_COUNTER == 16
