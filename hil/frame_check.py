@@ -1,8 +1,8 @@
 """The one receiver check of a frame: length, CRC, alive counter and freshness.
 
-A :class:`MessageCheck` follows one message at one receiver. Calling it with a
-payload decodes the payload with the message's compiled codec and checks it,
-in this order:
+A :class:`MessageCheck` follows one message at one receiver. Its
+``check(data, out)`` decodes a payload with the message's compiled codec
+(``hil.codec``) and checks it, in this order:
 
 - a wrong length is rejected (``LENGTH_ERROR``), then a CRC that does not match
   (``CRC_ERROR``); neither touches the counter it follows, so the frame
