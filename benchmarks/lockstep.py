@@ -32,15 +32,15 @@ from typing import Any
 import can
 import cantools
 
-from hil.bench_node import BenchEcu
+from hil.runtime.bench_control import BenchEcu
 from hil.cycles import Cycle, load_cycle
 from hil.ecu import Ecu
 from hil.errors import HilError
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_lockstep
+from hil.runtime.runner import run_lockstep
 from hil.runtime.lockstep import LockstepRun
-from hil.schedule import every_ticks, tick_ns, to_ns
+from hil.runtime.schedule import every_ticks, tick_ns, to_ns
 from hil.vehicles import Vehicle, load_vehicle
 
 DEFAULT_VEHICLE, DEFAULT_CYCLE = "glider", "udds"

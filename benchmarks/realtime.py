@@ -43,10 +43,10 @@ print(sent); bus.shutdown()
 #: bench's start frame: its late wake-ups are stalls of that (virtual) CPU itself, not of any ECU
 CANARY = r"""
 import json, os, sys, can
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.processes import wait_for_start
+from hil.runtime.processes import wait_for_start
 seconds, cpu, clock = float(sys.argv[1]), int(sys.argv[3]), WallClock()
 os.sched_setaffinity(0, {cpu})
 bus = can.Bus(interface="udp_multicast", channel=sys.argv[2])
@@ -110,7 +110,7 @@ def cycle_processes(seconds: float) -> dict:
     from hil.cycles import load_cycle, truncate
     from hil.network import Network
     from hil.paths import DBC_DEFAULT
-    from hil.runner import run_lockstep, run_processes
+    from hil.runtime.runner import run_lockstep, run_processes
     from hil.vehicles import load_vehicle
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
@@ -140,10 +140,10 @@ def cycle_processes(seconds: float) -> dict:
 
 
 def recorder_load(seconds: float, per_tick: int = 40) -> dict:
-    from hil.bench_node import BenchEcu
+    from hil.runtime.bench_control import BenchEcu
     from hil.network import Network
     from hil.paths import DBC_DEFAULT
-    from hil.runner import python_can_connect
+    from hil.runtime.runner import python_can_connect
     from hil.runtime.realtime import RealtimeRun
     from hil.traces.candump import CandumpWriter
 

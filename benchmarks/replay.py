@@ -22,7 +22,7 @@ from pathlib import Path
 from hil.cycles import load_cycle, truncate
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_lockstep
+from hil.runtime.runner import run_lockstep
 from hil.traces import open_reader
 from hil.traces.compare import compare, first_divergence, percentiles_ms
 from hil.traces.replay import replay, split_trace

@@ -1,7 +1,7 @@
 """Benchmark: wall time of a full ``hil table NAME`` (default conv-100kw), in-process.
 
 Does what ``hil/cli/table.py`` does, minus the printing: ``load_vehicle(name)``,
-``Network.from_file(DBC_DEFAULT)``, then ``hil.tables.vehicle_table(vehicle, network)``
+``Network.from_file(DBC_DEFAULT)``, then ``hil.study.tables.vehicle_table(vehicle, network)``
 (for a conventional car: UDDS, HWFET and US06 in lockstep plus the 40 s
 acceleration run and the performance figures). ``perf_counter`` around the whole
 of it, vehicle loading included. The last line is one JSON object.
@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from hil.errors import HilError
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.tables import vehicle_table
+from hil.study.tables import vehicle_table
 from hil.vehicles import load_vehicle
 
 DEFAULT_VEHICLE = "conv-100kw"

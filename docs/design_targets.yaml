@@ -1,6 +1,6 @@
 # Design targets of the study (docs/vehicles.md, "Design targets"):
 # what `hil targets`, `hil validate` and `hil report` judge every vehicle against.
-# Loaded and checked by hil/design_targets.py.
+# Loaded and checked by hil/study/design_targets.py.
 #
 # targets: one entry per category, in the order they are printed.
 #   label   what the study calls it

@@ -37,7 +37,7 @@ from hil.e2e import NEXT_COUNTER
 from hil.errors import DbcError
 from hil.frame_check import STATUS_FIELDS, FrameChecker
 from hil.network import Network
-from hil.schedule import every_ticks, tick_ns, to_ns
+from hil.runtime.schedule import every_ticks, tick_ns, to_ns
 
 Signals = Mapping[str, float]
 Connect = Callable[[str, "frozenset[int] | None"], can.BusABC]  # rx_ids None: every frame

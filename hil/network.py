@@ -16,7 +16,7 @@ from hil.codec import Codec, compile_codec, field_limits
 from hil.dbc import load_dbc
 from hil.e2e import COUNTER_MASK, crc8_j1850
 from hil.errors import DbcError
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 
 @dataclass(frozen=True)

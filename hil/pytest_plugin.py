@@ -41,7 +41,7 @@ from hil.frame_check import READABLE, MessageCheck
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
-from hil.runner import run_lockstep, run_realtime
+from hil.runtime.runner import run_lockstep, run_realtime
 from hil.vehicles import load_vehicle
 
 REALTIME_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
@@ -358,7 +358,7 @@ class FaultPlan:
         """One entry per fault, in the order added (runs the bench): ``fault``, ``kind``, ``target``,
         ``start_s``, ``end_s``, ``frames_affected``, ``detected_ms``, ``diag_code``, ``state``,
         ``entered_ms``, ``diag_codes``, ``reported_ms``, ``recovered_s``, ``recovery_ms``,
-        ``max_speed_error_kph`` (``hil.fault_report``; ms from the fault's start unless named ``_s``)."""
+        ``max_speed_error_kph`` (``hil.faults.observer``; ms from the fault's start unless named ``_s``)."""
         return self.bench.run().faults or []
 
 

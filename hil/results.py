@@ -47,7 +47,7 @@ class RunResult:
     trace_misses: int
     timing: dict[str, Any]
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
-    faults: list[dict[str, Any]] | None = None  # runs with injected faults: hil.fault_report
+    faults: list[dict[str, Any]] | None = None  # runs with injected faults: hil.faults.observer
     #: what the reader must know about figures that are null or nodes that sent nothing
     notes: list[str] = field(default_factory=list)
     #: expected nodes none of whose frames reached the bench (real time, several processes)

@@ -8,7 +8,7 @@ A catalog reports bad vehicle data by raising ``ValueError`` with a message
 that names the file and key.
 
 The contract is typed. :class:`Vehicle` is what every vehicle offers (its ECUs, the metrics of a run,
-its study table); its table procedure is handed a :class:`ProcedureBench` (``hil.runner.Bench``).
+its study table); its table procedure is handed a :class:`ProcedureBench` (``hil.runtime.runner.Bench``).
 What only some vehicles offer is a runtime-checkable protocol of its own (:class:`HasPerformance`,
 :class:`PlotsRun`, :class:`PlotsJ1711`, :class:`HasValidationVariants`, :class:`KeepsChargeBalancedRuns`),
 read through the accessors below: no caller looks a method up by its name.
@@ -37,7 +37,7 @@ Table = dict[str, Any]
 
 class ProcedureBench(Protocol):
     """What a vehicle's table (or performance) procedure may ask of the bench: cycles and runs.
-    ``hil.runner.Bench`` is the bench's own."""
+    ``hil.runtime.runner.Bench`` is the bench's own."""
 
     def cycle(self, name: str) -> Cycle:
         """A shipped drive cycle by name."""
@@ -62,7 +62,7 @@ class Vehicle(Protocol):
         """``(metrics, trace_misses)`` of a finished run."""
 
     def table(self, bench: ProcedureBench) -> Table:
-        """The study's table for this vehicle, shaped like its targets.yaml entry (``hil.tables``
+        """The study's table for this vehicle, shaped like its targets.yaml entry (``hil.study.tables``
         computes it: call that, not this)."""
 
 

@@ -26,7 +26,7 @@ def test_layering(package):
     assert {k: v for k, v in offenders.items() if v} == {}
 
 
-#: reads of the calendar clock: banned in hil/ and ecus/ outside hil/clock.py (runs are stamped by a Clock)
+#: reads of the calendar clock: banned in hil/ and ecus/ outside hil/runtime/clock.py (runs are stamped by a Clock)
 WALL_CLOCK = {("time", "time"), ("time", "time_ns")}
 #: every clock read: ECUs receive ``t_s`` and read no clock at all
 ANY_CLOCK = WALL_CLOCK | {("time", n) for n in ("monotonic", "monotonic_ns", "perf_counter", "perf_counter_ns",
@@ -106,8 +106,8 @@ def _offenders(packages: tuple[str, ...], banned: set[tuple[str, str]], allowed:
 
 
 def test_no_wall_clock_outside_clock_module():
-    """Time lives in hil/clock.py (and is measured, not used, by the runtime's wall_s)."""
-    assert _offenders(("hil", "ecus"), WALL_CLOCK, allowed={"hil/clock.py"}) == {}
+    """Time lives in hil/runtime/clock.py (and is measured, not used, by the runtime's wall_s)."""
+    assert _offenders(("hil", "ecus"), WALL_CLOCK, allowed={"hil/runtime/clock.py"}) == {}
 
 
 def test_ecus_read_no_clock():

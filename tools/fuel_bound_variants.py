@@ -15,7 +15,7 @@ import json
 from ecus.fuel_bound import cs_fuel_bound
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import Bench
+from hil.runtime.runner import Bench
 from hil.vehicles import load_vehicle
 
 VARIANTS = {"any strategy": {}, "any strategy, any gear": {"any_gear": True},

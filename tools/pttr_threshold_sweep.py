@@ -15,7 +15,7 @@ import json
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.runner import Bench
+from hil.runtime.runner import Bench
 from hil.vehicles import load_vehicle
 
 

@@ -23,7 +23,7 @@ from ecus.plant.glider import interval_power
 from ecus.units import J_PER_WH, RPM_PER_RAD_PER_S
 from ecus.vehicles import catalog
 from hil.cycles import load_cycle
-from hil.validation import load_targets
+from hil.study.validation import load_targets
 
 CYCLES = ("udds", "hwfet", "us06")
 

@@ -26,8 +26,8 @@ import json
 import sys
 
 from ecus.plant.engine import EngineCalibration, bmep_kpa, fuel_power_w
-from hil.runner import Bench
-from hil.validation import load_targets
+from hil.runtime.runner import Bench
+from hil.study.validation import load_targets
 from hil.vehicles import load_vehicle
 
 CYCLES = ("udds", "hwfet", "us06")

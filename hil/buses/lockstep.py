@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable
 
 import can
 
-from hil.clock import Clock
+from hil.runtime.clock import Clock
 
 Listener = Callable[[can.Message], None]
 
@@ -30,7 +30,7 @@ class LockstepChannel:
         self._promiscuous: list[tuple[LockstepBus, deque]] = []
         self._taps: list[Listener] = []
         self.frames = 0
-        self.timing_model = None  # a hil.bus_timing.BusTimingModel, when the run models the wire
+        self.timing_model = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
         self.frames_late = 0      # frames the modelled bus could not finish within their tick
 
     def connect(self, name: str, rx_ids: Iterable[int] | None = None) -> LockstepBus:
@@ -75,7 +75,7 @@ class LockstepChannel:
 
 
     def model_wire(self, model, tick_ns: int) -> None:
-        """Time every frame on a modelled wire (``hil.bus_timing.BusTimingModel``).
+        """Time every frame on a modelled wire (``hil.buses.wire_timing.BusTimingModel``).
 
         Delivery stays at the next tick; a frame the modelled bus does not finish
         within one tick of being sent is counted in ``frames_late`` (an overloaded bus).

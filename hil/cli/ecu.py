@@ -20,8 +20,8 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.processes import child_report, wait_for_start
-from hil.runner import python_can_connect
+from hil.runtime.processes import child_report, wait_for_start
+from hil.runtime.runner import python_can_connect
 from hil.runtime.realtime import RealtimeRun
 from hil.vehicles import load_vehicle
 

@@ -24,14 +24,14 @@ import can
 
 from hil.cli.common import real_time_factor
 from hil.cli.ecu import DEFAULT_CHANNELS
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 from hil.cycles import load_cycle
 from hil.diag import vehicle_inputs
 from hil.errors import HilError
 from hil.monitor import MonitorModel
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import python_can_connect
+from hil.runtime.runner import python_can_connect
 from hil.traces import open_reader
 from hil.vehicles import load_vehicle
 

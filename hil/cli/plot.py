@@ -12,7 +12,7 @@ from hil.cli.common import add_vehicle_options, load, print_json, progress_facto
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.network import Network
-from hil.runner import Bench, run_lockstep
+from hil.runtime.runner import Bench, run_lockstep
 from hil.traces import open_reader
 from hil.traces.plot import collect, panels, plot_series, resolve
 from hil.vehicles import j1711_plotter, run_plotter

@@ -9,11 +9,12 @@ import os
 from datetime import date
 from pathlib import Path
 
-from hil import __version__, design_targets, report
+from hil import __version__
+from hil.study import design_targets, report
 from hil.cli.validate import evaluate
 from hil.errors import HilError
-from hil.pool import worker_pool
-from hil.validation import load_targets
+from hil.study.pool import worker_pool
+from hil.study.validation import load_targets
 from hil.vehicles import load_vehicle, vehicle_names
 
 

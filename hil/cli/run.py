@@ -9,7 +9,7 @@ from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS
-from hil.runner import run_direct, run_lockstep, run_processes, run_realtime
+from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
 

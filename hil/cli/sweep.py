@@ -11,8 +11,8 @@ from hil.cli.common import print_json
 from hil.errors import HilError
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.sweep import Job, expand, flatten, load_sweep_file, parse_vary
-from hil.sweep_exec import SweepStore, executor
+from hil.study.sweep import Job, expand, flatten, load_sweep_file, parse_vary
+from hil.study.sweep_exec import SweepStore, executor
 from hil.vehicles import load_vehicle
 
 EXIT_POINTS_FAILED = 1

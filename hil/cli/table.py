@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from hil.cli.common import add_vehicle_options, load, print_columns, print_json, print_mapping, progress_factory
-from hil.tables import vehicle_table
+from hil.study.tables import vehicle_table
 
 CYCLE_SECTIONS = ("udds", "hwfet", "combined", "us06")
 

@@ -1,9 +1,9 @@
 """``hil targets NAME... | --all [--from DIR] [--json]``: vehicles against the study's design targets.
 
-Each vehicle's table is computed as by ``hil table`` (``hil.tables.compute_table``; several
+Each vehicle's table is computed as by ``hil table`` (``hil.study.tables.compute_table``; several
 vehicles in parallel worker processes) or read from ``DIR/NAME.json`` (``--from``; ``hil
 validate`` saves every table in ``docs/results/``), then judged by
-``hil.design_targets``.
+``hil.study.design_targets``.
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from hil import design_targets
+from hil.study import design_targets
 from hil.cli.common import print_json, progress_factory
 from hil.errors import HilError
-from hil.pool import worker_pool
+from hil.study.pool import worker_pool
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.tables import compute_table
+from hil.study.tables import compute_table
 from hil.vehicles import load_vehicle, vehicle_names
 
 

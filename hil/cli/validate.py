@@ -16,13 +16,14 @@ from typing import Any
 
 import yaml
 
-from hil import __version__, design_targets
+from hil import __version__
+from hil.study import design_targets
 from hil.cli.targets import save_table
 from hil.network import Network
 from hil.paths import DBC_DEFAULT, ROOT, TARGETS
-from hil.pool import worker_pool
-from hil.tables import compute_table, vehicle_table
-from hil.validation import Comparison, compare, load_targets
+from hil.study.pool import worker_pool
+from hil.study.tables import compute_table, vehicle_table
+from hil.study.validation import Comparison, compare, load_targets
 from hil.vehicles import ProcedureBench, Vehicle, kept_runs, load_vehicle, validation_variants, vehicle_names
 
 RUN_CYCLES = ("udds", "hwfet", "us06")

@@ -8,12 +8,12 @@ from collections.abc import Sequence
 import can
 
 from hil.buses.faulty import FaultyBus
-from hil.clock import Clock
+from hil.runtime.clock import Clock
 from hil.ecu import Connect
 from hil.faults.registry import NODE, REGISTRY, Fault, Frame, Outcome
 from hil.faults.spec import FaultSpec, check_fault
 from hil.network import Network
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 
 class FaultInjector:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, ClassVar
 import can
 
 from hil.network import Network
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 if TYPE_CHECKING:
     from hil.faults.spec import FaultSpec

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 from hil.ecu import Ecu, TxSchedule, common_tick_ns
 from hil.errors import HilError
 from hil.network import Network
 from hil.runtime.loop import Activate, FrameListener, Run
-from hil.schedule import every_ticks, to_ns
+from hil.runtime.schedule import every_ticks, to_ns
 
 
 class DirectNode:

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hil.bus_timing import BusTimingModel
+from hil.buses.wire_timing import BusTimingModel
 from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock, WallClock
+from hil.runtime.clock import VirtualClock, WallClock
 from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.faults import FaultInjector
 from hil.network import Network

@@ -18,11 +18,11 @@ from typing import Protocol
 
 import can
 
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 from hil.ecu import Ecu
 from hil.errors import HilError, StepError
 from hil.results import History
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 Progress = Callable[[float], None]
 FrameListener = Callable[[can.Message], None]

@@ -16,14 +16,14 @@ from collections.abc import Sequence
 
 import can
 
-from hil.bus_timing import frame_bits
-from hil.clock import WallClock
+from hil.buses.wire_timing import frame_bits
+from hil.runtime.clock import WallClock
 from hil.ecu import Connect, Ecu, EcuHost, common_tick_ns
 from hil.errors import HilError
 from hil.network import Network
 from hil.runtime.loop import Activate, FrameListener, Run
-from hil.schedule import deadline_ns
-from hil.timing import TimingRecorder
+from hil.runtime.schedule import deadline_ns
+from hil.runtime.realtime_timing import TimingRecorder
 
 #: the recorder endpoint is drained this often, so socket buffers never overflow
 RECORD_PERIOD_NS = 1_000_000

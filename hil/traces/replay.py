@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 import can
 
 from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock, WallClock
+from hil.runtime.clock import VirtualClock, WallClock
 from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.errors import StepError
 from hil.network import Network
 from hil.runtime.realtime import realtime_priority
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 
 class _PacingClock(WallClock):

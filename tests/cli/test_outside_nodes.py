@@ -73,7 +73,7 @@ def test_the_progress_of_a_run_in_processes_advances(launch_cycle):
 from hil.cycles import load_cycle
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_processes
+from hil.runtime.runner import run_processes
 from hil.vehicles import load_vehicle
 seen = []
 cycle = "{launch_cycle}"

@@ -37,7 +37,7 @@ def test_with_a_sweep_only_the_swept_vehicle_is_evaluated(engine_sweep):
     import argparse
 
     from hil.cli.report import _default_vehicles
-    from hil.validation import load_targets
+    from hil.study.validation import load_targets
     targets = load_targets()
     args = argparse.Namespace(sweep=[str(engine_sweep)], all=False)
     assert _default_vehicles(args, targets) == ["conv-100kw"]
@@ -55,13 +55,13 @@ def test_with_a_sweep_only_the_swept_vehicle_is_evaluated(engine_sweep):
     ("set.engine.scale", "engine.scale"),
 ])
 def test_axis_names_come_from_the_metric_names(key, label):
-    from hil.report import metric_label
+    from hil.study.report import metric_label
     assert metric_label(key) == label
 
 
 def test_pareto_points_are_labelled_with_their_values(tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
-    from hil import report
+    from hil.study import report
     rows = [{"set.engine.scale": s, "performance.zero_to_60_s": 10 - s, "combined.fuel_wh_per_km": 500 + 100 * s}
             for s in (0.84, 1.0, 1.16)]
     texts = []

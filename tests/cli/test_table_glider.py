@@ -1,6 +1,6 @@
 """``hil table glider`` against the study, ``hil list`` and ``hil validate``."""
 
-from hil.validation import compare, load_targets
+from hil.study.validation import compare, load_targets
 
 
 def test_glider_table_within_the_study_tolerance(hil):

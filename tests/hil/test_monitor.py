@@ -116,7 +116,7 @@ def test_the_diag_code_by_name_of_the_vehicle_s_hvsc(network, frames):
 def test_a_real_timeout_named_as_the_hvsc_means_it(network):
     """drop:ECM_Status on conv-100kw: the monitor calls the HVSC's DiagCode ``timeout ECM_Status``."""
     from hil.faults import parse_fault
-    from hil.runner import run_lockstep
+    from hil.runtime.runner import run_lockstep
 
     vehicle, cycle = load_vehicle("conv-100kw"), truncate(load_cycle("udds"), 2.0)
     frames: list = []

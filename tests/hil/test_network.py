@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock
+from hil.runtime.clock import VirtualClock
 from hil.codec import compile_codec
 from hil.dbc import load_dbc
 from hil.ecu import EcuHost

@@ -9,7 +9,7 @@ import can
 from hil.faults.registry import Fault, Frame, Outcome, copy_msg, register
 from hil.faults.spec import FaultSpec, FaultSpecError, time_option
 from hil.network import Network
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 
 @register

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from ecus.plant.motor import propel_torque_for_dc_nm
-from hil.runner import Bench
-from hil.tables import vehicle_table
-from hil.validation import compare, load_targets
+from hil.runtime.runner import Bench
+from hil.study.tables import vehicle_table
+from hil.study.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
 CYCLES = ("udds", "hwfet", "us06")

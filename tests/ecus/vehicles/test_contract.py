@@ -1,6 +1,6 @@
 """The shipped vehicles keep the bench's contract (``hil/vehicles.py``): every vehicle is a ``Vehicle``,
 each method of a protocol it satisfies takes the protocol's parameters, the optional capabilities are
-where the procedures expect them, and ``hil.tables`` is the one way a table is computed."""
+where the procedures expect them, and ``hil.study.tables`` is the one way a table is computed."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ from types import SimpleNamespace
 
 import pytest
 
-import hil.runner
+import hil.runtime.runner
 from hil import vehicles
-from hil.runner import Bench
-from hil.tables import TableBench, vehicle_table
+from hil.runtime.runner import Bench
+from hil.study.tables import TableBench, vehicle_table
 from hil.vehicles import (HasPerformance, HasValidationVariants, KeepsChargeBalancedRuns, PlotsJ1711, PlotsRun,
                           ProcedureBench, Vehicle, load_vehicle, vehicle_names)
 
@@ -110,8 +110,8 @@ def test_vehicle_table_hands_the_procedure_a_bench_that_keeps_each_named_run_onc
             return SimpleNamespace(cycle=cycle.name)
         return run
 
-    monkeypatch.setattr(hil.runner, "run_lockstep", fake(True))
-    monkeypatch.setattr(hil.runner, "run_direct", fake(False))
+    monkeypatch.setattr(hil.runtime.runner, "run_lockstep", fake(True))
+    monkeypatch.setattr(hil.runtime.runner, "run_direct", fake(False))
 
     class Procedure:
         name = "fake"

@@ -2,8 +2,8 @@
 
 import pytest
 
-from hil.tables import vehicle_table
-from hil.validation import compare, load_targets
+from hil.study.tables import vehicle_table
+from hil.study.validation import compare, load_targets
 from hil.vehicles import load_vehicle
 
 CONVENTIONAL = ("conv-100kw-pl", "conv-100kw", "conv-84kw", "conv-116kw", "conv-100kw-noacc",

@@ -16,7 +16,7 @@ from ecus.fuel_bound import parallel as parallel_bound
 from ecus.plant.glider import interval_power
 from ecus.vehicles import Catalog, VehicleFileError, charge
 from ecus.vehicles.loader import load_file
-from hil.runner import Bench
+from hil.runtime.runner import Bench
 from hil.vehicles import load_vehicle
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -14,7 +14,7 @@ import pytest
 
 from ecus.fuel_bound import fuel_bound
 from ecus.vehicles import charge
-from hil.runner import Bench
+from hil.runtime.runner import Bench
 from hil.vehicles import load_vehicle
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

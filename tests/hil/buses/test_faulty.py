@@ -6,7 +6,7 @@ import can
 
 from hil.buses.faulty import FaultyBus
 from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock
+from hil.runtime.clock import VirtualClock
 
 
 class Path:

@@ -6,7 +6,7 @@ import can
 import pytest
 
 from hil.buses.lockstep import LockstepBus, LockstepChannel
-from hil.clock import VirtualClock
+from hil.runtime.clock import VirtualClock
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ import can
 import pytest
 
 from hil.buses.lockstep import LockstepChannel
-from hil.clock import VirtualClock
+from hil.runtime.clock import VirtualClock
 from hil.faults import FaultInjector, parse_fault
 
 TICK_NS = 10_000_000

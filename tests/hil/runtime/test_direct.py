@@ -7,7 +7,7 @@ import pytest
 from hil.cycles import load_cycle, truncate
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_direct, run_lockstep
+from hil.runtime.runner import run_direct, run_lockstep
 from hil.vehicles import load_vehicle, vehicle_names
 
 SEGMENT_S = 250.0  # the UDDS's first hill: launches, cruise, braking to a stop

@@ -2,7 +2,7 @@
 
 import pytest
 
-from hil.bus_timing import frame_bits
+from hil.buses.wire_timing import frame_bits
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 from hil.errors import HilError, StepError
 from hil.runtime.loop import MAX_PHASES, Run, due_phases
 

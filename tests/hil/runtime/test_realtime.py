@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from hil.clock import WallClock
+from hil.runtime.clock import WallClock
 
 NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
 

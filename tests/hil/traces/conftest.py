@@ -7,7 +7,7 @@ from pathlib import Path
 import can
 import pytest
 
-from hil.bench_node import BenchEcu
+from hil.runtime.bench_control import BenchEcu
 from hil.cycles import load_cycle, truncate
 from hil.network import Network
 from hil.paths import DBC_DEFAULT

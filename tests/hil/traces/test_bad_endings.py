@@ -10,7 +10,7 @@ import time
 import can
 import pytest
 
-from hil.bench_node import BenchEcu
+from hil.runtime.bench_control import BenchEcu
 from hil.cycles import load_cycle, truncate
 from hil.errors import StepError
 from hil.network import Network

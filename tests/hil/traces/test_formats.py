@@ -18,7 +18,7 @@ import pytest
 from hil.cycles import load_cycle, truncate
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runner import run_lockstep
+from hil.runtime.runner import run_lockstep
 from hil.traces import WRITERS, open_reader
 from hil.traces.candump import parse_line
 from hil.vehicles import load_vehicle

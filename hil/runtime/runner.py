@@ -10,14 +10,14 @@ from pathlib import Path
 import can
 import numpy as np
 
-from hil import processes
-from hil.bench_node import BenchEcu
-from hil.clock import WallClock
+from hil.runtime import processes
+from hil.runtime.bench_control import BenchEcu
+from hil.runtime.clock import WallClock
 from hil.cycles import Cycle, load_cycle
 from hil.ecu import Ecu
-from hil.fault_report import FaultObserver
+from hil.faults.observer import FaultObserver
 from hil.faults import FaultInjector, FaultSpec, check_fault_times
-from hil.latency import ReactionMeter
+from hil.runtime.reaction_latency import ReactionMeter
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult

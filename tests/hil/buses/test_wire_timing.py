@@ -1,4 +1,4 @@
-"""hil.bus_timing: classical CAN frame lengths, arbitration, carry-over, load and overload."""
+"""hil.buses.wire_timing: classical CAN frame lengths, arbitration, carry-over, load and overload."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import random
 
 import pytest
 
-from hil.bus_timing import BusTimingModel, frame_bits, frame_time_ns
+from hil.buses.wire_timing import BusTimingModel, frame_bits, frame_time_ns
 
 TICK_NS = 10_000_000  # 10 ms
 T8_NS = 270_000  # 8-byte standard frame, worst-case stuffing, 500 kbit/s

@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from hil.errors import HilError
-from hil.sweep import flatten
-from hil.validation import Comparison, compare
+from hil.study.sweep import flatten
+from hil.study.validation import Comparison, compare
 
 #: the first of these a table has is its energy axis (plug-ins: UF-weighted total; cars: fuel; BEV: AC)
 ENERGY_KEYS = ("combined.total_wh_per_km", "combined.fuel_wh_per_km", "combined.grid_ac_wh_per_km")

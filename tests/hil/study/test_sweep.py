@@ -7,8 +7,8 @@ import json
 import pytest
 
 from hil.errors import HilError
-from hil.sweep import Job, Point, expand, flatten, load_sweep_file, parse_vary, run_point
-from hil.sweep_exec import SweepStore, executor
+from hil.study.sweep import Job, Point, expand, flatten, load_sweep_file, parse_vary, run_point
+from hil.study.sweep_exec import SweepStore, executor
 
 
 def test_vary_values_are_yaml_scalars_and_the_product_varies_the_first_key_slowest():

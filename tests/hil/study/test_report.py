@@ -1,6 +1,6 @@
 """Report helpers: the Pareto front and the regen share."""
 
-from hil.report import pareto_front, regen_share
+from hil.study.report import pareto_front, regen_share
 
 
 def test_pareto_front_keeps_only_the_points_nothing_beats_on_both_axes():

@@ -1,4 +1,4 @@
-"""``hil.pool``: no worker of either pool outlives its parent, even one killed with SIGKILL."""
+"""``hil.study.pool``: no worker of either pool outlives its parent, even one killed with SIGKILL."""
 
 import os
 import signal
@@ -10,7 +10,7 @@ import pytest
 
 EXECUTOR = """
 import sys, time
-from hil.pool import worker_pool
+from hil.study.pool import worker_pool
 with worker_pool(2) as pool:
     futures = [pool.submit(time.sleep, 60) for _ in range(2)]
     time.sleep(1.0)
@@ -19,7 +19,7 @@ with worker_pool(2) as pool:
 """
 SPAWN = """
 import sys, time
-from hil.pool import spawn_pool
+from hil.study.pool import spawn_pool
 if __name__ == "__main__":
     pool = spawn_pool(2)
     pool.map_async(time.sleep, [60, 60], chunksize=1)

@@ -1,6 +1,6 @@
 """The timing block of real-time runs: jitter per message, deadline misses judged per ECU period."""
 
-from hil.timing import TimingRecorder
+from hil.runtime.realtime_timing import TimingRecorder
 
 
 def test_a_miss_is_judged_against_the_ecus_own_period():

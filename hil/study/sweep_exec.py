@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from hil.errors import HilError
-from hil.pool import spawn_pool
-from hil.sweep import Job, Point, flatten, run_point
+from hil.study.pool import spawn_pool
+from hil.study.sweep import Job, Point, flatten, run_point
 
 POINTS_FILE = "points.jsonl"
 SPEC_FILE = "sweep.json"

@@ -6,7 +6,7 @@ import can
 import pytest
 
 from hil.errors import DbcError
-from hil.latency import WINDOW_S, ReactionMeter, reactions
+from hil.runtime.reaction_latency import WINDOW_S, ReactionMeter, reactions
 from hil.network import Network
 
 PAIR = "HVSC_EngineCmd.EngineTorqueReq -> ECM_Status.EngineTorque"

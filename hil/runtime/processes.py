@@ -18,11 +18,11 @@ from pathlib import Path
 import can
 import numpy as np
 
-from hil.bench_node import RUN
+from hil.runtime.bench_control import RUN
 from hil.errors import HilError
 from hil.network import Network
 from hil.runtime.realtime import RealtimeRun
-from hil.schedule import to_ns
+from hil.runtime.schedule import to_ns
 
 START_TIMEOUT_S = 30.0
 

@@ -17,7 +17,7 @@ from hil.cycles import Cycle
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
-from hil.runner import Bench
+from hil.runtime.runner import Bench
 from hil.vehicles import Table, Vehicle, load_vehicle
 
 ProgressFactory = Callable[[str, float], Callable[[float], None] | None]

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from hil import design_targets as dt
+from hil.study import design_targets as dt
 from hil.errors import HilError
 
 PERFORMANCE = {"top_speed_kph": 150.0, "zero_to_60_s": 9.0, "gradeability_pct": 3.0}

@@ -23,8 +23,8 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.results import RunResult
-from hil.runner import Bench, run_direct, run_lockstep
-from hil.tables import vehicle_table
+from hil.runtime.runner import Bench, run_direct, run_lockstep
+from hil.study.tables import vehicle_table
 
 #: a run whose samples are more than this share off the trace (> 2 mph) is a failed point
 TRACE_MISS_STORM = 0.10

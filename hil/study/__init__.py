@@ -1,0 +1,1 @@
+"""The study application on the bench: tables, validation, targets, report, sweeps."""
