@@ -412,13 +412,36 @@ def hil_network() -> Network:
 def bench(request, hil_network) -> HilBench:
     """A bench for one run: ``bench.load(vehicle, cycle=... | pedals=[(t, accel %, brake %), ...])``;
     then ``bench.run_until(cond, timeout_s)``, ``bench.signal("MCU_Status.MotorSpeed")``,
-    ``bench.series(...)``, ``bench.result`` (metrics, timing, faults). Lockstep unless ``--hil-realtime``."""
+    ``bench.series(...)``, ``bench.result`` (metrics, timing, faults). Lockstep unless ``--hil-realtime``;
+    in real time a run with deadline misses no machine stall explains fails the test at teardown (the
+    explained ones are reported in its "hil timing" section)."""
     config = request.config
     realtime = None
     if config.getoption("--hil-realtime"):
         interface = config.getoption("--hil-bus")
         realtime = (interface, config.getoption("--hil-channel") or REALTIME_CHANNELS[interface])
-    return HilBench(hil_network, realtime)
+    hil_bench = HilBench(hil_network, realtime)
+    yield hil_bench
+    if realtime is not None and hil_bench._result is not None:
+        verdict = realtime_verdict(hil_bench._result.timing)
+        if verdict:
+            request.node.add_report_section("teardown", "hil timing", verdict[1])
+            if verdict[0]:
+                pytest.fail(verdict[1], pytrace=False)
+
+
+def realtime_verdict(timing: Mapping) -> tuple[bool, str] | None:
+    """``(failed, text)`` for a real-time run's deadline misses (None without any): it fails on the
+    unexplained ones; the explained ones are listed with their stalls."""
+    misses = timing.get("deadline_misses", 0)
+    if not misses:
+        return None
+    unexplained = timing.get("deadline_misses_unexplained", misses)
+    lines = [f"{misses} deadline miss(es), {unexplained} unexplained (stall monitor: {timing.get('stall_monitor')})"]
+    for e in timing.get("deadline_misses_explained", []):
+        lines.append(f"  {e['misses']} miss(es) of {', '.join(e['nodes'])}, up to {e['late_max_ms']} ms late: "
+                     f"stall of cpu{e['stall']['cpu']} at {e['stall']['t_s']} s, {e['stall']['ms']} ms")
+    return unexplained > 0, "\n".join(lines)
 
 
 @pytest.fixture

@@ -50,7 +50,11 @@ def add_subparser(sub) -> None:
                    help="override a vehicle-file value, as for the bench (repeatable)")
     p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
     p.add_argument("--report", default=None, metavar="FILE.json",
-                   help="write history, receive statistics and timing as JSON (default: the timing on stdout)")
+                   help="write history, receive statistics and timing as JSON (default: the timing on stdout); "
+                        "with it the caller judges the deadline misses, without it unexplained ones exit 1")
+    p.add_argument("--no-stall-monitor", action="store_true",
+                   help="run no stall canaries (the bench runs them for its children); then every deadline "
+                        "miss counts as unexplained")
     p.set_defaults(func=_do_ecu)
 
 
@@ -64,7 +68,7 @@ def _do_ecu(args) -> int:
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
     connect = python_can_connect(args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
-    with RealtimeRun(network, [ecus[args.node]], connect) as run:
+    with RealtimeRun(network, [ecus[args.node]], connect, stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
         watch = BenchWatch(run)
         try:
@@ -80,10 +84,22 @@ def _do_ecu(args) -> int:
     if args.report:
         with open(args.report, "w") as f:
             json.dump(report, f)
-    else:
-        print_json(report["timing"])
+        sys.stdout.flush()
+        return 0
+    print_json(report["timing"])
     sys.stdout.flush()
-    return 0
+    return unexplained_misses_status(report["timing"]) if t0 is not None else 0
+
+
+def unexplained_misses_status(timing: dict) -> int:
+    """1 (after one ``hil: error:`` line) for deadline misses no machine stall explains; explained ones pass."""
+    unexplained = timing.get("deadline_misses_unexplained", 0)
+    if not unexplained:
+        return 0
+    explained = timing.get("deadline_misses", 0) - unexplained
+    print(f"hil: error: {unexplained} deadline miss(es) no machine stall explains "
+          f"({explained} explained; stall monitor: {timing.get('stall_monitor')})", file=sys.stderr)
+    return 1
 
 
 class BenchWatch:

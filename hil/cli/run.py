@@ -8,7 +8,7 @@ from hil.cli.common import add_vehicle_options, load, print_json, print_mapping,
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
-from hil.cli.ecu import DEFAULT_CHANNELS
+from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
 from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
@@ -31,6 +31,9 @@ def add_subparser(sub) -> None:
     p.add_argument("--bitrate", type=int, default=None, metavar="BPS",
                    help="lockstep: time every frame on a modelled CAN bus of this bitrate (load, latency)")
     p.add_argument("--processes", action="store_true", help="with --realtime: every ECU its own process")
+    p.add_argument("--no-stall-monitor", action="store_true",
+                   help="with --realtime: run no stall canaries; then no deadline miss can be explained by a "
+                        "machine stall, every miss counts as unexplained (and fails the run)")
     p.add_argument("--without", action="append", default=[], metavar="NODE",
                    help="with --processes: leave NODE to an outside process (e.g. HVSC)")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
@@ -55,6 +58,8 @@ def _do_run(args) -> int:
         raise HilError("--no-bus is a lockstep option: real-time runs go over a bus")
     if (args.processes or args.without) and not args.realtime:
         raise HilError("--processes and --without need --realtime")
+    if args.no_stall_monitor and not args.realtime:
+        raise HilError("--no-stall-monitor needs --realtime: lockstep has no deadlines to miss")
     faults = fault_specs(args.fault, args.scenario, network)
     if faults and (args.no_bus or args.processes):
         raise HilError("--fault and --scenario inject into this process's bus endpoints: "
@@ -67,10 +72,10 @@ def _do_run(args) -> int:
             child_args = ["--vehicle", args.name, "--cycle", args.cycle, "--dbc", args.dbc,
                           *(f"--set={s}" for s in args.overrides or [])]
             result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
-                                   args.without, args.log, progress)
+                                   args.without, args.log, progress, stall_monitor=not args.no_stall_monitor)
         else:
             result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress,
-                                  faults=faults)
+                                  faults=faults, stall_monitor=not args.no_stall_monitor)
     else:
         if args.duration is not None:
             cycle = truncate(cycle, args.duration)
@@ -95,4 +100,7 @@ def _do_run(args) -> int:
         print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "
               "(not started, or on another bus or channel); the results above lack them", file=sys.stderr)
         return 1
+    if result.mode == "realtime":
+        return unexplained_misses_status(result.timing)
     return 0
+

@@ -22,7 +22,9 @@ from hil.runtime.bench_control import RUN
 from hil.errors import HilError
 from hil.network import Network
 from hil.runtime.realtime import RealtimeRun
+from hil.runtime.realtime_timing import miss_list
 from hil.runtime.schedule import to_ns
+from hil.runtime.stall_monitor import Miss, Stall, timing_keys
 
 START_TIMEOUT_S = 30.0
 
@@ -46,9 +48,16 @@ def wait_for_start(bus: can.BusABC, network: Network, clock, timeout_s: float = 
 
 
 def child_report(run: RealtimeRun) -> dict:
+    """History, timing, receive statistics, and for :func:`merge` every deadline miss and stall (ns, run time)."""
     history = {k: v.tolist() for k, v in run.history.arrays().items()}
+    transport = run.realtime
+    stalls = transport.stalls()
     return {"history": history, "timing": run.timing(),
-            "stats": {h.node: vars(h.stats) for h in run.hosts}}
+            "stats": {h.node: vars(h.stats) for h in run.hosts},
+            "misses": [[m.due_ns, m.node, m.late_ns, m.cpu] for m in transport.timing_recorder.misses],
+            "stalls": None if stalls is None else [[s.cpu, s.start_ns, s.end_ns] for s in stalls],
+            "stall_monitor": transport.monitor_description(),
+            "steal_ms": None if transport.monitor is None else transport.monitor.steal}
 
 
 def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path) -> list[tuple[str, subprocess.Popen, Path]]:
@@ -103,9 +112,13 @@ def merge(parent: dict, reports: list[dict]) -> tuple[dict[str, np.ndarray], dic
         timing["deadline_miss_list"].extend(t.get("deadline_miss_list", []))
         if "reaction_latency" in t:
             timing["reaction_latency"] = t["reaction_latency"]  # only the parent (the recorder) measures it
-        for key in ("deadline_misses", "frames_lost", "frames_rejected", "frames_received", "bus_load_pct"):
+        for key in ("activations", "frames_lost", "frames_rejected", "frames_received", "bus_load_pct"):
             timing[key] = timing.get(key, 0) + t.get(key, 0)
-    timing["deadline_miss_list"].sort(key=lambda m: m["t_s"])
+    misses = sorted((Miss(*m) for r in [parent, *reports] for m in r.get("misses", [])), key=lambda m: m.due_ns)
+    stalls = parent.get("stalls")  # the bench's canaries watched the whole machine
+    timing["deadline_miss_list"] = miss_list(misses)
+    timing.update(timing_keys(misses, None if stalls is None else [Stall(*s) for s in stalls],
+                              parent.get("stall_monitor", ""), parent.get("steal_ms")))
     timing["processes"] = 1 + len(reports)
     return arrays, timing
 

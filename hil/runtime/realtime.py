@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import gc
 import os
+import time
 from collections.abc import Sequence
 
 import can
@@ -24,6 +25,10 @@ from hil.network import Network
 from hil.runtime.loop import Activate, FrameListener, Run
 from hil.runtime.schedule import deadline_ns
 from hil.runtime.realtime_timing import TimingRecorder
+from hil.runtime.stall_monitor import Stall, StallMonitor, timing_keys
+
+#: the timing block's ``stall_monitor`` without a monitor
+MONITOR_OFF = "off (--no-stall-monitor): every deadline miss counts as unexplained"
 
 #: the recorder endpoint is drained this often, so socket buffers never overflow
 RECORD_PERIOD_NS = 1_000_000
@@ -65,8 +70,10 @@ class RealtimeTransport:
     bus_errors: tuple[type[BaseException], ...] = (can.CanError,)
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
-                 record: bool = False) -> None:
-        """``record=True`` opens one more endpoint that takes every frame, for the frame listeners."""
+                 record: bool = False, stall_monitor: bool = False) -> None:
+        """``record=True`` opens one more endpoint that takes every frame, for the frame listeners;
+        ``stall_monitor=True`` starts the canaries (:mod:`hil.runtime.stall_monitor`) now, before tick 0."""
+        self.monitor: StallMonitor | None = None
         self.tick_ns = common_tick_ns(network, ecus, [RECORD_PERIOD_NS] if record else [])
         self.clock = self.wall_clock = clock or WallClock()
         self.network = network
@@ -83,12 +90,20 @@ class RealtimeTransport:
             raise
         self.nodes = self.hosts
         self.recorder_bus = connect("RECORDER", None) if record else None
+        if stall_monitor:
+            self.monitor = StallMonitor()
+            try:
+                self.monitor.start()
+            except BaseException:
+                self.close()
+                raise
         self.end_tick = self._record if record else None
         self.timing_recorder = TimingRecorder()
         self.listeners: list[FrameListener] = []
         self.scheduler: str | None = None
         self._gc_was_enabled = False
         self.t0_ns = 0
+        self._origin_ns = 0
         self.late_ns = 0
 
     def add_listener(self, listener: FrameListener) -> None:
@@ -99,14 +114,27 @@ class RealtimeTransport:
 
     def start(self, t0_ns: int) -> None:
         self.t0_ns = t0_ns
+        self._origin_ns = time.perf_counter_ns() - self.clock.now_ns()  # the clock's zero on perf_counter
         self.scheduler = realtime_priority()
         self._gc_was_enabled = gc.isenabled()
         gc.disable()  # a collection in the loop is a deadline miss; collect between runs instead
 
     def stop(self) -> None:
         normal_priority()
+        if self.monitor is not None:
+            self.monitor.stop()  # after the last tick: the canaries watched all of it
         if self._gc_was_enabled:
             gc.enable()
+
+    def stalls(self) -> list[Stall] | None:
+        """The monitor's stalls in run time (ns after tick 0), or None without a monitor."""
+        if self.monitor is None or self.monitor.stalls is None:
+            return None
+        shift = self._origin_ns + self.t0_ns
+        return [Stall(s.cpu, s.start_ns - shift, s.end_ns - shift) for s in self.monitor.stalls]
+
+    def monitor_description(self) -> str:
+        return MONITOR_OFF if self.monitor is None else self.monitor.describe()
 
     def begin_tick(self, k: int) -> None:
         """Sleep until tick k is due."""
@@ -146,6 +174,8 @@ class RealtimeTransport:
     def timing(self, duration_s: float, wall_s: float, reports: dict) -> dict:
         lost = sum(h.stats.counter_gaps for h in self.hosts)
         report = self.timing_recorder.report(lost) | reports
+        report.update(timing_keys(self.timing_recorder.misses, self.stalls(), self.monitor_description(),
+                                  None if self.monitor is None else self.monitor.steal))
         bits = self.timing_recorder.bits_sent(
             lambda name: frame_bits(self.network.message(name).length, self.network.message(name).is_extended_id))
         if wall_s:
@@ -157,6 +187,8 @@ class RealtimeTransport:
         return report
 
     def close(self) -> None:
+        if self.monitor is not None:
+            self.monitor.stop()
         for h in self.hosts:
             h.bus.shutdown()
         if self.recorder_bus is not None:
@@ -167,8 +199,8 @@ class RealtimeRun(Run):
     """ECU hosts stepped in real time over any python-can bus (see :class:`RealtimeTransport`)."""
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
-                 record: bool = False) -> None:
-        self.realtime = RealtimeTransport(network, ecus, connect, clock, record)
+                 record: bool = False, stall_monitor: bool = False) -> None:
+        self.realtime = RealtimeTransport(network, ecus, connect, clock, record, stall_monitor)
         super().__init__(self.realtime)
 
     @property

@@ -6,9 +6,17 @@ from collections import defaultdict
 
 import numpy as np
 
+from hil.runtime.stall_monitor import Miss, current_cpu
+
 
 #: the first misses are listed (time, node, lateness) so coinciding stalls can be told from one slow ECU
 MISSES_LISTED = 100
+
+
+def miss_list(misses: list[Miss]) -> list[dict]:
+    """The first ``MISSES_LISTED`` misses: time (s after t0), node, lateness (ms), CPU (None: unknown)."""
+    return [{"t_s": m.due_ns / 1e9, "node": m.node, "late_ms": m.late_ns / 1e6, "cpu": m.cpu}
+            for m in misses[:MISSES_LISTED]]
 
 
 class TimingRecorder:
@@ -18,7 +26,7 @@ class TimingRecorder:
         self._sent: dict[str, list[int]] = defaultdict(list)
         self._nominal_ns: dict[str, int] = {}
         self._late: dict[str, list[int]] = defaultdict(list)
-        self._misses: list[tuple[int, str, int]] = []
+        self._misses: list[Miss] = []
 
     def sent(self, message: str, period_ns: int, t_ns: int) -> None:
         self._nominal_ns[message] = period_ns
@@ -26,10 +34,15 @@ class TimingRecorder:
 
     def activation(self, node: str, late_ns: int, due_ns: int, allowed_ns: int) -> None:
         """One activation of ``node``, due at ``due_ns`` after t0, that started ``late_ns`` late;
-        later than ``allowed_ns`` is a deadline miss."""
+        later than ``allowed_ns`` is a deadline miss (noted with the CPU it runs on)."""
         self._late[node].append(late_ns)
         if late_ns > allowed_ns:
-            self._misses.append((due_ns, node, late_ns))
+            self._misses.append(Miss(due_ns, node, late_ns, current_cpu()))
+
+    @property
+    def misses(self) -> list[Miss]:
+        """Every deadline miss so far (ns after t0)."""
+        return list(self._misses)
 
     def bits_sent(self, frame_bits_of) -> int:
         """Wire bits of everything sent, with ``frame_bits_of(message) -> bits`` per frame."""
@@ -48,8 +61,8 @@ class TimingRecorder:
                               "jitter_max_ms": float(np.max(jitter))}
         late = {node: np.asarray(v) for node, v in self._late.items()}
         return {"messages": messages,
+                "activations": sum(len(v) for v in late.values()),
                 "deadline_misses": len(self._misses),
-                "deadline_miss_list": [{"t_s": due / 1e9, "node": node, "late_ms": late / 1e6}
-                                       for due, node, late in self._misses[:MISSES_LISTED]],
+                "deadline_miss_list": miss_list(self._misses),
                 "activation_late_p99_ms": {n: float(np.percentile(v, 99)) / 1e6 for n, v in late.items()},
                 "frames_lost": frames_lost}

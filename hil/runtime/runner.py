@@ -147,11 +147,12 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
                  duration_s: float | None = None, logs: Sequence[str | Path] = (),
                  progress: Callable[[float], None] | None = None, faults: Sequence[FaultSpec] | FaultInjector = (),
                  listeners: Sequence[Listener] = (), substitute: Sequence[Ecu] = (),
-                 metrics: bool = True) -> RunResult:
+                 metrics: bool = True, stall_monitor: bool = True) -> RunResult:
     """All the vehicle's ECUs in this process, paced by the wall clock, over a python-can bus.
 
     ``faults``, ``listeners``, ``substitute`` and ``metrics`` as for :func:`run_lockstep`; the faults'
-    times and the frames the listeners get are stamped in run time (tick 0 = 0 s)."""
+    times and the frames the listeners get are stamped in run time (tick 0 = 0 s). ``stall_monitor``:
+    canaries beside the run tell the deadline misses stalls explain from the others."""
     ecus = _ecus(vehicle, cycle, network, substitute)
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
     injector, observer, ecus = _fault_session(network, faults, ecus, duration)
@@ -159,7 +160,7 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     connect = python_can_connect(interface, channel)
     if injector is not None:
         connect = injector.wrap(connect, clock)
-    with RealtimeRun(network, ecus, connect, clock=clock, record=True) as run, \
+    with RealtimeRun(network, ecus, connect, clock=clock, record=True, stall_monitor=stall_monitor) as run, \
             _logs(logs, vehicle, cycle, network, "wall") as listener:
         run.add_listener(ReactionMeter(network), report="reaction_latency")
         if listener is not None:
@@ -192,24 +193,28 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                   duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
-                  logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None) -> RunResult:
+                  logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None,
+                  stall_monitor: bool = True) -> RunResult:
     """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs).
 
     A node left ``without`` runs outside (its figures are null); a node none of whose frames reached
-    the bench is named in ``silent_nodes``."""
+    the bench is named in ``silent_nodes``. ``stall_monitor``: the bench's canaries (the children run
+    none) explain the misses of every process."""
     if interface == "virtual":
         raise HilError("--processes needs a bus that crosses processes (udp_multicast, socketcan, hardware)")
     ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
     unknown = [n for n in without if n not in ecus]
     if unknown:
         raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(ecus)})")
-    common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s)]
+    common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s),
+              "--no-stall-monitor"]
     connect = python_can_connect(interface, channel)
     heard: Counter = Counter()
     with processes.workdir() as tmp:
         children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp))
         try:
-            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True) as run, \
+            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True,
+                             stall_monitor=stall_monitor) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
                 run.add_listener(ReactionMeter(network), report="reaction_latency")
                 run.add_listener(lambda msg: heard.update((msg.arbitration_id,)))

@@ -9,8 +9,11 @@ def test_a_miss_is_judged_against_the_ecus_own_period():
     rec.activation("BMS", 6_000_000, 100_000_000, 50_000_000)  # 6 ms late on a 100 ms ECU: fine
     rec.activation("ECM", 6_000_000, 20_000_000, 5_000_000)    # 6 ms late on a 10 ms ECU: a miss
     report = rec.report(frames_lost=0)
-    assert report["deadline_misses"] == 1
-    assert report["deadline_miss_list"] == [{"t_s": 0.02, "node": "ECM", "late_ms": 6.0}]
+    assert report["deadline_misses"] == 1 and report["activations"] == 3
+    [miss] = report["deadline_miss_list"]
+    assert {k: miss[k] for k in ("t_s", "node", "late_ms")} == {"t_s": 0.02, "node": "ECM", "late_ms": 6.0}
+    assert miss["cpu"] is None or miss["cpu"] >= 0  # the CPU it ran on, where the OS tells
+    assert rec.misses[0].node == "ECM" and rec.misses[0].late_ns == 6_000_000
 
 
 def test_jitter_is_the_period_error_of_each_send():
