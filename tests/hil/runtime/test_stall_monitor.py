@@ -126,3 +126,30 @@ def test_a_canary_says_what_the_os_allowed_and_reports_json():
     out, _ = proc.communicate("", timeout=10)
     assert ready[0] == "READY" and set(ready[1:]) <= {"pinned", "fifo"}
     assert isinstance(json.loads(out), list)
+
+
+def _hil_run(*extra):
+    cmd = [sys.executable, "-m", "hil.cli", "run", "conv-100kw", "--cycle", "udds", "--duration", "3",
+           "--realtime", "--bus", "virtual", "--json", *extra]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    timing = json.loads(proc.stdout)["timing"]
+    # the exit code follows the unexplained misses only
+    assert proc.returncode == (1 if timing["deadline_misses_unexplained"] else 0), proc.stderr
+    return timing
+
+
+@pytest.mark.slow
+@pytest.mark.realtime
+def test_a_real_time_run_reports_its_stalls_and_explains_its_misses():
+    timing = _hil_run()
+    assert timing["activations"] > 300 * 5  # 301 ticks of at least five 10 ms ECUs
+    misses, unexplained = timing["deadline_misses"], timing["deadline_misses_unexplained"]
+    explained = sum(e["misses"] for e in timing["deadline_misses_explained"])
+    assert 0 <= unexplained <= misses and explained + unexplained == misses
+    assert set(timing["stalls"]) == {"count", "longest_ms", "total_ms"}
+    assert timing["stalls"]["longest_ms"] <= timing["stalls"]["total_ms"] or timing["stalls"]["count"] == 0
+    assert timing["steal_ms"] is None or timing["steal_ms"] >= 0
+    assert "canaries" in timing["stall_monitor"]
+    off = _hil_run("--no-stall-monitor")
+    assert off["stall_monitor"].startswith("off") and off["deadline_misses_unexplained"] == off["deadline_misses"]
+    assert off["stalls"]["count"] == 0 and off["steal_ms"] is None
