@@ -2,7 +2,9 @@
 
 1. conv-100kw over the first 120 s of the UDDS, every ECU its own process
    (``hil run --realtime --processes``): jitter p99 of the 10 ms messages,
-   deadline misses, lost frames, and fuel/distance against lockstep.
+   deadline misses (explained by a machine stall or not: the run's own stall
+   monitor, ``hil/runtime/stall_monitor.py``), stalls, steal time, lost frames,
+   and fuel/distance against lockstep.
 2. Recorder load test: a sender process offers 40 eight-byte frames every
    10 ms (4,000 frames/s, ~100 % of a 500 kbit/s bus at worst-case stuffing)
    for 30 s; the bench's recorder logs them in candump format; lost = sent − logged.
@@ -39,55 +41,6 @@ for k in range(int(seconds * 100)):
 print(sent); bus.shutdown()
 """
 
-#: a do-nothing FIFO process above the ECUs' priority, pinned to one CPU, waking every 1 ms from the
-#: bench's start frame: its late wake-ups are stalls of that (virtual) CPU itself, not of any ECU
-CANARY = r"""
-import json, os, sys, can
-from hil.runtime.clock import WallClock
-from hil.network import Network
-from hil.paths import DBC_DEFAULT
-from hil.runtime.processes import wait_for_start
-seconds, cpu, clock = float(sys.argv[1]), int(sys.argv[3]), WallClock()
-os.sched_setaffinity(0, {cpu})
-bus = can.Bus(interface="udp_multicast", channel=sys.argv[2])
-print("READY", flush=True)
-t0 = wait_for_start(bus, Network.from_file(DBC_DEFAULT), clock)
-bus.shutdown()
-os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(50))
-stalls = []
-for k in range(int(seconds * 1000) + 300):  # 0.3 s past the bench's last tick
-    late = clock.sleep_until(t0 + k * 1_000_000)
-    if late > 1_000_000:
-        stalls.append({"t_s": k / 1000, "late_ms": round(late / 1e6, 2)})
-os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))  # its exit must not starve the bench
-print(json.dumps(stalls))
-"""
-
-
-def steal_ms() -> dict[int, float]:
-    """CPU time the hypervisor has taken from each vCPU so far (``/proc/stat`` steal column), ms."""
-    out = {}
-    with open("/proc/stat") as f:
-        for line in f:
-            name, *fields = line.split()
-            if name.startswith("cpu") and name[3:].isdigit():
-                out[int(name[3:])] = int(fields[7]) * 1000.0 / os.sysconf("SC_CLK_TCK")
-    return out
-
-
-def stall_spans(late_wakeups: list[dict]) -> list[dict]:
-    """A canary's late 1 ms wake-ups merged into stalls: start time and how long the CPU was gone (ms)."""
-    spans: list[dict] = []
-    for w in late_wakeups:
-        start, end = w["t_s"], w["t_s"] + w["late_ms"] / 1e3
-        if spans and start <= spans[-1]["end"] + 0.0015:
-            spans[-1]["end"] = max(spans[-1]["end"], end)
-        else:
-            spans.append({"t_s": start, "end": end})
-    return [{"t_s": round(s["t_s"], 3), "ms": round((s["end"] - s["t_s"]) * 1e3, 1)} for s in spans
-            if s["end"] - s["t_s"] >= 0.002]
-
-
 def miss_instants(misses: list[dict]) -> list[dict]:
     """Deadline misses merged into episodes (dues within 15 ms of each other): when, which nodes, how late.
     Many nodes late at once is a machine stall; one node alone would be a slow ECU."""
@@ -115,26 +68,19 @@ def cycle_processes(seconds: float) -> dict:
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
     cycle = load_cycle("udds")
-    canaries = [subprocess.Popen([sys.executable, "-c", CANARY, str(seconds), GROUP, str(cpu)],
-                                 stdout=subprocess.PIPE, text=True) for cpu in sorted(os.sched_getaffinity(0))]
-    for canary in canaries:
-        assert canary.stdout.readline().strip() == "READY"
-    steal0 = steal_ms()
     rt = run_processes(vehicle, cycle, network, "udp_multicast", GROUP, seconds,
                        ["--vehicle", "conv-100kw", "--cycle", "udds"])
-    steal = {cpu: round(after - steal0[cpu]) for cpu, after in steal_ms().items()}
-    machine_stalls = {f"cpu{cpu}": stall_spans(json.loads(c.communicate(timeout=60)[0]))
-                      for cpu, c in zip(sorted(os.sched_getaffinity(0)), canaries)}
     ls = run_lockstep(vehicle, truncate(cycle, seconds), network)
     ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
     return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,
             "jitter_p99_ms_worst": max(m["jitter_p99_ms"] for m in ten_ms.values()),
             "jitter_p50_ms_worst": max(m["jitter_p50_ms"] for m in ten_ms.values()),
             "jitter_max_ms_worst": max(m["jitter_max_ms"] for m in ten_ms.values()),
-            "deadline_misses": rt.timing["deadline_misses"], "frames_lost": rt.timing["frames_lost"],
-            "reaction_latency": rt.timing["reaction_latency"],
-            "miss_instants": miss_instants(rt.timing["deadline_miss_list"]), "steal_ms": steal,
-            "machine_stalls": machine_stalls,
+            **{key: rt.timing[key] for key in ("activations", "deadline_misses", "deadline_misses_unexplained",
+                                               "deadline_misses_explained", "stalls", "steal_ms",
+                                               "steal_ms_per_cpu", "stall_monitor")},
+            "frames_lost": rt.timing["frames_lost"], "reaction_latency": rt.timing["reaction_latency"],
+            "miss_instants": miss_instants(rt.timing["deadline_miss_list"]),
             "fuel_error_pct": 100 * (rt.metrics["fuel_wh_per_km"] / ls.metrics["fuel_wh_per_km"] - 1),
             "distance_error_pct": 100 * (rt.metrics["distance_km"] / ls.metrics["distance_km"] - 1)}
 
