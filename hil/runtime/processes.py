@@ -104,12 +104,11 @@ def merge(parent: dict, reports: list[dict]) -> tuple[dict[str, np.ndarray], dic
         columns.update(r["history"])
     n = min(len(v) for v in columns.values())
     arrays = {k: np.asarray(v[:n], dtype=float) for k, v in columns.items()}
-    timing = {"messages": {}, "activation_late_p99_ms": {}, "deadline_miss_list": []}
+    timing = {"messages": {}, "activation_late_p99_ms": {}}
     for r in [parent, *reports]:
         t = r["timing"]
         timing["messages"].update(t["messages"])
         timing["activation_late_p99_ms"].update(t["activation_late_p99_ms"])
-        timing["deadline_miss_list"].extend(t.get("deadline_miss_list", []))
         if "reaction_latency" in t:
             timing["reaction_latency"] = t["reaction_latency"]  # only the parent (the recorder) measures it
         for key in ("activations", "frames_lost", "frames_rejected", "frames_received", "bus_load_pct"):

@@ -1,6 +1,8 @@
 """Stall monitor: stalls from canary wake-ups, misses told apart by them, steal time from /proc/stat."""
 
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -153,3 +155,17 @@ def test_a_real_time_run_reports_its_stalls_and_explains_its_misses():
     off = _hil_run("--no-stall-monitor")
     assert off["stall_monitor"].startswith("off") and off["deadline_misses_unexplained"] == off["deadline_misses"]
     assert off["stalls"]["count"] == 0 and off["steal_ms"] is None
+
+
+@pytest.mark.realtime
+def test_a_canary_stopped_for_20_ms_reports_a_stall_of_about_20_ms():
+    proc = subprocess.Popen([sys.executable, "-m", "hil.runtime.stall_monitor", "0", str(MS), str(2 * MS)],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    proc.stdout.readline()
+    time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGSTOP)  # what a hypervisor taking the CPU away looks like to the canary
+    time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGCONT)
+    time.sleep(0.1)
+    stalls = [Stall(*row) for row in json.loads(proc.communicate("", timeout=10)[0])]
+    assert any(15 <= s.ms <= 200 for s in stalls), stalls
