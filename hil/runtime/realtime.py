@@ -74,6 +74,7 @@ class RealtimeTransport:
         """``record=True`` opens one more endpoint that takes every frame, for the frame listeners;
         ``stall_monitor=True`` starts the canaries (:mod:`hil.runtime.stall_monitor`) now, before tick 0."""
         self.monitor: StallMonitor | None = None
+        self._monitor_off = MONITOR_OFF
         self.tick_ns = common_tick_ns(network, ecus, [RECORD_PERIOD_NS] if record else [])
         self.clock = self.wall_clock = clock or WallClock()
         self.network = network
@@ -94,6 +95,10 @@ class RealtimeTransport:
             self.monitor = StallMonitor()
             try:
                 self.monitor.start()
+            except (OSError, RuntimeError) as exc:  # no canaries here: the run goes on, and says so
+                self.monitor.stop()
+                self.monitor = None
+                self._monitor_off = f"unavailable ({exc}): every deadline miss counts as unexplained"
             except BaseException:
                 self.close()
                 raise
@@ -134,7 +139,8 @@ class RealtimeTransport:
         return [Stall(s.cpu, s.start_ns - shift, s.end_ns - shift) for s in self.monitor.stalls]
 
     def monitor_description(self) -> str:
-        return MONITOR_OFF if self.monitor is None else self.monitor.describe()
+        """The timing block's ``stall_monitor``: what the OS allowed the canaries, or why there are none."""
+        return self._monitor_off if self.monitor is None else self.monitor.describe()
 
     def begin_tick(self, k: int) -> None:
         """Sleep until tick k is due."""

@@ -169,3 +169,23 @@ def test_a_canary_stopped_for_20_ms_reports_a_stall_of_about_20_ms():
     time.sleep(0.1)
     stalls = [Stall(*row) for row in json.loads(proc.communicate("", timeout=10)[0])]
     assert any(15 <= s.ms <= 200 for s in stalls), stalls
+
+
+def test_a_run_whose_canaries_cannot_start_goes_on_and_says_so(monkeypatch):
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.runtime import realtime
+    from hil.runtime.bench_control import BenchEcu
+    from hil.runtime.runner import python_can_connect
+
+    def refuse(self):
+        raise OSError("no canaries here")
+    monkeypatch.setattr(realtime.StallMonitor, "start", refuse)
+    transport = realtime.RealtimeTransport(Network.from_file(DBC_DEFAULT), [BenchEcu("udds")],
+                                           python_can_connect("virtual", "t"),
+                                           stall_monitor=True)
+    try:
+        assert transport.monitor is None and transport.stalls() is None
+        assert transport.monitor_description().startswith("unavailable (no canaries here)")
+    finally:
+        transport.close()
