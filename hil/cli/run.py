@@ -103,4 +103,3 @@ def _do_run(args) -> int:
     if result.mode == "realtime":
         return unexplained_misses_status(result.timing)
     return 0
-

@@ -5,7 +5,9 @@ last fraction of a millisecond), so sleep overshoot never accumulates. Catch-up
 policy: a late activation runs at once and the schedule is not shifted; an
 activation that starts more than half its ECU's period late counts as a deadline miss.
 ECUs always see their nominal ``t_s`` (k·tick), so the physics is the same as
-in lockstep; only the bus and the timing are real.
+in lockstep; only the bus and the timing are real. With ``stall_monitor=True``
+canaries beside the run (``stall_monitor.py``) tell the misses a machine stall
+explains from the others.
 """
 
 from __future__ import annotations
