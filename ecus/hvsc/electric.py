@@ -17,9 +17,13 @@ load: the bottom of the SOC window) the HVSC reports ``HvscState`` Degraded
 with ``DiagCode`` ``DIAG_NO_PROPULSION_POWER``.
 
 Input monitoring (``ecus.hvsc.monitor``, when a ``MonitorParams`` with
-``enabled`` is given): timeouts and E2E errors of every input and the pedals'
-0-100 % range. In SafeState the HVSC requests no motor torque, propelling or
-regenerating: the friction brakes take the whole brake demand.
+``enabled`` is given): timeouts and E2E errors of every input, the pedals'
+0-100 % range and the SOC's 0-100 %, and the plausibility checks of
+``plausibility``: ``MCU_Status.MotorTorque`` against the torque requested over
+the last few steps (within the MCU's stated limits), a jump of
+``BMS_Status.SOC``, and ``BMS_Limits`` against the pack's own draw. In
+SafeState the HVSC requests no motor torque, propelling or regenerating: the
+friction brakes take the whole brake demand.
 """
 
 from __future__ import annotations
@@ -28,8 +32,8 @@ from dataclasses import dataclass
 
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.hvsc.genset_strategy import STRATEGIES, GensetControlParams
-from ecus.hvsc.monitor import (DEGRADED, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE, InputMonitor,
-                               MonitorParams)
+from ecus.hvsc.monitor import (DEGRADED, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE, SOC_RANGES, Echo,
+                               InputMonitor, MonitorParams, SocJump, limits_cover_draw)
 from ecus.params import check_range
 from ecus.plant.motor import MotorParams, torque_limits_for_dc_nm
 from ecus.units import RPM_PER_RAD_PER_S
@@ -77,15 +81,20 @@ class ElectricHvsc:
           "HVSC_Status": ("HvscState", "DiagCode")}
     rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
           "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen"),
-          "MCU_Status": ("MotorSpeed",),
+          "MCU_Status": ("MotorSpeed", "MotorTorque"),
           "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit"),
+          "BMS_Status": ("SOC", "PackVoltage", "PackCurrent"),
           "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: MotorParams,
                  ratio: float, wheel_radius_m: float, accessory_w: float,
                  monitor: MonitorParams | None = None) -> None:
         self.p = params
-        self.monitor = InputMonitor(monitor, self.rx, PEDAL_RANGES) if monitor and monitor.enabled else None
+        self.mp = monitor or MonitorParams()
+        self.monitor = (InputMonitor(monitor, self.rx, {**PEDAL_RANGES, **SOC_RANGES})
+                        if monitor and monitor.enabled else None)
+        self.motor_requests = Echo()
+        self.soc_jump = SocJump(self.mp.soc_rate_max_pct_per_s)
         self.motor = motor
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
         self.n_per_nm = ratio / wheel_radius_m  # wheel force per motor torque
@@ -97,6 +106,27 @@ class ElectricHvsc:
     def attach_rx_status(self, status) -> None:
         if self.monitor is not None:
             self.monitor.attach(status)
+
+    def plausibility(self, t_s: float, rx) -> dict[str, bool]:
+        """The HVSC's own checks of its inputs, by message, each only on a fresh frame of it (a stale
+        frame is the timeout's business): the motor torque the MCU reports is one of the last
+        requests within the MCU's limits; the SOC does not jump; the pack's draw is within the BMS's
+        limits."""
+        m, mp, checks = self.monitor, self.mp, {}
+        if m.fresh("MCU_Status", t_s):
+            lim = rx["MCU_Limits"]
+            checks["MCU_Status"] = self.motor_requests.plausible(
+                rx["MCU_Status"]["MotorTorque"], mp.torque_tol_nm, mp.torque_tol_fraction,
+                -lim["MotorTorqueMaxRegen"], lim["MotorTorqueMaxPropel"])
+        if m.fresh("BMS_Status", t_s):
+            checks["BMS_Status"] = self.soc_jump.plausible(t_s, rx["BMS_Status"]["SOC"])
+        if m.fresh("BMS_Limits", t_s):
+            checks["BMS_Limits"] = limits_cover_draw(mp, rx["BMS_Status"], rx["BMS_Limits"])
+        return checks
+
+    def check_inputs(self, t_s: float, rx) -> int:
+        """The monitor's state after this step's checks (Ready without monitoring)."""
+        return READY if self.monitor is None else self.monitor.check(t_s, rx, self.plausibility(t_s, rx))
 
     def dc_window_w(self, rx) -> tuple[float, float]:
         """``(draw, return)``: DC power the motor may draw from, or return to, the bus now: the BMS's
@@ -114,13 +144,14 @@ class ElectricHvsc:
 
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]
-        state = READY if self.monitor is None else self.monitor.check(t_s, rx)
+        state = self.check_inputs(t_s, rx)
         propel, regen = self.torque_limits_nm = self.limits_nm(rx) if state != SAFE_STATE else (0.0, 0.0)
         lo, hi = PEDAL_RANGE_PCT
         app, bpp = (min(max(x, lo), hi) for x in (pedals["AccelPedalPos"], pedals["BrakePedalPos"]))
         demand_n = bpp / 100.0 * self.brake_max_n
         regen_nm = min(regen, regen_share(self.p, rx["VDS_Status"]["VehicleSpeed"]) * demand_n / self.n_per_nm)
         self._out["HVSC_MotorCmd"]["MotorTorqueReq"] = app / 100.0 * propel - regen_nm
+        self.motor_requests.push(self._out["HVSC_MotorCmd"]["MotorTorqueReq"])
         brake = self._out["HVSC_BrakeCmd"]
         set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = max(0.0, demand_n - regen_nm * self.n_per_nm)

@@ -10,15 +10,19 @@ trusts it, and how it reacts:
   SafeState, a single one → Degraded; lost frames (counter gaps) → Degraded;
 - **range**: a decoded value outside the range the HVSC accepts for it
   (a pedal beyond 0-100 %) → SafeState;
-- **plausibility**: a check the HVSC computes itself (reported engine torque
-  against what it commanded), false for ``plausibility_steps`` steps in a
-  row → SafeState.
+- **plausibility**: a check the HVSC computes itself (reported engine or motor
+  torque against what it commanded, a genset's speed against its command, a
+  jump of the BMS's SOC, the BMS's limits against the pack's own draw), false
+  for ``plausibility_steps`` evaluations in a row → SafeState. A check is
+  evaluated only on a fresh frame of its message (a stale one is the
+  timeout's business), so for a 100 ms message the steps are its frames.
 
 Freshness and E2E counts come from the host through ``attach_rx_status`` (the
 ECU contract in ``hil/ecu.py``); without it (``--no-bus``) only ranges and
 plausibility are checked. The HVSC applies the reaction: in SafeState no
-propulsion torque is requested, the friction brakes follow the brake pedal and
-the engine idles. ``HvscState`` and ``DiagCode`` go on the bus in
+propulsion torque is requested, no regeneration, the friction brakes follow
+the brake pedal and the engine idles or is off (a genset is asked for no
+power). ``HvscState`` and ``DiagCode`` go on the bus in
 ``HVSC_Status``. The state returns to Ready once every input has been healthy
 for ``heal_s``.
 
@@ -46,6 +50,13 @@ DIAG_BRAKE_OVERRIDE = BRAKE_OVERRIDE << 8
 #: the range the HVSC accepts for either pedal
 PEDAL_RANGE_PCT = (0.0, 100.0)
 PEDAL_RANGES = {("DRIVER_Pedals", "AccelPedalPos"): PEDAL_RANGE_PCT, ("DRIVER_Pedals", "BrakePedalPos"): PEDAL_RANGE_PCT}
+#: the range the HVSC accepts for the BMS's state of charge
+SOC_RANGES = {("BMS_Status", "SOC"): (0.0, 100.0)}
+#: the BMS's SOC resolution (``BMS_Status.SOC``, 0.01 %): a report may move by one step on its own
+SOC_STEP_PCT = 0.01
+#: requests kept for a plausibility check of an answer (the device answers one or two steps later;
+#: margin for real time)
+REQUEST_HISTORY = 4
 
 
 @dataclass(frozen=True)
@@ -60,6 +71,19 @@ class MonitorParams:
     torque_tol_nm: float = 10.0          # reported vs commanded torque: absolute ...
     torque_tol_fraction: float = 0.1     # ... plus this share of the command
     brake_override_pct: float = 5.0      # both pedals beyond this: propulsion torque cut
+    # a genset's reported speed vs the commanded one: absolute ... (a genset at its operating point
+    # turns at the commanded speed; 150 rpm covers the 1 rpm frame steps and a speed controller's
+    # settling) ... plus this share of the command
+    genset_speed_tol_rpm: float = 150.0
+    genset_speed_tol_fraction: float = 0.1
+    # the fastest the SOC can move: 1.5 %/s is 54 C, beyond any traction pack's peak (HEV power cells
+    # reach 20-30 C), so only a report that jumps (a wrong or held value) exceeds it
+    soc_rate_max_pct_per_s: float = 1.5
+    # the pack's own draw (PackVoltage × PackCurrent) beyond the limits the BMS states, by more than this
+    # absolute ... (the limits move with the SOC between 100 ms reports, the HVSC reacts to them a cycle
+    # later and a genset's power is decided once a cycle) ... plus this share of the limit
+    bms_power_tol_kw: float = 5.0
+    bms_power_tol_fraction: float = 0.1
 
     def __post_init__(self) -> None:
         check_range("timeout_cycles", self.timeout_cycles, lo=1.0)
@@ -69,6 +93,59 @@ class MonitorParams:
         check_range("torque_tol_nm", self.torque_tol_nm, lo=0.0)
         check_range("torque_tol_fraction", self.torque_tol_fraction, lo=0.0)
         check_range("brake_override_pct", self.brake_override_pct, lo=0.0, hi=100.0)
+        check_range("genset_speed_tol_rpm", self.genset_speed_tol_rpm, lo=0.0)
+        check_range("genset_speed_tol_fraction", self.genset_speed_tol_fraction, lo=0.0)
+        check_range("soc_rate_max_pct_per_s", self.soc_rate_max_pct_per_s, lo=0.0, lo_open=True)
+        check_range("bms_power_tol_kw", self.bms_power_tol_kw, lo=0.0)
+        check_range("bms_power_tol_fraction", self.bms_power_tol_fraction, lo=0.0)
+
+
+class Echo:
+    """The last few values the HVSC asked of a device, to check what the device reports against them:
+    it answers one of them (within the limits it states), give or take a tolerance."""
+
+    def __init__(self, n: int = REQUEST_HISTORY) -> None:
+        self.values = [0.0] * n
+
+    def push(self, value: float) -> None:
+        self.values.pop(0)
+        self.values.append(value)
+
+    def plausible(self, reported: float, tol_abs: float, tol_fraction: float,
+                  lo: float = float("-inf"), hi: float = float("inf")) -> bool:
+        expected = [min(max(v, lo), hi) for v in self.values]
+        low, high = min(expected), max(expected)
+        tol = tol_abs + tol_fraction * max(abs(low), abs(high))
+        return low - tol <= reported <= high + tol
+
+
+class SocJump:
+    """A jump of the reported SOC: a move faster than ``rate_pct_per_s`` since the last plausible report
+    (the first report, SOC above 0, the DBC's start value, is the reference). An implausible report
+    leaves the reference where it was, so a held wrong value stays implausible."""
+
+    def __init__(self, rate_pct_per_s: float) -> None:
+        self.rate = rate_pct_per_s
+        self.ref: tuple[float, float] | None = None   # (t_s, SOC %) of the last plausible report
+
+    def plausible(self, t_s: float, soc_pct: float) -> bool:
+        if self.ref is None:
+            if soc_pct > 0.0:
+                self.ref = t_s, soc_pct
+            return True
+        t_ref, soc_ref = self.ref
+        ok = abs(soc_pct - soc_ref) <= self.rate * (t_s - t_ref) + SOC_STEP_PCT + 1e-9
+        if ok:
+            self.ref = t_s, soc_pct
+        return ok
+
+
+def limits_cover_draw(p: MonitorParams, bms_status: Mapping[str, float], bms_limits: Mapping[str, float]) -> bool:
+    """The pack's draw (``PackVoltage`` × ``PackCurrent``, + = discharging) within the limits the BMS states,
+    give or take the tolerance."""
+    draw_kw = bms_status["PackVoltage"] * bms_status["PackCurrent"] / 1000.0
+    limit_kw = bms_limits["DischargePowerLimit"] if draw_kw >= 0.0 else bms_limits["ChargePowerLimit"]
+    return abs(draw_kw) <= limit_kw * (1.0 + p.bms_power_tol_fraction) + p.bms_power_tol_kw
 
 
 def diag_name(code: int, rx_names: Iterable[str]) -> str:
@@ -107,8 +184,13 @@ class InputMonitor:
         return s["crc_errors"] + s["length_errors"] + s["stale_counter"], s["counter_gaps"]
 
     def fresh(self, name: str, t_s: float) -> bool:
-        """A new frame of ``name`` was accepted at this step (always true without frame status)."""
-        return self.status is None or self.status[name]["last_s"] == t_s
+        """A new frame of ``name`` was accepted at this step. Before the first frame ``last_s`` is 0, so a
+        step at 0 s is fresh only if a frame was accepted. Without frame status every step after the
+        first is fresh (the first step's inputs are the DBC's start values, no device's report)."""
+        if self.status is None:
+            return t_s > 0.0
+        s = self.status[name]
+        return s["last_s"] == t_s and s["accepted"] > 0
 
     def _code(self, cls: int, name: str) -> int:
         return (cls << 8) | self.index[name]

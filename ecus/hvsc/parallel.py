@@ -25,8 +25,9 @@ Each 10 ms tick:
 
 The machine is enabled only while it is asked for torque (an idle inverter is switched off: no
 standby loss, and the reducer coasts without drag). Input monitoring (``ecus.hvsc.monitor``, as
-the electric HVSC): in SafeState no engine or machine torque is asked, the friction brakes take
-the whole brake demand. The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and
+the electric HVSC, and the engine's torque plausibility as the conventional HVSC's: ``ECM_Status``
+against the requests, within ``ECM_Limits``): in SafeState no engine or machine torque is asked
+(the engine off, no regeneration), the friction brakes take the whole brake demand. The mode goes on the bus as ``HVSC_DriveCmd.HvscMode`` with the gear and
 the wheel-torque demand (``PropulsionTorqueReq``, N·m at the wheels).
 
 Belted machine (BAS, ``coupling: engine_belt``): the machine turns with the engine, so it cannot
@@ -40,7 +41,7 @@ from __future__ import annotations
 
 from ecus.hvsc.brakes import BrakeParams, set_brake_command
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams, regen_share
-from ecus.hvsc.monitor import PEDAL_RANGE_PCT, READY, SAFE_STATE, MonitorParams
+from ecus.hvsc.monitor import PEDAL_RANGE_PCT, READY, SAFE_STATE, Echo, MonitorParams
 from ecus.hvsc import parallel_modes as pm
 from ecus.plant import engine as eng
 from ecus.plant.gearbox import GearboxParams, ShiftLogic, launch_multiplication, overall_ratio
@@ -65,7 +66,7 @@ def launch_speed_rad_per_s(engine: eng.EngineParams, floor_w: float, belted: boo
 class ParallelHvsc(ElectricHvsc):
     tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
           "HVSC_DriveCmd": ("GearReq", "HvscMode", "PropulsionTorqueReq")}
-    rx = {**ElectricHvsc.rx, "BMS_Status": ("SOC",)}
+    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque",), "ECM_Limits": ("EngineTorqueMax",)}
 
     def __init__(self, params: ElectricHvscParams, control: pm.ParallelControlParams, brakes: BrakeParams,
                  mass_kg: float, engine: eng.EngineParams, gearbox: GearboxParams, motor: MotorParams,
@@ -95,8 +96,19 @@ class ParallelHvsc(ElectricHvsc):
         self.mode = pm.ELECTRIC
         self.engine_nm = 0.0
         self.demand_w = 0.0
+        self.engine_requests = Echo()
         self._out["HVSC_EngineCmd"] = {"EngineOnReq": 0, "EngineSpeedReq": 0.0, "EngineTorqueReq": 0.0}
         self._out["HVSC_DriveCmd"] = {"GearReq": 1, "HvscMode": pm.ELECTRIC, "PropulsionTorqueReq": 0.0}
+
+    def plausibility(self, t_s: float, rx) -> dict[str, bool]:
+        """The electric HVSC's checks, and the conventional car's of the engine: the torque the ECM
+        reports is one of the last requests within its ``EngineTorqueMax`` (0 while it is off)."""
+        checks = super().plausibility(t_s, rx)
+        if self.monitor.fresh("ECM_Status", t_s):
+            checks["ECM_Status"] = self.engine_requests.plausible(
+                rx["ECM_Status"]["EngineTorque"], self.mp.torque_tol_nm, self.mp.torque_tol_fraction,
+                0.0, rx["ECM_Limits"]["EngineTorqueMax"])
+        return checks
 
     def machine_limits_nm(self, rx, engine_rad_per_s: float) -> tuple[float, float]:
         """``(propel, regen)`` machine torque now. A belted machine's DC window is priced at the faster of
@@ -160,7 +172,7 @@ class ParallelHvsc(ElectricHvsc):
 
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]
-        state = READY if self.monitor is None else self.monitor.check(t_s, rx)
+        state = self.check_inputs(t_s, rx)
         lo, hi = PEDAL_RANGE_PCT
         app, bpp = (min(max(x, lo), hi) for x in (pedals["AccelPedalPos"], pedals["BrakePedalPos"]))
         soc = rx["BMS_Status"]["SOC"] / 100.0
@@ -196,6 +208,8 @@ class ParallelHvsc(ElectricHvsc):
         motor = self._out["HVSC_MotorCmd"]
         motor["MotorTorqueReq"] = machine
         motor["MotorEnable"] = 1 if machine != 0.0 else 0  # idle inverter off: no standby loss, no drag
+        self.engine_requests.push(engine)
+        self.motor_requests.push(machine)
         brake = self._out["HVSC_BrakeCmd"]
         set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = friction

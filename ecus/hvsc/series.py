@@ -17,7 +17,9 @@ on the torque all sources together could give (battery discharge limit plus
 the genset's top power), plus the DC/DC accessory load. Whatever the
 strategy asks, the genset never makes more than the bus can take: the
 motor's present command, the accessory load and the battery's charge limit.
-In SafeState (``ElectricHvsc``'s input monitoring) it is asked for no power.
+In SafeState (``ElectricHvsc``'s input monitoring) it is asked for no power
+(it idles). Input monitoring adds the genset's speed plausibility: ``GCU_Status.GenSpeed``
+against the speeds commanded over the last few steps.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams
 from ecus.hvsc.genset_strategy import (Shortfall, Switch, load_following_power_w, load_following_wants_on,
                                        thermostatic_power_w, thermostatic_wants_on)
-from ecus.hvsc.monitor import SAFE_STATE, MonitorParams
+from ecus.hvsc.monitor import SAFE_STATE, Echo, MonitorParams
 from ecus.plant import motor as mot
 from ecus.plant.engine import EngineParams
 from ecus.plant.genset import MODE_OFF, MODE_TORQUE, operating_line
@@ -39,7 +41,7 @@ ENERGY_EVERY = 10  # the genset is managed every 100 ms (the BMS's cycle), the t
 class SeriesHvsc(ElectricHvsc):
     tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
           "HVSC_GenCmd": ("GenTorqueReq", "GenSpeedReq", "GenControlMode")}
-    rx = {**ElectricHvsc.rx, "BMS_Status": ("SOC",), "GCU_Power": ("GenDcPower",)}
+    rx = {**ElectricHvsc.rx, "GCU_Power": ("GenDcPower",), "GCU_Status": ("GenSpeed",)}
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: mot.MotorParams,
                  ratio: float, wheel_radius_m: float, accessory_w: float, engine: EngineParams,
@@ -55,8 +57,18 @@ class SeriesHvsc(ElectricHvsc):
         self.battery_j = battery_wh * J_PER_WH  # the HVSC's copy of the pack's capacity
         self.demand_w = self.power_cmd_w = 0.0
         self._ticks = 0
+        self.speed_requests = Echo()
         self._out["HVSC_EngineCmd"] = {"EngineOnReq": 0, "EngineSpeedReq": 0.0, "EngineTorqueReq": 0.0}
         self._out["HVSC_GenCmd"] = {"GenControlMode": MODE_OFF, "GenSpeedReq": 0.0, "GenTorqueReq": 0.0}
+
+    def plausibility(self, t_s: float, rx) -> dict[str, bool]:
+        """The electric HVSC's checks, and the genset's: the speed the GCU reports is one of the speeds
+        commanded over the last few steps (0 while off)."""
+        checks = super().plausibility(t_s, rx)
+        if self.monitor.fresh("GCU_Status", t_s):
+            checks["GCU_Status"] = self.speed_requests.plausible(
+                rx["GCU_Status"]["GenSpeed"], self.mp.genset_speed_tol_rpm, self.mp.genset_speed_tol_fraction)
+        return checks
 
     def dc_window_w(self, rx) -> tuple[float, float]:
         draw, back = super().dc_window_w(rx)
@@ -113,6 +125,7 @@ class SeriesHvsc(ElectricHvsc):
         engine["EngineTorqueReq"] = torque if on else 0.0
         gen["GenTorqueReq"] = -torque if on else 0.0
         gen["GenControlMode"] = MODE_TORQUE if on else MODE_OFF
+        self.speed_requests.push(rpm)
         return out
 
     def snapshot(self) -> dict[str, float]:

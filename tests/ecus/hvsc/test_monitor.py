@@ -16,7 +16,7 @@ RANGES = {(PEDALS, "AccelPedalPos"): (0.0, 100.0)}
 
 def frame_status(cycle_s: float = CYCLE_S) -> dict[str, float]:
     """One message's receive status as the host keeps it (``hil/ecu.py``)."""
-    return {"crc_errors": 0, "length_errors": 0, "stale_counter": 0, "counter_gaps": 0,
+    return {"accepted": 0, "crc_errors": 0, "length_errors": 0, "stale_counter": 0, "counter_gaps": 0,
             "last_s": 0.0, "cycle_s": cycle_s}
 
 
@@ -40,6 +40,7 @@ class Inputs:
         for name, s in self.status.items():
             if name not in silent:
                 s["last_s"] = self.t_s
+                s["accepted"] += 1
         return self.monitor.check(self.t_s, self.rx, plausible or {})
 
     def steps(self, n: int, **kwargs) -> list[int]:
