@@ -183,3 +183,55 @@ def test_diag_names_spell_out_the_class_and_the_input():
     assert diag_name(code(RANGE, 1), rx) == "range DRIVER_Pedals"
     assert diag_name(code(E2E, 7), rx) == "e2e input 7"
     assert diag_name(0x6000, rx) == "brake_override"
+
+
+# --- the plausibility helpers of the electrified HVSCs -------------------------------------------
+
+def test_an_echo_is_one_of_the_last_requests_within_the_limits():
+    from ecus.hvsc.monitor import Echo
+    echo = Echo()
+    for torque in (100.0, 120.0, 140.0, 160.0):
+        echo.push(torque)
+    assert echo.plausible(150.0, 10.0, 0.1)
+    assert echo.plausible(185.0, 10.0, 0.1)                   # 160 + 10 + 10 % of 160 = 186 at most
+    assert not echo.plausible(190.0, 10.0, 0.1)
+    assert echo.plausible(50.0, 10.0, 0.1, hi=50.0)           # the device held to its stated limit
+    assert not echo.plausible(-300.0, 10.0, 0.1, lo=-250.0, hi=250.0)
+
+
+def test_a_soc_jump_is_implausible_until_the_report_comes_back():
+    from ecus.hvsc.monitor import SocJump
+    jump = SocJump(rate_pct_per_s=1.5)
+    assert jump.plausible(0.01, 60.0)                          # the first report is the reference
+    assert jump.plausible(0.11, 59.9)                          # 0.1 % in 100 ms: a fast but real pack
+    assert [jump.plausible(t, 20.0) for t in (0.21, 0.31, 0.41)] == [False] * 3   # held: still a jump
+    assert jump.plausible(0.51, 59.8)                          # the real value again
+
+
+def test_a_soc_jump_needs_a_first_report():
+    from ecus.hvsc.monitor import SocJump
+    jump = SocJump(rate_pct_per_s=1.5)
+    assert jump.plausible(0.0, 0.0) and jump.ref is None       # 0: no report yet
+
+
+def test_the_pack_draw_must_fit_the_bms_limits():
+    from ecus.hvsc.monitor import limits_cover_draw
+    p, limits = MonitorParams(), {"DischargePowerLimit": 100.0, "ChargePowerLimit": 50.0}
+    assert limits_cover_draw(p, {"PackVoltage": 400.0, "PackCurrent": 250.0}, limits)      # 100 kW
+    assert limits_cover_draw(p, {"PackVoltage": 400.0, "PackCurrent": 285.0}, limits)      # 114 < 115 kW
+    assert not limits_cover_draw(p, {"PackVoltage": 400.0, "PackCurrent": 300.0}, limits)  # 120 kW
+    assert not limits_cover_draw(p, {"PackVoltage": 400.0, "PackCurrent": -200.0}, limits)  # charging 80 kW
+
+
+def test_without_frame_status_the_first_step_is_not_a_report():
+    monitor = InputMonitor(MonitorParams(), (ECM, PEDALS), RANGES)
+    assert not monitor.fresh(ECM, 0.0) and monitor.fresh(ECM, 0.01)
+
+
+def test_with_frame_status_a_step_at_zero_is_fresh_only_after_a_frame():
+    monitor = InputMonitor(MonitorParams(), (ECM, PEDALS), RANGES)
+    status = {PEDALS: frame_status(), ECM: frame_status()}
+    monitor.attach(status)
+    assert not monitor.fresh(ECM, 0.0)
+    status[ECM]["accepted"] = 1
+    assert monitor.fresh(ECM, 0.0)
