@@ -94,7 +94,9 @@ class ElectricHvsc:
         self.monitor = (InputMonitor(monitor, self.rx, {**PEDAL_RANGES, **SOC_RANGES})
                         if monitor and monitor.enabled else None)
         self.motor_requests = Echo()
-        self.soc_jump = SocJump(self.mp.soc_rate_max_pct_per_s)
+        rate = self.mp.soc_rate_max_pct_per_s
+        self.soc_jump = SocJump(rate) if rate is not None else None  # None: no pack stated, no check
+        self.bms_limits_before: dict | None = None  # the BMS's previous limits report
         self.motor = motor
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
         self.n_per_nm = ratio / wheel_radius_m  # wheel force per motor torque
@@ -118,10 +120,12 @@ class ElectricHvsc:
             checks["MCU_Status"] = self.motor_requests.plausible(
                 rx["MCU_Status"]["MotorTorque"], mp.torque_tol_nm, mp.torque_tol_fraction,
                 -lim["MotorTorqueMaxRegen"], lim["MotorTorqueMaxPropel"])
-        if m.fresh("BMS_Status", t_s):
+        if self.soc_jump is not None and m.fresh("BMS_Status", t_s):
             checks["BMS_Status"] = self.soc_jump.plausible(t_s, rx["BMS_Status"]["SOC"])
         if m.fresh("BMS_Limits", t_s):
-            checks["BMS_Limits"] = limits_cover_draw(mp, rx["BMS_Status"], rx["BMS_Limits"])
+            limits = rx["BMS_Limits"]
+            checks["BMS_Limits"] = limits_cover_draw(mp, rx["BMS_Status"], limits, self.bms_limits_before)
+            self.bms_limits_before = dict(limits)
         return checks
 
     def check_inputs(self, t_s: float, rx) -> int:

@@ -54,6 +54,9 @@ PEDAL_RANGES = {("DRIVER_Pedals", "AccelPedalPos"): PEDAL_RANGE_PCT, ("DRIVER_Pe
 SOC_RANGES = {("BMS_Status", "SOC"): (0.0, 100.0)}
 #: the BMS's SOC resolution (``BMS_Status.SOC``, 0.01 %): a report may move by one step on its own
 SOC_STEP_PCT = 0.01
+#: the internal power of a pack at its peak is at most twice its terminal power (at V_oc/2 half is lost
+#: in R_int), so the SOC moves no faster than this many times its peak power over its energy
+SOC_RATE_MARGIN = 2.0
 #: requests kept for a plausibility check of an answer (the device answers one or two steps later;
 #: margin for real time)
 REQUEST_HISTORY = 4
@@ -76,9 +79,9 @@ class MonitorParams:
     # settling) ... plus this share of the command
     genset_speed_tol_rpm: float = 150.0
     genset_speed_tol_fraction: float = 0.1
-    # the fastest the SOC can move: 1.5 %/s is 54 C, beyond any traction pack's peak (HEV power cells
-    # reach 20-30 C), so only a report that jumps (a wrong or held value) exceeds it
-    soc_rate_max_pct_per_s: float = 1.5
+    # the fastest the SOC may move (None: SOC_RATE_MARGIN × the pack's peak power over its energy,
+    # ``soc_rate_bound_pct_per_s``), so only a report that jumps (a wrong or held value) exceeds it
+    soc_rate_max_pct_per_s: float | None = None
     # the pack's own draw (PackVoltage × PackCurrent) beyond the limits the BMS states, by more than this
     # absolute ... (the limits move with the SOC between 100 ms reports, the HVSC reacts to them a cycle
     # later and a genset's power is decided once a cycle) ... plus this share of the limit
@@ -95,7 +98,8 @@ class MonitorParams:
         check_range("brake_override_pct", self.brake_override_pct, lo=0.0, hi=100.0)
         check_range("genset_speed_tol_rpm", self.genset_speed_tol_rpm, lo=0.0)
         check_range("genset_speed_tol_fraction", self.genset_speed_tol_fraction, lo=0.0)
-        check_range("soc_rate_max_pct_per_s", self.soc_rate_max_pct_per_s, lo=0.0, lo_open=True)
+        if self.soc_rate_max_pct_per_s is not None:
+            check_range("soc_rate_max_pct_per_s", self.soc_rate_max_pct_per_s, lo=0.0, lo_open=True)
         check_range("bms_power_tol_kw", self.bms_power_tol_kw, lo=0.0)
         check_range("bms_power_tol_fraction", self.bms_power_tol_fraction, lo=0.0)
 
@@ -119,14 +123,22 @@ class Echo:
         return low - tol <= reported <= high + tol
 
 
+def soc_rate_bound_pct_per_s(peak_power_w: float, energy_wh: float) -> float:
+    """The fastest a pack's SOC can move (%/s): ``SOC_RATE_MARGIN`` × its peak power over its energy."""
+    return SOC_RATE_MARGIN * 100.0 * peak_power_w / (energy_wh * 3600.0)
+
+
 class SocJump:
-    """A jump of the reported SOC: a move faster than ``rate_pct_per_s`` since the last plausible report
-    (the first report, SOC above 0, the DBC's start value, is the reference). An implausible report
-    leaves the reference where it was, so a held wrong value stays implausible."""
+    """A jump of the reported SOC: a move faster than ``rate_pct_per_s`` since the reference, the last
+    plausible value, timed from when it was first reported (the first report, SOC above 0, the DBC's
+    start value, is the first reference). A value reported again does not move the reference's time:
+    an input held between a device's reports (the direct path hands one over every tick) moves by a
+    report's worth at once. An implausible report leaves the reference where it was, so a held
+    wrong value stays implausible."""
 
     def __init__(self, rate_pct_per_s: float) -> None:
         self.rate = rate_pct_per_s
-        self.ref: tuple[float, float] | None = None   # (t_s, SOC %) of the last plausible report
+        self.ref: tuple[float, float] | None = None   # (t_s, SOC %): the reference, when first reported
 
     def plausible(self, t_s: float, soc_pct: float) -> bool:
         if self.ref is None:
@@ -134,17 +146,22 @@ class SocJump:
                 self.ref = t_s, soc_pct
             return True
         t_ref, soc_ref = self.ref
+        if soc_pct == soc_ref:
+            return True
         ok = abs(soc_pct - soc_ref) <= self.rate * (t_s - t_ref) + SOC_STEP_PCT + 1e-9
         if ok:
             self.ref = t_s, soc_pct
         return ok
 
 
-def limits_cover_draw(p: MonitorParams, bms_status: Mapping[str, float], bms_limits: Mapping[str, float]) -> bool:
+def limits_cover_draw(p: MonitorParams, bms_status: Mapping[str, float], bms_limits: Mapping[str, float],
+                      previous: Mapping[str, float] | None = None) -> bool:
     """The pack's draw (``PackVoltage`` × ``PackCurrent``, + = discharging) within the limits the BMS states,
-    give or take the tolerance."""
+    give or take the tolerance. The draw was asked under the ``previous`` report's limits, so the larger
+    of the two counts (a limit may fall to 0 between two reports, at the edge of the SOC window)."""
     draw_kw = bms_status["PackVoltage"] * bms_status["PackCurrent"] / 1000.0
-    limit_kw = bms_limits["DischargePowerLimit"] if draw_kw >= 0.0 else bms_limits["ChargePowerLimit"]
+    key = "DischargePowerLimit" if draw_kw >= 0.0 else "ChargePowerLimit"
+    limit_kw = max(bms_limits[key], previous[key]) if previous is not None else bms_limits[key]
     return abs(draw_kw) <= limit_kw * (1.0 + p.bms_power_tol_fraction) + p.bms_power_tol_kw
 
 

@@ -41,7 +41,7 @@ class ElectricVehicle:
         p = self.params
         r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
         return [CycleFollower(p.driver, cycle),
-                ElectricHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.monitor),
+                ElectricHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.hvsc_monitor()),
                 mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
                 bat.BmsEcu(p.battery, p.accessory_w),
                 ReducerEcu(p.reducer, p.motor.torque_max_nm, r),

@@ -75,13 +75,20 @@ class DepletingRuns:
     """A charge-depleting sequence: the cycle repeated from the top of the SOC window until the
     CS floor. ``repeats`` are the runs; the CD figures (distance driven electrically) end where the
     SOC first reaches the floor or the genset first starts (at the floor, a thermostatic genset
-    starts on the BMS's rounded SOC report, and its charge may keep the SOC just above it)."""
+    starts on the BMS's rounded SOC report, and its charge may keep the SOC just above it), or,
+    for a blended strategy that holds the SOC above the floor, before the first repeat that is
+    charge sustaining (SAE J1711's end of the CD test; that repeat is not in the CD figures).
+    ``end``: "floor", "charge sustaining", or "" (``max_repeats`` reached first)."""
 
     repeats: list = field(default_factory=list)
     cd_range_km: float = 0.0
     battery_dc_wh: float = 0.0      # internal battery energy drawn over the CD range
     fuel_wh: float = 0.0            # fuel burnt over the CD range (0 for a thermostatic genset)
-    reached_floor: bool = False
+    end: str = ""
+
+    @property
+    def reached_floor(self) -> bool:
+        return self.end == "floor"
 
     def metrics(self, charger_eff: float, grid_ghg_g_per_kwh: float, fuel_ghg_g_per_kwh: float) -> dict:
         km = self.cd_range_km
@@ -90,7 +97,7 @@ class DepletingRuns:
         return {"cd_range_km": km, "battery_dc_wh_per_km": dc, "grid_ac_wh_per_km": dc / charger_eff,
                 "fuel_wh_per_km": fuel,
                 "wtw_ghg_g_per_km": (dc / charger_eff * grid_ghg_g_per_kwh + fuel * fuel_ghg_g_per_kwh) / 1000.0,
-                "repeats": len(self.repeats), "reached_floor": self.reached_floor,
+                "repeats": len(self.repeats), "reached_floor": self.reached_floor, "cd_end": self.end or None,
                 "energy_balance_error_pct": max((r.metrics["energy_balance_error_pct"] for r in self.repeats),
                                                 key=abs)}
 
@@ -109,25 +116,29 @@ def charge_depleting(run: Run, soc_top: float, soc_floor: float, max_repeats: in
                      extra_repeats: int = 0, on_column: str | None = "GCU.on",
                      fuel_column: str = "GCU.fuel_j") -> DepletingRuns:
     """Repeat the cycle (each repeat starting at the previous one's end SOC) until the SOC reaches
-    ``soc_floor`` (or the engine named by ``on_column`` first runs); then ``extra_repeats`` more
-    (charge sustaining, for the J1711 plot). ``fuel_column``: the fuel energy accumulator (J). A
-    parallel hybrid's engine may help during CD (blended): ``on_column`` None, its fuel is counted."""
+    ``soc_floor`` (or the engine named by ``on_column`` first runs), or a repeat that does neither is
+    charge sustaining (|net battery| < 1 % of its fuel: a blended strategy holding the SOC above
+    the floor; SAE J1711); then ``extra_repeats`` more charge-sustaining repeats in all (for the J1711
+    plot). ``fuel_column``: the fuel energy accumulator (J). A parallel hybrid's engine may help
+    during CD (blended): ``on_column`` None, its fuel is counted."""
     out = DepletingRuns()
-    soc, km, dc_j, fuel_j = soc_top, 0.0, 0.0, 0.0
+    soc, km, dc_j, fuel_j, extra = soc_top, 0.0, 0.0, 0.0, 0
     while len(out.repeats) < max_repeats:
         r = run(soc)
         out.repeats.append(r)
         h = r.history
-        i = _depletion_end(h, soc_floor, on_column) if not out.reached_floor else None
-        if not out.reached_floor:
-            k = -1 if i is None else i
-            km += h["VDS.distance_m"][k] / 1000.0
-            dc_j += h["BMS.internal_j"][k]
-            fuel_j += h[fuel_column][k]
-            if i is not None:
-                out.reached_floor = True
-                extra = extra_repeats
-        if out.reached_floor:
+        if not out.end:
+            i = _depletion_end(h, soc_floor, on_column)
+            if i is None and abs(imbalance(r.metrics)) < CHARGE_BALANCE_TOLERANCE:
+                out.end, extra = "charge sustaining", extra_repeats - 1  # this repeat is the first CS one
+            else:
+                k = -1 if i is None else i
+                km += h["VDS.distance_m"][k] / 1000.0
+                dc_j += h["BMS.internal_j"][k]
+                fuel_j += h[fuel_column][k]
+                if i is not None:
+                    out.end, extra = "floor", extra_repeats
+        if out.end:
             if extra <= 0:
                 break
             extra -= 1

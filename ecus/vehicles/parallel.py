@@ -69,7 +69,7 @@ class ParallelVehicle(BatteryHybrid):
             launch = launch_speed_rad_per_s(e, 1000.0 * c.engine_min_power_kw * FLOOR_MARGIN, False)
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)
         args = (p.hvsc, c, p.brakes, p.glider.mass_kg, e, p.gearbox, p.motor,
-                None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.monitor)
+                None if self.belted else p.reducer.ratio, r, p.accessory_w, cycle.name, p.hvsc_monitor())
         hvsc = (EcmsParallelHvsc(*args, reducer_drag_nm=p.reducer.drag_nm(p.motor.torque_max_nm))
                 if c.strategy == "ecms" else ParallelHvsc(*args))
         return [CycleFollower(p.driver, cycle), hvsc,

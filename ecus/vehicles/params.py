@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from ecus.driver.follower import DriverParams
 from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvscParams
 from ecus.hvsc.genset_strategy import CYCLE_BAND_NAMES
-from ecus.hvsc.monitor import MonitorParams
+from ecus.hvsc.monitor import MonitorParams, soc_rate_bound_pct_per_s
 from ecus.hvsc.parallel_modes import ParallelControlParams
 from ecus.params import check_range
-from ecus.plant.battery import BatteryParams
+from ecus.plant.battery import BatteryParams, energy_wh, peak_power_w
 from ecus.plant.engine import EngineParams
 from ecus.plant.fuels import CHARGER_EFF
 from ecus.plant.gearbox import GearboxParams
@@ -66,6 +67,14 @@ class VehicleParams:
         if self.architecture == "parallel" and self.parallel.coupling == "rear_axle" and self.reducer is None:
             raise ValueError("reducer: missing section, needed by a rear-axle (through-the-road) machine")
         check_range("charger_eff", self.charger_eff, lo=0.0, hi=1.0, lo_open=True)
+
+    def hvsc_monitor(self) -> MonitorParams:
+        """The HVSC's monitoring, its SOC rate bound worked out from the pack where the file leaves it."""
+        m = self.monitor
+        if m.soc_rate_max_pct_per_s is not None or self.battery is None:
+            return m
+        rate = soc_rate_bound_pct_per_s(peak_power_w(self.battery), energy_wh(self.battery))
+        return dataclasses.replace(m, soc_rate_max_pct_per_s=rate)
 
     def _check_bands(self) -> None:
         """A cycle's genset band (hvsc.genset.bands) inside the battery's window (battery.soc_min–soc_max)."""

@@ -43,7 +43,7 @@ class SeriesVehicle(BatteryHybrid):
             hvsc = dataclasses.replace(hvsc, genset=hvsc.genset.for_cycle(cycle.name))
         return [CycleFollower(p.driver, cycle),
                 SeriesHvsc(hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.engine,
-                           p.generator, bat.energy_wh(p.battery), p.monitor),
+                           p.generator, bat.energy_wh(p.battery), p.hvsc_monitor()),
                 mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
                 GcuEcu(p.engine, p.generator),
                 bat.BmsEcu(battery, p.accessory_w, loads=(("MCU_Status", "MotorDcPower"), ("GCU_Power", "GenDcPower"))),

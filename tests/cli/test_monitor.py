@@ -212,7 +212,7 @@ def test_the_diag_code_named_after_the_trace_header_s_vehicle(tmp_path):
     header = _monitor("--trace", path).stdout.splitlines()[1]
     assert header == "HVSC SafeState   DiagCode 0x1003 timeout ECM_Status"          # conv-100kw's HVSC
     assert _monitor("--trace", path, "--vehicle", "bev").stdout.splitlines()[1] == \
-        "HVSC SafeState   DiagCode 0x1003 timeout MCU_Limits"                          # another HVSC's third input
+        "HVSC SafeState   DiagCode 0x1003 timeout DRIVER_Pedals"                       # another HVSC's third input
 
 
 def test_a_bus_needs_a_terminal(hil):

@@ -214,6 +214,39 @@ def test_a_soc_jump_needs_a_first_report():
     assert jump.plausible(0.0, 0.0) and jump.ref is None       # 0: no report yet
 
 
+def test_a_soc_held_between_reports_is_timed_from_its_first_report():
+    """The direct path hands the BMS's 100 ms report over every 10 ms tick: the move at the next report
+    is 100 ms worth, not 10 ms worth (pttr-phev with a 1 kWh pack went to SafeState 4 s into the HWFET)."""
+    from ecus.hvsc.monitor import SocJump
+    jump = SocJump(rate_pct_per_s=1.5)
+    assert all(jump.plausible(k / 100, 60.0) for k in range(1, 11))   # held for 100 ms
+    assert jump.plausible(0.11, 59.88)                                 # 1.2 %/s over the 100 ms
+    assert not jump.plausible(0.12, 59.5)                              # 38 %/s
+
+
+def test_the_soc_rate_bound_comes_from_the_pack():
+    from ecus.hvsc.monitor import soc_rate_bound_pct_per_s
+    assert soc_rate_bound_pct_per_s(50_000.0, 3100.0) == pytest.approx(2 * 100 * 50 / 3.1 / 3600)  # series-base
+    from hil.vehicles import load_vehicle
+    small = load_vehicle("pttr-phev", {"battery.energy_kwh": 1.0}).params.hvsc_monitor()
+    assert small.soc_rate_max_pct_per_s == pytest.approx(2 * 100 * 114 / 1.0 / 3600)
+    assert load_vehicle("conv-100kw").params.hvsc_monitor().soc_rate_max_pct_per_s is None   # no pack
+    fixed = load_vehicle("bev", {"monitor.soc_rate_max_pct_per_s": 0.5}).params.hvsc_monitor()
+    assert fixed.soc_rate_max_pct_per_s == 0.5
+
+
+def test_a_draw_asked_under_the_previous_limits_is_plausible():
+    """At the edge of the SOC window the discharge limit falls to 0 between two reports; the draw in the
+    report was asked under the limit before."""
+    from ecus.hvsc.monitor import limits_cover_draw
+    p, draw = MonitorParams(), {"PackVoltage": 340.0, "PackCurrent": 56.0}               # 19 kW
+    now, before = {"DischargePowerLimit": 0.0, "ChargePowerLimit": 114.0}, {"DischargePowerLimit": 114.0,
+                                                                            "ChargePowerLimit": 114.0}
+    assert not limits_cover_draw(p, draw, now)
+    assert limits_cover_draw(p, draw, now, before)
+    assert not limits_cover_draw(p, draw, now, now)
+
+
 def test_the_pack_draw_must_fit_the_bms_limits():
     from ecus.hvsc.monitor import limits_cover_draw
     p, limits = MonitorParams(), {"DischargePowerLimit": 100.0, "ChargePowerLimit": 50.0}
