@@ -9,6 +9,7 @@ byte for byte.
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Sequence
 
 from hil.buses.wire_timing import BusTimingModel
@@ -18,6 +19,7 @@ from hil.ecu import Ecu, EcuHost, common_tick_ns
 from hil.faults import FaultInjector
 from hil.network import Network
 from hil.runtime.loop import Activate, FrameListener, Run
+from hil.runtime.realtime import normal_priority, realtime_priority
 
 
 class LockstepTransport:
@@ -101,6 +103,46 @@ class LockstepTransport:
     def close(self) -> None:
         for h in self.hosts:
             h.bus.shutdown()
+
+
+class _PacingClock(WallClock):
+    #: one process, one loop: spinning the last 0.2 ms costs little and halves the error
+    SPIN_NS = 200_000
+
+
+class PacedLockstepTransport(LockstepTransport):
+    """The lockstep transport paced by the wall clock: virtual time ``t`` (ns) is due at the absolute
+    wall deadline ``t0 + t/speed`` (sleep, then spin the last ``SPIN_NS``). The frames are those of an
+    unpaced run; only when they happen changes. Asks for SCHED_FIFO and holds the GC during the run."""
+
+    def __init__(self, network: Network, ecus: Sequence[Ecu], speed: float) -> None:
+        """``speed``: real-time factor (> 0; 1.0 is real time)."""
+        super().__init__(network, ecus)
+        self.speed = speed
+        self.wall_clock = _PacingClock()
+        self.t0_ns = 0
+        self.scheduler: str | None = None
+        self._gc_was_enabled = False
+
+    def due_ns(self, t_ns: int) -> int:
+        """The wall-clock deadline of virtual time ``t_ns``."""
+        return self.t0_ns + round(t_ns / self.speed)
+
+    def start(self, t0_ns: int) -> None:
+        self.t0_ns = t0_ns
+        self.scheduler = realtime_priority()
+        self._gc_was_enabled = gc.isenabled()
+        gc.disable()
+
+    def begin_tick(self, k: int) -> None:
+        """Wait for tick k's wall deadline, then as unpaced."""
+        self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns))
+        super().begin_tick(k)
+
+    def stop(self) -> None:
+        normal_priority()
+        if self._gc_was_enabled:
+            gc.enable()
 
 
 class LockstepRun(Run):

@@ -7,7 +7,9 @@ The loop owns what they share: the tick grid and which node is due when, the
 step-error wrap, history snapshots, progress, ``until``, the wall time, the
 timing block and close. Instruments are listeners: frame listeners (logs, the
 fault observer, the reaction meter) see every frame the transport carries;
-tick listeners run after every tick (the history recorder is one).
+tick listeners run after every tick's activations (the history recorder is
+one; a replay's stimulus player is another, sending the recorded frames due
+before the next tick).
 """
 
 from __future__ import annotations
@@ -95,10 +97,12 @@ def due_phases(nodes: Sequence[Node], activations: Sequence[Activate]) -> tuple[
 class Run:
     """A transport's ECUs stepped tick by tick for a duration; the history and timing of the last run."""
 
-    def __init__(self, transport: Transport, save_interval: int = 1) -> None:
+    def __init__(self, transport: Transport, save_interval: int | None = 1) -> None:
+        """``save_interval``: ticks between history snapshots; None records no history."""
         self.transport = transport
-        self.history = History(save_interval)
-        self.tick_listeners: list[TickListener] = [HistoryRecorder(self.history, transport.nodes)]
+        self.history = History(save_interval or 1)
+        self.tick_listeners: list[TickListener] = [] if save_interval is None else [
+            HistoryRecorder(self.history, transport.nodes)]
         self._reports: list[tuple[str, Callable[[], dict]]] = []
         self.wall_s = 0.0
         self.duration_s = 0.0

@@ -6,30 +6,29 @@ period from the trace's first frame. As in a lockstep run, a frame recorded
 at ``t`` reaches the DUT at its first step after ``t``, so replaying a
 lockstep trace into the same ECU reproduces its frames exactly.
 
-``speed=None`` runs as fast as possible; ``speed=1.0`` paces by absolute wall
-deadlines ``t0 + t/speed`` (sleep, then spin the last ``SPIN_NS``) and records,
-for every played frame, how late it went out against its recorded time.
+The run is the one tick loop (:class:`hil.runtime.loop.Run`) over a lockstep
+transport; the player is a tick listener that sends, after the DUT's step, the
+recorded frames due before the next tick. ``speed=None`` runs as fast as
+possible; ``speed=1.0`` paces the transport by absolute wall deadlines
+``t0 + t/speed`` (:class:`~hil.runtime.lockstep.PacedLockstepTransport`) and
+records, for every played frame, how late it went out against its recorded time.
 """
 
 from __future__ import annotations
 
-import gc
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import can
 
-from hil.buses.lockstep import LockstepChannel
-from hil.runtime.clock import VirtualClock, WallClock
-from hil.ecu import Ecu, EcuHost, common_tick_ns
-from hil.errors import StepError
+from hil.ecu import Ecu
 from hil.network import Network
-from hil.runtime.realtime import realtime_priority
+from hil.runtime.lockstep import LockstepTransport, PacedLockstepTransport
+from hil.runtime.loop import Run
 from hil.runtime.schedule import to_ns
 
-
-class _PacingClock(WallClock):
-    SPIN_NS = 200_000  # one process, one loop: spinning the last 0.2 ms costs little and halves the error
+#: a paced replay's tick 0 is this long after the call (ns): time to start up before the first deadline
+PACED_LEAD_NS = 50_000_000
 
 
 @dataclass
@@ -69,64 +68,58 @@ class ReplayRun:
     scheduler: str | None = None
 
 
+class _Player:
+    """A tick listener: after tick k's activations, sends the recorded frames due before tick k+1 (ns),
+    each at its recorded wall deadline when the transport is paced (how late it went out is kept)."""
+
+    def __init__(self, transport: LockstepTransport, stimulus: list[tuple[int, can.Message]]) -> None:
+        self.bus = transport.channel.connect("PLAYER", frozenset())
+        self.stimulus, self.tick_ns, self.next = stimulus, transport.tick_ns, 0
+        self.paced = transport if isinstance(transport, PacedLockstepTransport) else None
+        self.errors_ns: list[int] = []
+
+    def __call__(self, k: int, t_s: float) -> None:
+        stimulus, i, n, send, paced = self.stimulus, self.next, len(self.stimulus), self.bus.send, self.paced
+        t_ns = k * self.tick_ns
+        end = t_ns + self.tick_ns
+        while i < n and stimulus[i][0] < end:
+            rec_ns, msg = stimulus[i]
+            frame = can.Message(arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
+                                data=msg.data, check=False)
+            if paced is None:
+                send(frame)
+            else:
+                due = paced.due_ns(rec_ns)
+                if rec_ns > t_ns:
+                    paced.wall_clock.sleep_until(due)
+                send(frame)
+                self.errors_ns.append(paced.wall_clock.now_ns() - due)
+            i += 1
+        self.next = i
+
+
 def replay(ecu: Ecu, network: Network, split: Split, speed: float | None = None) -> ReplayRun:
     """Run ``ecu`` against the split trace's stimulus; returns what it sent (time since start, payload)."""
-    clock = VirtualClock()
-    channel = LockstepChannel(clock)
-    tick = common_tick_ns(network, [ecu])
-    host = EcuHost(ecu, network, channel.connect, tick)
-    player = channel.connect("PLAYER", frozenset())
+    transport = LockstepTransport(network, [ecu]) if speed is None else PacedLockstepTransport(network, [ecu], speed)
+    tick = transport.tick_ns
     names = {network.message(n).frame_id: n for n in ecu.tx}
     outputs: dict[str, list[tuple[float, bytes]]] = {n: [] for n in ecu.tx}
-    channel.add_tap(lambda m: outputs[names[m.arbitration_id]].append((m.timestamp, bytes(m.data)))
-                    if m.arbitration_id in names else None)
     stimulus = split.stimulus
     last_ns = max([stimulus[-1][0] if stimulus else 0] +
                   [to_ns(r[-1][0]) for r in split.reference.values() if r])
     n_ticks = last_ns // tick + 1
-    wall = _PacingClock() if speed else None
-    errors: list[int] = []
-    result = ReplayRun(outputs, n_ticks * tick / 1e9 - tick / 1e9, frame_errors_ns=errors)
-    if wall is not None:
-        result.scheduler = realtime_priority()
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        t0 = wall.now_ns() + 50_000_000 if wall else 0
-        i, n_stim, send = 0, len(stimulus), player.send
-        for k in range(n_ticks):
-            t_ns = k * tick
-            if wall is not None:
-                wall.sleep_until(t0 + round(t_ns / speed))
-            clock.set_ns(t_ns)
-            channel.deliver()
-            if k % host.every == 0:
-                host.receive(host.bus.drain())
-                try:
-                    host.step(k, t_ns / 1e9)
-                except Exception as exc:
-                    raise StepError(t_ns / 1e9, host.node, f"{type(exc).__name__}: {exc}") from exc
-            end = t_ns + tick
-            while i < n_stim and stimulus[i][0] < end:
-                rec_ns, msg = stimulus[i]
-                if wall is not None:
-                    due = t0 + round(rec_ns / speed)
-                    if rec_ns > t_ns:
-                        wall.sleep_until(due)
-                    send(can.Message(arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
-                                     data=msg.data, check=False))
-                    errors.append(wall.now_ns() - due)
-                else:
-                    send(can.Message(arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
-                                     data=msg.data, check=False))
-                i += 1
-        clock.set_ns(n_ticks * tick)
-        channel.deliver()
-        if wall is not None:
-            result.wall_s = (wall.now_ns() - t0) / 1e9
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-        host.bus.shutdown()
-        player.shutdown()
+    result = ReplayRun(outputs, n_ticks * tick / 1e9 - tick / 1e9)
+    with Run(transport, save_interval=None) as run:
+        run.add_listener(lambda m: outputs[names[m.arbitration_id]].append((m.timestamp, bytes(m.data)))
+                         if m.arbitration_id in names else None)
+        player = _Player(transport, stimulus)
+        run.tick_listeners.append(player)
+        try:
+            t0_ns = None if speed is None else transport.wall_clock.now_ns() + PACED_LEAD_NS
+            run.run((n_ticks - 1) * tick / 1e9, t0_ns=t0_ns)
+        finally:
+            player.bus.shutdown()
+    result.frame_errors_ns = player.errors_ns
+    if speed is not None:
+        result.wall_s, result.scheduler = run.wall_s, transport.scheduler
     return result

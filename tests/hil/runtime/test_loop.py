@@ -138,3 +138,10 @@ def test_the_send_schedule_keeps_the_latest_values_and_gives_the_due_slots(netwo
     assert [s.name for s in tx.due({"DRIVER_Status": {"TargetSpeed": 2.0}}, 1)] == ["DRIVER_Pedals"]
     status = tx.due({}, 10)[1]
     assert status.name == "DRIVER_Status" and status.values == {"TargetSpeed": 2.0} and tx.slots[0].values == {}
+
+
+def test_without_save_interval_the_run_records_no_history():
+    t = _Transport(_Ecu("A", 1))
+    run = Run(t, save_interval=None)
+    assert run.tick_listeners == [] and run.run(0.02).arrays()["t_s"].size == 0
+    assert ("A", 2, 0.02) in t.calls
