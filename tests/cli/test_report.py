@@ -33,6 +33,7 @@ def test_report_of_a_directory_that_is_no_sweep(hil, tmp_path):
     assert done.code == 2 and "no readable sweep results" in done.err
 
 
+@pytest.mark.slow  # its fixture is a two-point sweep of full tables
 def test_with_a_sweep_only_the_swept_vehicle_is_evaluated(engine_sweep):
     import argparse
 

@@ -34,8 +34,9 @@ def udds_logged(tmp_path_factory):
     return cli_json("run", "glider", "--cycle", "udds", "--json", "--log", path), path
 
 
-#: the US06 (600 s over CAN) stays in the quick tier; the UDDS (its logged run) and the HWFET are slow
-@pytest.fixture(scope="module", params=[pytest.param(c, marks=pytest.mark.slow) if c != "us06" else c for c in CYCLES])
+#: every cycle is a full-cycle run (the US06's also needs the logged UDDS), so slow: the quick tier keeps the
+#: results contract through the short runs of the other CLI tests
+@pytest.fixture(scope="module", params=[pytest.param(c, marks=pytest.mark.slow) for c in CYCLES])
 def run(request, udds_logged):
     return udds_logged[0] if request.param == "udds" else cli_json("run", "glider", "--cycle", request.param, "--json")
 

@@ -46,6 +46,10 @@ def test_sweep_file(tmp_path):
 def test_a_failing_point_is_a_record_not_an_exception(dbc_path):
     record = run_point(Job("glider", None, str(dbc_path)), Point(3, (("glider.mass_kg", -5),)))
     assert record["status"] == "error" and "glider.mass_kg" in record["error"] and record["index"] == 3
+
+
+@pytest.mark.slow  # a full UDDS
+def test_a_point_on_a_cycle_is_a_record_of_its_results(dbc_path):
     record = run_point(Job("glider", "udds", str(dbc_path)), Point(0, (("glider.mass_kg", 1500),)))
     assert record["status"] == "ok" and record["trace_misses"] == {"udds": 0}
     assert record["results"]["net_tractive_wh_per_km"] > 0

@@ -33,6 +33,7 @@ def _same(a, b):
                                     and abs(x.timestamp - y.timestamp) < 1e-6 for x, y in zip(a, b))
 
 
+@pytest.mark.slow  # a subprocess run of the full UDDS
 @pytest.mark.realtime  # the signal comes after a wall-clock wait for the log to grow
 def test_sigterm_mid_run_leaves_blf_and_asc_readable_to_the_last_frame(tmp_path):
     logs = {s: tmp_path / f"run{s}" for s in (".blf", ".asc", ".log")}
