@@ -27,7 +27,7 @@ treat its inputs as fresh.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -143,6 +143,8 @@ class EcuHost:
         self.tx = TxSchedule(ecu, network, tick_ns)
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
+        # a lockstep endpoint takes frames without a can.Message
+        self._send_frame = getattr(self.bus, "send_frame", None) or self._send_message
         if attach is not None:
             attach(self.rx_status)
 
@@ -158,14 +160,18 @@ class EcuHost:
         return RxStats(*(total(f) for f in ("accepted", "crc_errors", "length_errors", "stale_counter",
                                             "counter_gaps")))
 
-    def receive(self, frames) -> None:
+    def receive(self, frames: Iterable[can.Message]) -> None:
         """Check and decode frames (:mod:`hil.frame_check`); accepted values update ``rx_state``."""
+        self.receive_frames([(m.arbitration_id, m.data) for m in frames])
+
+    def receive_frames(self, frames: Iterable[tuple]) -> None:
+        """:meth:`receive` of tuples that start with ``(frame_id, data)`` (the lockstep channel's frames)."""
         rx = self._rx
-        for msg in frames:
-            entry = rx.get(msg.arbitration_id)
+        for frame in frames:
+            entry = rx.get(frame[0])
             if entry is not None:
                 check, scratch, state = entry
-                if check(msg.data, scratch) >= 0:
+                if check(frame[1], scratch) >= 0:
                     state.update(scratch)
 
     def step(self, tick: int, t_s: float) -> None:
@@ -174,13 +180,17 @@ class EcuHost:
             self.checker.stamp(t_s)
         due = self.tx.due(self.ecu.step(t_s, self.rx_state), tick)
         if due:
-            send, message = self.bus.send, can.Message
+            send = self._send_frame
             for slot in due:
                 data = slot.encode(slot.values, slot.counter)
                 slot.counter = NEXT_COUNTER[slot.counter]
-                # positional (a third faster than keywords): timestamp, arbitration_id, is_extended_id,
-                # is_remote_frame, is_error_frame, channel, dlc (None: from data), data
-                send(message(0.0, slot.frame_id, slot.extended, False, False, None, None, data))
+                send(slot.frame_id, slot.extended, data)
+
+    def _send_message(self, frame_id: int, extended: bool, data: bytes) -> None:
+        """Send one frame as a ``can.Message`` (any bus but a lockstep endpoint)."""
+        # positional (a third faster than keywords): timestamp, arbitration_id, is_extended_id,
+        # is_remote_frame, is_error_frame, channel, dlc (None: from data), data
+        self.bus.send(can.Message(0.0, frame_id, extended, False, False, None, None, data))
 
 
 def common_tick_ns(network: Network, ecus: Sequence[Ecu], extra_periods_ns: Sequence[int] = ()) -> int:

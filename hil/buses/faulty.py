@@ -35,8 +35,13 @@ class FaultyBus(can.BusABC):
         return msg, True
 
     def drain(self) -> list[can.Message]:
-        """Every waiting frame (the lockstep fast path), none while the node is in bus-off."""
+        """Every waiting frame, none while the node is in bus-off."""
         frames = self.inner.drain() if hasattr(self.inner, "drain") else list(iter(lambda: self.inner.recv(0.0), None))
+        return [] if frames and self._injector.offline(self.node) else frames
+
+    def drain_frames(self) -> list[tuple]:
+        """:meth:`drain` as the lockstep channel's frame tuples (the lockstep fast path)."""
+        frames = self.inner.drain_frames()
         return [] if frames and self._injector.offline(self.node) else frames
 
     def shutdown(self) -> None:

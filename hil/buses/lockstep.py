@@ -5,6 +5,11 @@ Frames sent during tick k wait in the channel until the runtime calls
 sees a frame in the tick it was sent, like a real bus. Each endpoint states
 the identifiers it accepts (its acceptance filter); a sender does not
 receive its own frames. No module globals: two runs never share a channel.
+
+The channel carries frames as :data:`Frame` tuples, not ``can.Message``
+objects: a frame sent with :meth:`LockstepBus.send_frame` (the runtime's fast
+path) becomes a ``can.Message`` only for whoever asks for one (a tap,
+``recv``, ``drain``); :meth:`LockstepBus.drain_frames` hands the tuples over.
 """
 
 from __future__ import annotations
@@ -17,6 +22,9 @@ import can
 from hil.runtime.clock import Clock
 
 Listener = Callable[[can.Message], None]
+#: one frame on the channel: ``(frame_id, data, sender, is_extended_id, sent)``; ``sent`` is the
+#: ``can.Message`` it was sent as, or the send time (ns) of a frame sent with ``send_frame``
+Frame = tuple
 
 
 class LockstepChannel:
@@ -25,9 +33,9 @@ class LockstepChannel:
     def __init__(self, clock: Clock, name: str = "can0") -> None:
         self.clock = clock
         self.name = name
-        self._pending: list[tuple[LockstepBus, can.Message]] = []
-        self._routes: dict[int, list[tuple[LockstepBus, deque]]] = {}
-        self._promiscuous: list[tuple[LockstepBus, deque]] = []
+        self._pending: list[Frame] = []
+        self._routes: dict[int, list[tuple[LockstepBus, Callable]]] = {}  # frame id -> (endpoint, queue.append)
+        self._promiscuous: list[tuple[LockstepBus, Callable]] = []
         self._taps: list[Listener] = []
         self.frames = 0
         self.timing_model = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
@@ -38,13 +46,14 @@ class LockstepChannel:
         return LockstepBus(self, name, rx_ids)
 
     def _attach(self, bus: LockstepBus, queue: deque, rx_ids: Iterable[int] | None) -> None:
+        route = (bus, queue.append)
         if rx_ids is None:
-            self._promiscuous.append((bus, queue))
+            self._promiscuous.append(route)
             for routes in self._routes.values():
-                routes.append((bus, queue))
+                routes.append(route)
         else:
             for frame_id in rx_ids:
-                self._routes.setdefault(frame_id, list(self._promiscuous)).append((bus, queue))
+                self._routes.setdefault(frame_id, list(self._promiscuous)).append(route)
 
     def _detach(self, bus: LockstepBus) -> None:
         self._promiscuous = [r for r in self._promiscuous if r[0] is not bus]
@@ -55,24 +64,32 @@ class LockstepChannel:
         """Call ``listener(msg)`` for every frame, in bus order, when it is delivered."""
         self._taps.append(listener)
 
-    def _submit(self, sender: LockstepBus, msg: can.Message) -> None:
-        self._pending.append((sender, msg))
+    def message(self, frame: Frame) -> can.Message:
+        """The ``can.Message`` of a frame: the one it was sent as, or a new one stamped with its send time."""
+        sent = frame[4]
+        if sent.__class__ is int:
+            # positional (a third faster than keywords): timestamp, arbitration_id, is_extended_id,
+            # is_remote_frame, is_error_frame, channel, dlc (None: from data), data
+            return can.Message(sent / 1e9, frame[0], frame[3], False, False, self.name, None, frame[1])
+        return sent
 
     def deliver(self) -> int:
         """Hand the frames sent since the last call to their receivers; returns their number."""
         pending, self._pending = self._pending, []
         if self.timing_model is not None:
             self._model_wire(pending, self.clock.now_ns())
-        routes, promiscuous, taps = self._routes, self._promiscuous, self._taps
-        for sender, msg in pending:
-            for receiver, queue in routes.get(msg.arbitration_id, promiscuous):
+        routes, promiscuous, taps, message = self._routes, self._promiscuous, self._taps, self.message
+        for frame in pending:
+            sender = frame[2]
+            for receiver, put in routes.get(frame[0], promiscuous):
                 if receiver is not sender:
-                    queue.append(msg)
-            for tap in taps:
-                tap(msg)
+                    put(frame)
+            if taps:
+                msg = message(frame)
+                for tap in taps:
+                    tap(msg)
         self.frames += len(pending)
         return len(pending)
-
 
     def model_wire(self, model, tick_ns: int) -> None:
         """Time every frame on a modelled wire (``hil.buses.wire_timing.BusTimingModel``).
@@ -82,9 +99,10 @@ class LockstepChannel:
         """
         self.timing_model, self._tick_ns = model, tick_ns
 
-    def _model_wire(self, pending: list[tuple[LockstepBus, can.Message]], until_ns: int | None) -> None:
+    def _model_wire(self, pending: list[Frame], until_ns: int | None) -> None:
         model = self.timing_model
-        model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for _, m in pending)
+        messages = map(self.message, pending)
+        model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for m in messages)
         self.frames_late += sum(tx.end_ns > tx.ready_ns + self._tick_ns for tx in model.advance(until_ns))
 
     def finish_model(self) -> None:
@@ -99,7 +117,7 @@ class LockstepBus(can.BusABC):
     def __init__(self, channel: LockstepChannel, name: str = "node",
                  rx_ids: Iterable[int] | None = None, **kwargs) -> None:
         self._lockstep = channel
-        self._queue: deque[can.Message] = deque()
+        self._queue: deque[Frame] = deque()
         self.channel_info = f"lockstep {channel.name} ({name})"
         self._clock = channel.clock
         self._channel_name = channel.name
@@ -115,32 +133,41 @@ class LockstepBus(can.BusABC):
             raise can.CanOperationError(f"{self.channel_info} is shut down")
         msg.timestamp = self._clock.now_ns() / 1e9
         msg.channel = self._channel_name
-        self._lockstep._submit(self, msg)
+        self._lockstep._pending.append((msg.arbitration_id, msg.data, self, msg.is_extended_id, msg))
+
+    def send_frame(self, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+        """:meth:`send` without a ``can.Message`` (one is made only if a tap or a receiver asks for it)."""
+        if self._is_shutdown:
+            raise can.CanOperationError(f"{self.channel_info} is shut down")
+        self._lockstep._pending.append((frame_id, data, self, is_extended_id, self._clock.now_ns()))
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
         """The next waiting frame that passes the software filters (lockstep never blocks:
         frames arrive only when the runtime delivers, so an empty queue returns at once)."""
-        queue = self._queue
+        queue, message = self._queue, self._lockstep.message
         while queue:
-            msg = queue.popleft()
+            msg = message(queue.popleft())
             if self._matches_filters(msg):
                 return msg, True
         return None, True
 
-    def drain(self) -> list[can.Message]:
-        """Take every frame waiting for this endpoint at once (the runtime's fast path).
-
-        Same frames, same order as calling ``recv(0)`` until it returns None;
-        software filters set with ``set_filters`` apply.
-        """
+    def drain_frames(self) -> list[Frame]:
+        """Take every frame waiting for this endpoint at once, as :data:`Frame` tuples (the runtime's
+        fast path); software filters set with ``set_filters`` apply."""
         queue = self._queue
         if not queue:
             return []
         frames = list(queue)
         queue.clear()
         if self._filters is not None:
-            frames = [m for m in frames if self._matches_filters(m)]
+            message = self._lockstep.message
+            frames = [f for f in frames if self._matches_filters(message(f))]
         return frames
+
+    def drain(self) -> list[can.Message]:
+        """Same frames, same order as calling ``recv(0)`` until it returns None (software filters
+        apply), taken at once."""
+        return list(map(self._lockstep.message, self.drain_frames()))
 
     def shutdown(self) -> None:
         if self._is_shutdown:

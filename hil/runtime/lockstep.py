@@ -53,7 +53,7 @@ class LockstepTransport:
         self.channel.add_tap(listener)
 
     def activation(self, host: EcuHost) -> Activate:
-        receive, drain, step = host.receive, host.bus.drain, host.step
+        receive, drain, step = host.receive_frames, host.bus.drain_frames, host.step
 
         def activate(k: int, t_s: float) -> None:
             frames = drain()

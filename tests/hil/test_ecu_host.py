@@ -221,3 +221,32 @@ def test_host_refuses_an_ecu_the_dbc_does_not_allow(network, channel):
 
     with pytest.raises(DbcError):
         EcuHost(Liar(), network, channel.connect, TICK_NS)
+
+
+class _MessageBus:
+    """A bus without the lockstep ``send_frame``: the host must hand it ``can.Message`` objects."""
+
+    def __init__(self):
+        self.sent = []
+
+    def send(self, msg):
+        self.sent.append(msg)
+
+
+def test_a_bus_without_send_frame_gets_messages(network):
+    bus = _MessageBus()
+    host = EcuHost(FakeDriver(), network, lambda node, rx_ids: bus, TICK_NS)
+    host.step(0, 0.0)
+    pedals = network.message("DRIVER_Pedals")
+    assert [(type(m), m.arbitration_id, m.is_extended_id, m.dlc) for m in bus.sent] == [
+        (can.Message, pedals.frame_id, False, 8)]
+    assert bytes(bus.sent[0].data) == pedals.codec.encode(FakeDriver().step(0.0, {"VDS_Status": {}})["DRIVER_Pedals"], 0)
+
+
+def test_receive_frames_takes_the_lockstep_tuples(host, vds, channel, network):
+    for counter in (0, 1):
+        vds.send(_vds_frame(network, counter, speed=20.0 + counter))
+    channel.deliver()
+    host.receive_frames(host.bus.drain_frames())
+    assert host.stats.accepted == 2
+    assert host.rx_state["VDS_Status"]["VehicleSpeed"] == pytest.approx(21.0)

@@ -59,3 +59,15 @@ def test_shutdown_is_idempotent_and_closes_the_inner_bus():
     a.shutdown()
     assert a.inner._is_shutdown
     b.shutdown()
+
+
+def test_drain_frames_passes_the_lockstep_frames_and_none_while_offline():
+    channel, path, a, b = _pair()
+    a.send(can.Message(arbitration_id=0x100, data=b"\x01", is_extended_id=False))
+    channel.deliver()
+    assert [(f[0], bytes(f[1])) for f in b.drain_frames()] == [(0x100, b"\x01")]
+    a.send(can.Message(arbitration_id=0x101, data=b"\x01", is_extended_id=False))
+    channel.deliver()
+    path.off = True
+    assert b.drain_frames() == [] and b.inner.drain_frames() == []
+    a.shutdown(), b.shutdown()

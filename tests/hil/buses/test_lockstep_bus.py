@@ -263,3 +263,60 @@ def test_notifier_reads_from_a_lockstep_bus(channel, connect):
         notifier.stop(timeout=2.0)
     assert got is not None
     assert got.arbitration_id == 0x321 and bytes(got.data) == b"\x05\x06"
+
+
+def test_send_frame_reaches_receivers_as_frames_and_taps_as_messages(channel, clock, connect):
+    seen = []
+    channel.add_tap(seen.append)
+    tx, rx = connect("tx"), connect("rx", rx_ids=[0x100])
+    clock.set_ns(20_000_000)
+    tx.send_frame(0x100, False, b"\x01\x02")
+    tx.send_frame(0x1ABCDE, True, b"\x03")
+    assert rx.drain_frames() == [] and seen == []
+    assert channel.deliver() == 2
+    assert [(f[0], f[1]) for f in rx.drain_frames()] == [(0x100, b"\x01\x02")]
+    assert [(m.arbitration_id, m.is_extended_id, bytes(m.data), m.dlc, m.channel) for m in seen] == [
+        (0x100, False, b"\x01\x02", 2, "can0"), (0x1ABCDE, True, b"\x03", 1, "can0")]
+    assert all(m.timestamp == pytest.approx(0.02, abs=1e-12) for m in seen)
+
+
+def test_send_frame_and_send_are_one_stream_in_send_order(channel, connect):
+    tx, rx = connect("tx"), connect("rx")
+    tx.send_frame(0x100, False, b"\x01")
+    tx.send(frame(0x200, b"\x02"))
+    tx.send_frame(0x300, False, b"\x03")
+    channel.deliver()
+    got = [rx.recv(0) for _ in range(3)]
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == [(0x100, b"\x01"), (0x200, b"\x02"), (0x300, b"\x03")]
+    assert all(isinstance(m, can.Message) for m in got) and rx.recv(0) is None
+
+
+def test_a_sent_message_is_handed_over_as_it_is(channel, connect):
+    tx, rx = connect("tx"), connect("rx")
+    msg = frame(0x100)
+    tx.send(msg)
+    channel.deliver()
+    assert rx.drain()[0] is msg
+
+
+def test_drain_frames_applies_software_filters(channel, connect):
+    tx, rx = connect("tx"), connect("rx")
+    rx.set_filters([{"can_id": 0x100, "can_mask": 0x7FF, "extended": False}])
+    for arb_id in (0x100, 0x200):
+        tx.send_frame(arb_id, False, b"\x01")
+    channel.deliver()
+    assert [f[0] for f in rx.drain_frames()] == [0x100]
+
+
+def test_send_frame_after_shutdown_raises(connect):
+    tx = connect("tx")
+    tx.shutdown()
+    with pytest.raises(can.CanOperationError):
+        tx.send_frame(0x100, False, b"\x01")
+
+
+def test_send_frame_is_not_received_by_its_sender(channel, connect):
+    tx, rx = connect("tx"), connect("rx")
+    tx.send_frame(0x100, False, b"\x01")
+    channel.deliver()
+    assert tx.drain_frames() == [] and len(rx.drain_frames()) == 1
