@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
-from hil.e2e import COUNTER_MASK, CRC8_TABLE, INIT, NO_COUNTER, XOR_OUT, crc8_j1850
+from hil.e2e import COUNTER_MASK, NO_COUNTER, crc8_j1850
 
 #: ``decode`` return values besides a counter 0..15 (and ``NO_COUNTER``, from :mod:`hil.e2e`).
 CRC_MISMATCH = -1
@@ -50,10 +51,46 @@ def _fast_path_ok(message) -> bool:
         s.byte_order == "little_endian" and not s.is_float for s in message.signals))
 
 
-def _crc_lines(length: int, crc_byte: int, src: str) -> list[str]:
-    idx = [i for i in range(length) if i != crc_byte]
-    lines = [f"c = T[{INIT} ^ {src}[{idx[0]}]]"] + [f"c = T[c ^ {src}[{i}]]" for i in idx[1:]]
-    return lines + [f"c ^= {XOR_OUT}"]
+@lru_cache(maxsize=None)
+def _crc_table(n: int, offset: int, width: int) -> tuple[int, ...]:
+    """The CRC-8 of an ``n``-byte input is affine in its bits: ``crc(x) = crc(0) ^ XOR of
+    table[chunk]`` over its chunks; this is the table of the ``width``-byte chunk (1 or 2) at byte
+    ``offset``, indexed by the chunk's little-endian value."""
+    zero = crc8_j1850(bytes(n))
+    single = [[crc8_j1850(bytes(i) + bytes([v]) + bytes(n - i - 1)) ^ zero for v in range(256)]
+              for i in range(offset, offset + width)]
+    if width == 1:
+        return tuple(single[0])
+    lo, hi = single
+    return tuple(lo[w & 255] ^ hi[w >> 8] for w in range(65536))
+
+
+def _crc_expr(length: int, crc_byte: int, namespace: dict) -> str:
+    """An expression of ``r`` (the payload as a little-endian int, its CRC byte ignored) whose value is
+    the CRC-8 of every byte but ``crc_byte``: one table lookup per two bytes (:func:`_crc_table`)."""
+    positions = [i for i in range(length) if i != crc_byte]
+    n = len(positions)
+    terms = [str(crc8_j1850(bytes(n)))]
+    i = 0
+    while i < n:
+        width = 2 if i + 1 < n and positions[i + 1] == positions[i] + 1 else 1
+        name = f"T{len(terms)}"
+        namespace[name] = _crc_table(n, i, width)
+        shift = f"(r >> {8 * positions[i]})" if positions[i] else "r"
+        top = positions[i] + width == length  # nothing above the chunk in r
+        terms.append(f"{name}[{shift}]" if top else f"{name}[{shift} & {(1 << 8 * width) - 1}]")
+        i += width
+    return " ^ ".join(terms)
+
+
+def _scaled(raw: str, scale, offset) -> str:
+    """``raw * scale + offset`` as written for the decoder, without the operations that change nothing
+    (the same value and type: ``* 1`` of an int, ``+ 0`` unless it turns a ``-0.0`` into ``0.0``)."""
+    exact = isinstance(scale, int) and isinstance(offset, int)
+    expr = raw if isinstance(scale, int) and scale == 1 else f"{raw} * {scale!r}"
+    if offset == 0 and (exact or (isinstance(scale, float) and scale > 0)):
+        return expr
+    return f"{expr} + {offset!r}"
 
 
 def field_limits(length: int, is_signed: bool) -> tuple[int, int]:
@@ -73,40 +110,55 @@ def _raw_limits(sig) -> tuple[int, int]:
     return lo, hi
 
 
+def _encode_lines(s) -> list[str]:
+    """Saturate one signal's raw value and put it into ``r``."""
+    lo, hi = _raw_limits(s)
+    start = s.raw_initial if s.raw_initial is not None else 0
+    default = start * s.scale + s.offset
+    mask = (1 << s.length) - 1
+    value = f"v.get({s.name!r}, {default!r})" + (f" - {s.offset!r}" if s.offset != 0 else "")
+    in_field = 0 <= lo and max(lo, hi) <= mask  # saturated, the raw value needs no mask
+    field = "x" if in_field else f"(x & {mask})"
+    return [f"    x = round(({value}) / {s.scale!r})",
+            f"    x = {lo} if x < {lo} else ({hi} if x > {hi} else x)",
+            f"    r |= {field} << {s.start}" if s.start else f"    r |= {field}"]
+
+
+def _decode_value(s) -> str:
+    """One signal's physical value out of ``r``."""
+    raw = f"(r >> {s.start}) & {(1 << s.length) - 1}" if s.start else f"r & {(1 << s.length) - 1}"
+    if s.is_signed:  # two's complement: flip the sign bit, subtract its weight
+        sign = 1 << (s.length - 1)
+        raw = f"(({raw} ^ {sign}) - {sign})"
+    elif s.scale != 1 or not isinstance(s.scale, int):
+        raw = f"({raw})"
+    return _scaled(raw, s.scale, s.offset)
+
+
 def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
-    length = message.length
+    length, crc_byte = message.length, layout.crc_byte
+    namespace: dict = {}
     data_signals = [s for s in message.signals if s.name not in (layout.counter_signal, layout.crc_signal)]
     enc = ["def encode(v, counter):", "    r = 0"]
-    dec = ["def decode(b, out):", f"    if len(b) != {length}: return {BAD_LENGTH}"]
-    if layout.crc_byte is not None:
-        dec += ["    " + line for line in _crc_lines(length, layout.crc_byte, "b")]
-        dec.append(f"    if c != b[{layout.crc_byte}]: return {CRC_MISMATCH}")
-    dec.append("    r = int.from_bytes(b, 'little')")
+    dec = ["def decode(b, out):", f"    if len(b) != {length}: return {BAD_LENGTH}",
+           "    r = int.from_bytes(b, 'little')"]
+    if crc_byte is not None:
+        crc = _crc_expr(length, crc_byte, namespace)
+        dec.append(f"    if {crc} != (r >> {8 * crc_byte}) & 255: return {CRC_MISMATCH}")
     for s in data_signals:
-        lo, hi = _raw_limits(s)
-        start = s.raw_initial if s.raw_initial is not None else 0
-        default = start * s.scale + s.offset
-        mask = (1 << s.length) - 1
-        enc += [f"    x = round((v.get({s.name!r}, {default!r}) - {s.offset!r}) / {s.scale!r})",
-                f"    x = {lo} if x < {lo} else ({hi} if x > {hi} else x)",
-                f"    r |= (x & {mask}) << {s.start}"]
-        dec.append(f"    x = (r >> {s.start}) & {mask}")
-        if s.is_signed:
-            dec.append(f"    if x & {1 << (s.length - 1)}: x -= {1 << s.length}")
-        dec.append(f"    out[{s.name!r}] = x * {s.scale!r} + {s.offset!r}")
+        enc += _encode_lines(s)
+        dec.append(f"    out[{s.name!r}] = {_decode_value(s)}")
     if layout.counter_signal is not None:
         c = message.get_signal_by_name(layout.counter_signal)
         enc.append(f"    r |= (counter & {COUNTER_MASK}) << {c.start}")
         dec.append(f"    return (r >> {c.start}) & {COUNTER_MASK}")
     else:
         dec.append(f"    return {NO_COUNTER}")
-    if layout.crc_byte is not None:
-        enc.append(f"    b = r.to_bytes({length}, 'little')")
-        enc += ["    " + line for line in _crc_lines(length, layout.crc_byte, "b")]
-        enc.append(f"    return (r | (c << {8 * layout.crc_byte})).to_bytes({length}, 'little')")
+    if crc_byte is not None:
+        enc += [f"    c = {_crc_expr(length, crc_byte, namespace)}",
+                f"    return (r | (c << {8 * crc_byte})).to_bytes({length}, 'little')"]
     else:
         enc.append(f"    return r.to_bytes({length}, 'little')")
-    namespace = {"T": CRC8_TABLE}
     exec(compile("\n".join(enc + dec), f"<codec {message.name}>", "exec"), namespace)  # noqa: S102
     return namespace["encode"], namespace["decode"]
 
