@@ -103,6 +103,7 @@ class TxSchedule:
                                f"not a multiple of node {ecu.node}'s period {ecu.period_s * 1e3:g} ms")
             self.slots.append(TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns),
                                      m.codec.encode))
+        self._named = [(s, s.name) for s in self.slots]
         self._n_phases = math.lcm(*(s.every for s in self.slots)) if self.slots else 1
         if self._n_phases > MAX_PHASES:
             self._phases = None
@@ -112,8 +113,9 @@ class TxSchedule:
     def due(self, out: Mapping[str, Signals], tick: int) -> Sequence[TxSlot]:
         """Keep the latest values of ``out`` (a message the ECU left out keeps its last) and return the
         slots due at ``tick``, in ``tx`` order."""
-        for slot in self.slots:
-            values = out.get(slot.name)
+        get = out.get
+        for slot, name in self._named:
+            values = get(name)
             if values is not None:
                 slot.values = values
         if self._phases is not None:

@@ -67,20 +67,20 @@ class MessageCheck:
     def check(self, data: bytes, out: dict) -> int:
         """Decode ``data`` into ``out``, check and count it; the verdict (see the module docstring)."""
         counter = self.decode(data, out)
+        status = self.status
         if counter < 0:
             if counter == CRC_MISMATCH:
-                self.status["crc_errors"] += 1
+                status["crc_errors"] += 1
                 return CRC_ERROR
-            self.status["length_errors"] += 1
+            status["length_errors"] += 1
             return LENGTH_ERROR
         gap = COUNTER_STEPS[self.counter][counter]
-        status = self.status
-        if gap == REPEATED:
-            status["stale_counter"] += 1
-            return STALE
-        self.counter = counter
         if gap:
+            if gap == REPEATED:
+                status["stale_counter"] += 1
+                return STALE
             status["counter_gaps"] += gap
+        self.counter = counter
         status["accepted"] += 1
         return gap
 

@@ -266,3 +266,28 @@ def test_misaligned_crc_is_rejected(fixtures_dir):
     db = cantools.database.load_file(str(fixtures_dir / "misaligned_crc.dbc"), strict=True)
     with pytest.raises(ValueError, match="CRC signal must fill one byte"):
         e2e_layout(db.get_message_by_name("LE_BadCrc"))
+
+
+ODD_CRC_DBC = '''VERSION ""
+BU_: A B
+BO_ 256 Odd: 5 A
+ SG_ OddCRC : 0|8@1+ (1,0) [0|255] "" B
+ SG_ Speed : 8|12@1+ (0.5,0) [0|2047] "" B
+ SG_ OddCounter : 20|4@1+ (1,0) [0|15] "" B
+ SG_ Level : 24|16@1- (0.25,-10) [-8000|8000] "" B
+'''
+
+
+def test_a_crc_in_the_first_byte_of_an_odd_length_frame():
+    message = cantools.database.load_string(ODD_CRC_DBC, "dbc").get_message_by_name("Odd")
+    codec = compile_codec(message)
+    assert codec.compiled and codec.layout.crc_byte == 0
+    rng = random.Random("odd")
+    for counter in range(16):
+        values = {"Speed": rng.uniform(0, 2047), "Level": rng.uniform(-8000, 8000)}
+        data = codec.encode(values, counter)
+        assert len(data) == 5 and data[0] == crc8_j1850(data[1:])
+        out = {}
+        assert codec.decode(data, out) == counter
+        assert out["Speed"] == pytest.approx(values["Speed"], abs=0.25)
+        assert out == {k: v for k, v in message.decode(data).items() if k in values}
