@@ -5,6 +5,10 @@ It opens its bus, prints ``READY``, waits for the BENCH node's start frame
 until the bus goes silent for it (none of the frames it receives for
 ``BENCH_SILENT_S``: the bench and its ECUs have stopped), or SIGTERM/SIGINT.
 ``--report FILE`` then writes its history, receive statistics and timing as JSON.
+``--fault``/``--scenario`` give the faults acting at its node (a message it sends, a
+node fault naming it, babble); it wraps its endpoint with them, their times counted
+from the bench's tick 0. The report then has the frames each affected
+(``faults_affected``), and the DUT's report its status changes (``status_changes``).
 """
 
 from __future__ import annotations
@@ -20,7 +24,10 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.runtime.processes import child_report, wait_for_start
+from hil.faults import FaultInjector, check_fault_times, fault_specs
+from hil.faults.observer import FaultObserver
+from hil.runtime.clock import WallClock
+from hil.runtime.processes import child_report, faults_at, wait_for_start
 from hil.runtime.runner import python_can_connect
 from hil.runtime.realtime import RealtimeRun
 from hil.vehicles import load_vehicle
@@ -52,6 +59,11 @@ def add_subparser(sub) -> None:
     p.add_argument("--report", default=None, metavar="FILE.json",
                    help="write history, receive statistics and timing as JSON (default: the timing on stdout); "
                         "with it the caller judges the deadline misses, without it unexplained ones exit 1")
+    p.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                   help="inject a fault acting at NODE (a message it sends, busoff:NODE, babble), as for `hil run`; "
+                        "times from the bench's start; repeatable")
+    p.add_argument("--scenario", action="append", default=[], metavar="FILE",
+                   help="a YAML scenario file whose faults all act at NODE; repeatable")
     p.add_argument("--no-stall-monitor", action="store_true",
                    help="run no stall canaries (the bench runs them for its children); then every deadline "
                         "miss counts as unexplained")
@@ -66,9 +78,17 @@ def _do_ecu(args) -> int:
     if args.node not in ecus:
         raise HilError(f"vehicle {vehicle.name} has no ECU {args.node!r} (its nodes: {', '.join(ecus)})")
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
+    specs = fault_specs(args.fault, args.scenario, network)
+    faults_at(specs, network, [args.node])
+    check_fault_times(specs, duration)
+    injector = FaultInjector(network, specs)
+    observer = FaultObserver(network, injector)
+    ecu = observer.wrap([ecus[args.node]])[0]  # the DUT's status changes go into the report
+    clock = WallClock()
     connect = python_can_connect(args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
-    with RealtimeRun(network, [ecus[args.node]], connect, stall_monitor=not args.no_stall_monitor) as run:
+    with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
+                     stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
         watch = BenchWatch(run)
         try:
@@ -77,10 +97,12 @@ def _do_ecu(args) -> int:
         finally:
             start_bus.shutdown()
         if t0 is not None:
+            injector.t0_ns = t0
             with _stop_on_signals(watch):
                 watch.heard()
                 run.run(duration, t0_ns=t0, until=watch.stopped)
-        report = child_report(run)
+            injector.finish()
+        report = child_report(run, injector, observer)
     if args.report:
         with open(args.report, "w") as f:
             json.dump(report, f)

@@ -39,7 +39,8 @@ def add_subparser(sub) -> None:
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: KIND:TARGET@START[+DURATION][,key=value], e.g. drop:ECM_Status@300s+1s; "
                         f"kinds {kind_names()} (docs/faults.md); "
-                        "repeatable; --json gains `faults`")
+                        "repeatable; --json gains `faults`; with --processes each ECU process injects those "
+                        "acting at its node")
     p.add_argument("--scenario", action="append", default=[], metavar="FILE",
                    help="a YAML scenario file: `faults:` a list of fault specs; repeatable")
     p.set_defaults(func=_do_run)
@@ -61,9 +62,8 @@ def _do_run(args) -> int:
     if args.no_stall_monitor and not args.realtime:
         raise HilError("--no-stall-monitor needs --realtime: lockstep has no deadlines to miss")
     faults = fault_specs(args.fault, args.scenario, network)
-    if faults and (args.no_bus or args.processes):
-        raise HilError("--fault and --scenario inject into this process's bus endpoints: "
-                       "not with --no-bus or --processes")
+    if faults and args.no_bus:
+        raise HilError("--fault and --scenario inject into the bus endpoints: not with --no-bus")
     if args.realtime:
         duration = min(args.duration or cycle.duration_s, cycle.duration_s)
         progress = progress_factory()(f"{vehicle.name} {cycle.name} (real time)", duration)
@@ -72,7 +72,8 @@ def _do_run(args) -> int:
             child_args = ["--vehicle", args.name, "--cycle", args.cycle, "--dbc", args.dbc,
                           *(f"--set={s}" for s in args.overrides or [])]
             result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
-                                   args.without, args.log, progress, stall_monitor=not args.no_stall_monitor)
+                                   args.without, args.log, progress, stall_monitor=not args.no_stall_monitor,
+                                   faults=faults)
         else:
             result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress,
                                   faults=faults, stall_monitor=not args.no_stall_monitor)

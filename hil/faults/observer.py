@@ -16,6 +16,11 @@ table, ``DiagCode``). Two views, as on a real bench:
   speed error the driver reports in ``DRIVER_Status.SpeedError`` from the
   fault's start to 5 s after its end (``max_speed_error_kph``: what the fault
   did to the drive).
+
+A DUT we do not run (an outside HVSC, a device behind ``hil gateway``) has no
+internal view: with ``status_from_bus=True`` its changes are those its
+``HVSC_Status`` frames report, so ``detected_ms`` is when the bus first shows
+a state other than Ready (the 100 ms cycle of that message bounds it).
 """
 
 from __future__ import annotations
@@ -58,8 +63,8 @@ class ObservedEcu:
 class FaultObserver:
     """Watches the DUT and the bus during a run with faults; ``report()`` gives one entry per fault."""
 
-    def __init__(self, network: Network, injector: FaultInjector) -> None:
-        self.network, self.injector = network, injector
+    def __init__(self, network: Network, injector: FaultInjector, status_from_bus: bool = False) -> None:
+        self.network, self.injector, self.status_from_bus = network, injector, status_from_bus
         self.changes: list[tuple[float, int, int]] = []      # controller: (t, state, diag)
         self.bus_status: list[tuple[float, int, int]] = []   # bus: HVSC_Status frames (t, state, diag)
         self.speed_error: list[tuple[float, float]] = []
@@ -87,7 +92,10 @@ class FaultObserver:
         if check(bytes(msg.data), values) < READABLE:  # a repeated counter still reports its values
             return
         if name == STATUS_MESSAGE:
-            self.bus_status.append((msg.timestamp, int(values[STATE_SIGNAL]), int(values[DIAG_SIGNAL])))
+            status = (msg.timestamp, int(values[STATE_SIGNAL]), int(values[DIAG_SIGNAL]))
+            self.bus_status.append(status)
+            if self.status_from_bus and status[1:] != (self.changes[-1][1:] if self.changes else (READY, 0)):
+                self.changes.append(status)
         else:
             self.speed_error.append((msg.timestamp, values[SPEED_ERROR[1]]))
 

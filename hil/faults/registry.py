@@ -70,6 +70,14 @@ class Fault:
     def check(cls, spec: FaultSpec, network: Network) -> None:
         """Checks beyond the target's existence (raise :class:`FaultSpecError`); default none."""
 
+    @classmethod
+    def acts_at(cls, spec: FaultSpec, network: Network) -> frozenset[str] | None:
+        """The nodes at whose endpoints it acts, so a run in several processes gives it to theirs:
+        a node kind's node, a message's DBC senders; None: every node's (default by the target)."""
+        if cls.target == NODE:
+            return frozenset({spec.target})
+        return frozenset(network.by_name[spec.message].senders)
+
     def __init__(self, spec: FaultSpec, network: Network) -> None:
         self.spec, self.network = spec, network
         self.start_ns = to_ns(spec.start_s)

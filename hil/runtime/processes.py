@@ -4,6 +4,15 @@ Start: every child opens its bus and prints ``READY``; the parent then starts
 its own real-time run, whose BENCH_Control frame (RunState = Run, ElapsedTime)
 is each child's time zero. At the end each child writes its history, receive
 statistics and timing as JSON, and the parent merges them into one result.
+
+Faults (:class:`ProcessFaults`): the parent parses and checks the specs, and
+gives each child those that act at its node (a message's sender, a node
+kind's node; babble to all) as ``--fault`` options; each child wraps its own
+endpoint in a ``FaultyBus``, on run time from its time zero, and reports how
+many frames each fault took or changed. The fault observer runs in the parent:
+it sees the bus through the parent's recorder, and the DUT's status changes
+(the controller's view) come in the DUT child's report; a DUT that runs outside
+(``--without HVSC``) is seen on the bus only (``HVSC_Status``).
 """
 
 from __future__ import annotations
@@ -19,7 +28,10 @@ import can
 import numpy as np
 
 from hil.runtime.bench_control import RUN
+from hil.ecu import Ecu
 from hil.errors import HilError
+from hil.faults import NODE, REGISTRY, FaultInjector, FaultSpec, FaultSpecError, check_fault_times
+from hil.faults.observer import STATUS_MESSAGE, FaultObserver
 from hil.network import Network
 from hil.runtime.realtime import RealtimeRun
 from hil.runtime.realtime_timing import miss_list
@@ -27,32 +39,102 @@ from hil.runtime.schedule import to_ns
 from hil.runtime.stall_monitor import Miss, Stall, timing_keys
 
 START_TIMEOUT_S = 30.0
+BENCH = "BENCH"
+
+
+class StartWatch:
+    """Finds the bench's start in the frames it is shown: the first BENCH_Control with RunState = Run."""
+
+    def __init__(self, network: Network) -> None:
+        self.control = network.message("BENCH_Control")
+        self._values: dict = {}
+
+    def t0_ns(self, msg: can.Message, now_ns: int) -> int | None:
+        """The bench's tick 0 on the local clock (``now_ns`` when ``msg`` came), if ``msg`` starts the run."""
+        if msg.arbitration_id != self.control.frame_id or self.control.codec.decode(msg.data, self._values) < 0:
+            return None
+        return now_ns - to_ns(self._values["ElapsedTime"]) if self._values.get("RunState") == RUN else None
 
 
 def wait_for_start(bus: can.BusABC, network: Network, clock, timeout_s: float = START_TIMEOUT_S,
                    cancelled=lambda: False) -> int | None:
     """Block until BENCH_Control says Run; returns the local clock time of the bench's tick 0 (ns),
     or None once ``cancelled()`` (asked every 0.5 s at most)."""
-    control = network.message("BENCH_Control")
-    values: dict = {}
+    watch = StartWatch(network)
     deadline = clock.now_ns() + to_ns(timeout_s)
     while clock.now_ns() < deadline:
         if cancelled():
             return None
         msg = bus.recv(0.5)
-        if msg is None or msg.arbitration_id != control.frame_id:
-            continue
-        if control.codec.decode(msg.data, values) >= 0 and values.get("RunState") == RUN:
-            return clock.now_ns() - to_ns(values["ElapsedTime"])
+        t0 = None if msg is None else watch.t0_ns(msg, clock.now_ns())
+        if t0 is not None:
+            return t0
     raise HilError(f"no BENCH_Control start frame within {timeout_s:g} s")
 
 
-def child_report(run: RealtimeRun) -> dict:
-    """History, timing, receive statistics, and for :func:`merge` every deadline miss and stall (ns, run time)."""
+def faults_at(specs: Sequence[FaultSpec], network: Network, nodes: Sequence[str]) -> dict[str, list[int]]:
+    """``{node: indices of the specs acting at its endpoint}`` over ``nodes`` (the ones run here);
+    a spec acting at none of them (its sender runs outside) is an error."""
+    routes: dict[str, list[int]] = {n: [] for n in nodes}
+    for i, spec in enumerate(specs):
+        acts = REGISTRY[spec.kind].acts_at(spec, network)
+        at = [n for n in nodes if acts is None or n in acts]
+        if not at:
+            raise FaultSpecError.of(spec, f"acts at {', '.join(sorted(acts or ()))}, which this run does not "
+                                          f"host (it hosts {', '.join(nodes)}): inject it in the process of "
+                                          "that node (`hil ecu NODE --fault`) or in a `hil gateway` in front of it")
+        for n in at:
+            routes[n].append(i)
+    return routes
+
+
+class ProcessFaults:
+    """The faults of a run in processes: each node's share, the bench's own injector, the merged report."""
+
+    def __init__(self, network: Network, specs: Sequence[FaultSpec], ecus: Sequence[Ecu],
+                 outside: Sequence[str], duration_s: float) -> None:
+        """``ecus``: every ECU of the vehicle (those ``outside`` run elsewhere); BENCH is the parent."""
+        check_fault_times(specs, duration_s)
+        self.specs = list(specs)
+        for spec in self.specs:
+            if REGISTRY[spec.kind].target == NODE and spec.target in outside:
+                raise FaultSpecError.of(spec, f"{spec.target} runs outside the bench (--without): inject it in "
+                                              "that process or in a `hil gateway` in front of it")
+        self.routes = faults_at(self.specs, network, [e.node for e in ecus if e.node not in outside] + [BENCH])
+        self.injector = FaultInjector(network, self.specs)  # the report's: its counts are the processes' sums
+        dut_outside = any(e.node in outside and STATUS_MESSAGE in e.tx for e in ecus)
+        self.observer = FaultObserver(network, self.injector, status_from_bus=dut_outside)
+        self.observer.wrap(ecus)  # only to name the DUT's inputs in the diagnoses
+        self.bench = FaultInjector(network, [self.specs[i] for i in self.routes[BENCH]])
+
+    def child_args(self, node: str) -> list[str]:
+        """``--fault SPEC`` for each fault acting at ``node``."""
+        return [f"--fault={self.specs[i]}" for i in self.routes[node]]
+
+    def report(self, parent: dict, reports: Sequence[dict]) -> list[dict]:
+        """The ``faults`` block: frames affected summed over the processes, the DUT's changes from its child."""
+        counts = [0] * len(self.specs)
+        for r in [parent, *reports]:
+            for node in r["nodes"]:
+                for i, n in zip(self.routes.get(node, ()), r.get("faults_affected", ())):
+                    counts[i] += n
+            if not self.observer.status_from_bus:
+                self.observer.changes += [tuple(c) for c in r.get("status_changes", ())]
+        for fault, n in zip(self.injector.faults, counts):
+            fault.frames_affected = n
+        return self.observer.report()
+
+
+def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
+                 observer: FaultObserver | None = None) -> dict:
+    """History, timing, receive statistics, and for :func:`merge` every deadline miss and stall (ns, run time);
+    with ``injector`` the frames each of its faults affected, with ``observer`` the DUT's status changes."""
     history = {k: v.tolist() for k, v in run.history.arrays().items()}
     transport = run.realtime
     stalls = transport.stalls()
-    return {"history": history, "timing": run.timing(),
+    return {"nodes": [h.node for h in run.hosts], "history": history, "timing": run.timing(),
+            "faults_affected": [f.frames_affected for f in injector.faults] if injector else [],
+            "status_changes": observer.changes if observer else [],
             "stats": {h.node: vars(h.stats) for h in run.hosts},
             "misses": [[m.due_ns, m.node, m.late_ns, m.cpu] for m in transport.timing_recorder.misses],
             "stalls": None if stalls is None else [[s.cpu, s.start_ns, s.end_ns] for s in stalls],
@@ -60,11 +142,13 @@ def child_report(run: RealtimeRun) -> dict:
             "steal_ms": None if transport.monitor is None else transport.monitor.steal}
 
 
-def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path) -> list[tuple[str, subprocess.Popen, Path]]:
+def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path,
+          argv_node=lambda node: ()) -> list[tuple[str, subprocess.Popen, Path]]:
+    """``hil ecu NODE`` for each node, with ``argv_common`` and ``argv_node(node)``; back once all are READY."""
     children = []
     for node in nodes:
         out = workdir / f"{node}.json"
-        cmd = [sys.executable, "-m", "hil.cli", "ecu", node, *argv_common, "--report", str(out)]
+        cmd = [sys.executable, "-m", "hil.cli", "ecu", node, *argv_common, *argv_node(node), "--report", str(out)]
         children.append((node, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out))
     for node, proc, _ in children:
         line = proc.stdout.readline().strip()

@@ -10,6 +10,7 @@ from pathlib import Path
 import can
 import numpy as np
 
+from hil.buses.channels import bus_kwargs
 from hil.runtime import processes
 from hil.runtime.bench_control import BenchEcu
 from hil.runtime.clock import WallClock
@@ -133,11 +134,13 @@ def python_can_connect(interface: str, channel: str):
         raise HilError(f"unknown bus {interface!r}: expected a python-can interface "
                        f"({', '.join(sorted(can.interfaces.VALID_INTERFACES))})")
 
+    kwargs = bus_kwargs(interface, channel)
+
     def connect(node: str, rx_ids):
         filters = None if rx_ids is None or interface not in KERNEL_FILTERS else [
             {"can_id": i, "can_mask": 0x1FFFFFFF if i > 0x7FF else 0x7FF, "extended": i > 0x7FF} for i in sorted(rx_ids)]
         try:
-            return can.Bus(interface=interface, channel=channel, can_filters=filters)
+            return can.Bus(interface=interface, can_filters=filters, **kwargs)
         except (can.CanError, OSError, ValueError, ImportError) as exc:
             raise HilError(f"cannot open bus {interface}:{channel} for {node}: {exc}") from None
     return connect
@@ -194,12 +197,13 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                   duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
                   logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None,
-                  stall_monitor: bool = True) -> RunResult:
+                  stall_monitor: bool = True, faults: Sequence[FaultSpec] = ()) -> RunResult:
     """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs).
 
     A node left ``without`` runs outside (its figures are null); a node none of whose frames reached
     the bench is named in ``silent_nodes``. ``stall_monitor``: the bench's canaries (the children run
-    none) explain the misses of every process."""
+    none) explain the misses of every process. ``faults``: each child injects those acting at its node
+    (:class:`hil.runtime.processes.ProcessFaults`); the result's ``faults`` as for :func:`run_realtime`."""
     if interface == "virtual":
         raise HilError("--processes needs a bus that crosses processes (udp_multicast, socketcan, hardware)")
     ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
@@ -208,20 +212,29 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
         raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(ecus)})")
     common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s),
               "--no-stall-monitor"]
+    session = processes.ProcessFaults(network, faults, list(ecus.values()), without, duration_s) if faults else None
+    clock = WallClock()
     connect = python_can_connect(interface, channel)
+    if session is not None:
+        connect = session.bench.wrap(connect, clock)
     heard: Counter = Counter()
     with processes.workdir() as tmp:
-        children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp))
+        children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp),
+                                   session.child_args if session else lambda node: ())
         try:
-            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, record=True,
+            with RealtimeRun(network, [BenchEcu(cycle.name)], connect, clock=clock, record=True,
                              stall_monitor=stall_monitor) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
                 run.add_listener(ReactionMeter(network), report="reaction_latency")
                 run.add_listener(lambda msg: heard.update((msg.arbitration_id,)))
                 if listener is not None:
                     run.add_listener(listener)
-                run.run(duration_s, progress)
-                parent = processes.child_report(run)
+                t0 = clock.now_ns() + START_MARGIN_NS
+                if session is not None:
+                    run.add_listener(_run_time_stamps([session.observer], clock, t0))
+                    session.bench.t0_ns = t0
+                run.run(duration_s, progress, t0_ns=t0)
+                parent = processes.child_report(run, session.bench if session else None)
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
         finally:
             processes.stop(children)
@@ -233,7 +246,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
               if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,
-                     silent_nodes=silent)
+                     silent_nodes=silent, faults=session.report(parent, reports) if session else None)
 
 
 class _WithOutside(dict):

@@ -26,6 +26,11 @@ class Babble(Fault):
         super().__init__(spec, network)
         self.flood_ns = -1  # flood emitted up to this run time, ns
 
+    @classmethod
+    def acts_at(cls, spec: FaultSpec, network: Network) -> None:
+        """Every node's endpoint: the others lose arbitration to the flood."""
+        return None
+
     def apply(self, frame: Frame) -> Outcome:
         flood_id = int(self.spec.options.get("id", 0))
         if self.spec.target == frame.node and self.flood_ns < frame.now_ns:
