@@ -12,7 +12,7 @@ from hil import __version__
 from hil.errors import HilError
 
 SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report", "targets",
-               "monitor")
+               "monitor", "gateway")
 EXIT_BAD_INPUT = 2
 
 

@@ -92,13 +92,13 @@ def _do_ecu(args) -> int:
         print("READY", flush=True)
         watch = BenchWatch(run)
         try:
-            with _stop_on_signals(watch):
+            with stop_on_signals(watch):
                 t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
         finally:
             start_bus.shutdown()
         if t0 is not None:
             injector.t0_ns = t0
-            with _stop_on_signals(watch):
+            with stop_on_signals(watch):
                 watch.heard()
                 run.run(duration, t0_ns=t0, until=watch.stopped)
             injector.finish()
@@ -154,7 +154,7 @@ class BenchWatch:
 
 
 @contextmanager
-def _stop_on_signals(watch: BenchWatch):
+def stop_on_signals(watch: BenchWatch):
     """SIGTERM and SIGINT end the run at the next check, so the report is still written."""
     def note(signum, frame):
         watch.signal = signum

@@ -242,6 +242,9 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     arrays = _WithOutside(arrays, without)
     metrics, misses, notes = _metrics(vehicle, arrays, cycle)
     notes += [f"{node} ran outside the bench: the figures from its own accumulators are null" for node in without]
+    if session is not None and session.observer.status_from_bus:
+        notes.append("the DUT ran outside: each fault's detection is the first HVSC_Status frame not Ready "
+                     "(a 100 ms cycle)")
     silent = [node for node, ecu in ecus.items()
               if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
