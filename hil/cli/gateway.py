@@ -62,11 +62,12 @@ def _do_gateway(args) -> int:
             if device[0] == UDP_MULTICAST and bench[1] != device[1] else ""
         raise HilError(f"the gateway's two sides are one bus, {':'.join(bench)} and {':'.join(device)}{why}: "
                        "it would forward every frame back onto its own bus")
+    connects = [(name, python_can_connect(*bus), bus[0] in LOOPS_BACK)  # both checked before either opens
+                for name, bus in (("bench", bench), ("device", device))]
     sides = []
     try:
-        for name, (interface, channel) in (("bench", bench), ("device", device)):
-            sides.append(Side(name, python_can_connect(interface, channel)(f"GATEWAY {name}", None),
-                              interface in LOOPS_BACK))
+        for name, connect, loops_back in connects:
+            sides.append(Side(name, connect(f"GATEWAY {name}", None), loops_back))
         gateway = Gateway(network, *sides, specs, inputs=inputs)
         print("READY", flush=True)
         watch = SimpleNamespace(signal=None)  # set by SIGTERM/SIGINT: the report is still printed

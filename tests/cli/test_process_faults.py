@@ -1,0 +1,165 @@
+"""Faults across processes: ``hil run --realtime --processes --fault``, ``hil ecu --fault`` and ``hil gateway``.
+
+The real-time runs go over udp_multicast in a private network namespace (multicast on its own
+loopback, as in tests/cli/test_outside_nodes.py) and must detect each fault within one HVSC period
+(10 ms) of the lockstep run of the same faults. Bad input is one clear line and exit 2, before any
+bus is opened.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hil.cli import main
+from tests.cli.test_faults import expect_error
+from tests.examples.test_foreign_hvsc import NETNS, netns_available
+
+ROOT = Path(__file__).resolve().parents[2]
+PY = shlex.quote(sys.executable)
+VEHICLE = "conv-100kw"
+FAULTS = ["drop:ECM_Status@4s+1s", "corrupt:ECM_Status@7s+0.5s", "busoff:ECM@10s+0.5s"]
+DURATION_S = 12
+HVSC_PERIOD_MS = 10.0  # the HVSC's task period (its commands' GenMsgCycleTime): the detection tolerance
+DEVICE_CHANNEL = "239.74.163.3:43114"  # the gateway's device side: another port (one port carries every group)
+
+def realtime(test):
+    """Marks a test that runs the bench in real time in a private network namespace."""
+    for mark in (pytest.mark.slow, pytest.mark.realtime,
+                 pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")):
+        test = mark(test)
+    return test
+
+
+def _fault_args() -> str:
+    return " ".join(f"--fault={f}" for f in FAULTS)
+
+
+def _in_netns(script: str, timeout_s: float = 150):
+    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout_s)
+
+
+@pytest.fixture(scope="module")
+def lockstep(launch_cycle) -> list[dict]:
+    """The reference: the same faults in a lockstep run."""
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["run", VEHICLE, "--cycle", str(launch_cycle), "--duration", str(DURATION_S), "--json",
+                     *_fault_args().split()]) == 0
+    faults = json.loads(buf.getvalue())["faults"]
+    assert [f["detected_ms"] for f in faults] == [30.0, 10.0, 30.0]
+    assert all(f["state"] == "SafeState" and f["reported_ms"] is not None for f in faults)
+    return faults
+
+
+def _bench_json(proc) -> dict:
+    """The bench's JSON; exit 1 only for deadline misses the shared machine caused (reported, not silent)."""
+    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.returncode == 0 or "deadline miss" in proc.stderr, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def _within_a_period(rt_ms, ls_ms) -> bool:
+    return rt_ms is not None and abs(rt_ms - ls_ms) <= HVSC_PERIOD_MS + 1e-6
+
+
+def _same_reaction(rt: dict, ls: dict) -> None:
+    """The same fault, the same kind of diagnosis and the safe state, about as many frames affected."""
+    assert rt["fault"] == ls["fault"] and rt["state"] == ls["state"] == "SafeState", (rt, ls)
+    assert rt["diag_code"] >> 8 == ls["diag_code"] >> 8 and rt["diag_code"] in ls["diag_codes"], (rt, ls)
+    assert abs(rt["frames_affected"] - ls["frames_affected"]) <= 2, (rt, ls)
+
+
+@realtime
+def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, launch_cycle):
+    proc = _in_netns(f"{PY} -m hil.cli run {VEHICLE} --cycle {shlex.quote(str(launch_cycle))} --json --realtime "
+                     f"--processes --bus udp_multicast --duration {DURATION_S} {_fault_args()}")
+    result = _bench_json(proc)
+    assert result["timing"]["processes"] == 6 and "silent_nodes" not in result
+    for rt, ls in zip(result["faults"], lockstep, strict=True):
+        _same_reaction(rt, ls)
+        assert _within_a_period(rt["detected_ms"], ls["detected_ms"]), (rt, ls)  # the HVSC's own view
+        assert _within_a_period(rt["reported_ms"], ls["reported_ms"]), (rt, ls)  # its HVSC_Status on the bus
+        assert rt["recovered_s"] is not None
+
+
+@realtime
+def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch_cycle, tmp_path):
+    """The bench on one bus, `hil ecu HVSC` on another, the gateway between them injecting the faults."""
+    cycle, hvsc, gateway = shlex.quote(str(launch_cycle)), tmp_path / "hvsc", tmp_path / "gateway"
+    script = (f"{PY} -m hil.cli ecu HVSC --vehicle {VEHICLE} --cycle {cycle} --bus udp_multicast "
+              f"--channel {DEVICE_CHANNEL} --report {hvsc}.json >{hvsc}.out 2>&1 & hvsc=$!; "
+              f"{PY} -m hil.cli gateway --device-channel {DEVICE_CHANNEL} --vehicle {VEHICLE} --json "
+              f"{_fault_args()} >{gateway}.out 2>{gateway}.err & gw=$!; "
+              f"until grep -q READY {hvsc}.out && grep -q READY {gateway}.out; do sleep 0.1; done; "
+              f"{PY} -m hil.cli run {VEHICLE} --cycle {cycle} --json --realtime --processes --without HVSC "
+              f"--bus udp_multicast --duration {DURATION_S}; rc=$?; "
+              "wait $gw; echo \"gateway exit $?\" >&2; wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
+    proc = _in_netns(script)
+    result = _bench_json(proc)
+    assert "gateway exit 0" in proc.stderr and "hvsc exit 0" in proc.stderr, \
+        proc.stderr + Path(f"{gateway}.err").read_text() + Path(f"{hvsc}.out").read_text()
+    assert "silent_nodes" not in result and result["metrics"]["distance_km"] > 0.05  # HVSC's commands crossed
+    report = json.loads(Path(f"{gateway}.out").read_text().partition("\n")[2])
+    assert report["frames"]["device"]["received"] > 0 and report["frames"]["bench"]["sent"] > 0
+    changes = json.loads(Path(f"{hvsc}.json").read_text())["status_changes"]
+    for rt, ls in zip(report["faults"], lockstep, strict=True):
+        _same_reaction(rt, ls)
+        # the gateway sees the device on the bus only: its first HVSC_Status frame not Ready
+        assert _within_a_period(rt["detected_ms"], ls["reported_ms"]), (rt, ls)
+        # the outside HVSC's own view, from its report
+        t_det, _, diag = next(c for c in changes if c[0] >= ls["start_s"] - 1e-9 and c[1] != 1)
+        assert _within_a_period((t_det - ls["start_s"]) * 1e3, ls["detected_ms"]), (changes, ls)
+        assert diag in ls["diag_codes"], (changes, ls)
+
+
+# bad input: one clear line, exit 2, before any bus is opened
+
+def test_a_process_fault_with_an_unknown_message(hil):
+    expect_error(hil("run", VEHICLE, "--cycle", "udds", "--realtime", "--processes", "--bus", "udp_multicast",
+                     "--fault", "drop:NOSUCH@1s"), "unknown message 'NOSUCH'")
+
+
+def test_a_process_fault_whose_sender_runs_outside(hil):
+    expect_error(hil("run", VEHICLE, "--cycle", "udds", "--realtime", "--processes", "--bus", "udp_multicast",
+                     "--without", "HVSC", "--fault", "drop:HVSC_EngineCmd@1s"),
+                 "acts at HVSC, which this run does not host", "hil gateway")
+    expect_error(hil("run", VEHICLE, "--cycle", "udds", "--realtime", "--processes", "--bus", "udp_multicast",
+                     "--without", "ECM", "--fault", "busoff:ECM@1s"), "ECM runs outside the bench")
+
+
+def test_a_process_fault_after_the_runs_end(hil):
+    expect_error(hil("run", VEHICLE, "--cycle", "udds", "--realtime", "--processes", "--bus", "udp_multicast",
+                     "--duration", "5", "--fault", "drop:ECM_Status@6s"), "the run ends at 5 s")
+
+
+def test_an_ecu_process_takes_only_the_faults_acting_at_its_node(hil, tmp_path):
+    expect_error(hil("ecu", "ECM", "--vehicle", VEHICLE, "--fault", "drop:HVSC_EngineCmd@1s"),
+                 "acts at HVSC, which this run does not host (it hosts ECM)")
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("faults:\n  - drop:ECM_Status@1s\n  - busoff:TCM@2s\n")
+    expect_error(hil("ecu", "ECM", "--vehicle", VEHICLE, "--scenario", scenario), "'busoff:TCM@2s': acts at TCM")
+    expect_error(hil("ecu", "ECM", "--vehicle", VEHICLE, "--fault", "drop:ECM_Status@later"), "is not a time")
+
+
+@pytest.mark.parametrize("args,fragments", [
+    (["--device-channel", "239.74.163.2"], ["two sides are one bus", "udp_multicast:239.74.163.2 and"]),
+    (["--device-channel", "239.74.163.3"], ["two sides are one bus", "one port carries every group"]),
+    (["--bus", "socketcan", "--channel", "vcan0", "--device-channel", "vcan0"], ["two sides are one bus"]),
+    (["--device-channel", "239.74.163.3:http"], ["expected GROUP:PORT with a port 1-65535"]),
+    (["--device-channel", DEVICE_CHANNEL, "--fault", "drop:NOSUCH@1s"], ["unknown message 'NOSUCH'"]),
+    (["--device-channel", DEVICE_CHANNEL, "--duration", "0"], ["--duration 0: expected a positive"]),
+    (["--device-channel", DEVICE_CHANNEL, "--vehicle", "nosuch"], ["nosuch"]),
+    (["--device-bus", "nosuch", "--device-channel", "x"], ["unknown bus 'nosuch'"]),
+], ids=["same-channel", "same-port", "same-socketcan", "bad-port", "bad-spec", "bad-duration", "bad-vehicle",
+        "bad-interface"])
+def test_bad_gateway_input(hil, args, fragments):
+    expect_error(hil("gateway", *args), *fragments)
