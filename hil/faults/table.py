@@ -28,6 +28,11 @@ def markdown() -> str:
              "`--scenario` file, the pytest plugin's `faults`); times are seconds (`300`, `300s`) or",
              "milliseconds (`250ms`). Without a duration a `drop` takes one frame and every other fault",
              "lasts to the end of the run.", "",
+             "With `--processes` each ECU process injects the specs that act at its own endpoint: a",
+             "message or signal kind at the message's sender, a node kind at its node, `babble` at every",
+             "node (the others lose arbitration to the flood); `hil ecu NODE --fault` takes those acting",
+             "at NODE. `hil gateway` injects any spec on the frames it forwards between two buses, each",
+             "frame as its DBC sender's.", "",
              "| kind | target | options | the bus carries, while active |", "|---|---|---|---|"]
     for name, cls in REGISTRY.items():
         aliases = "".join(f" (`{a}`)" for a in cls.aliases)
