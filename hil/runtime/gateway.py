@@ -137,6 +137,9 @@ class Gateway:
         except (can.CanError, OSError) as exc:
             self.error = f"gateway: the {failing.name} bus failed: {exc}"
             self._stop.set()
+        except Exception as exc:  # a fault kind's bug: stop with its name rather than forward nothing
+            self.error = f"gateway: {type(exc).__name__} forwarding to the {dst.name} side: {exc}"
+            self._stop.set()
 
     def _take(self, src: Side, dst: Side, msg: can.Message) -> None:
         if src.is_echo(msg):

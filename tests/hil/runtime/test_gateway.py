@@ -6,6 +6,7 @@ import uuid
 import can
 import pytest
 
+from hil.errors import HilError
 from hil.faults import parse_fault
 from hil.runtime.gateway import Gateway, Side
 
@@ -72,3 +73,37 @@ def test_frames_cross_both_ways_and_the_faults_count_from_the_benchs_start(rig, 
     assert entry["frames_affected"] == 2 and entry["detected_ms"] == pytest.approx(50.0)
     assert entry["diag"] == "timeout ECM_Status" and entry["state"] == "SafeState"
     assert report["frames"]["bench"]["echoes_skipped"] == 1 and report["frames"]["device"]["received"] == 1
+
+
+class VanishingBus(can.BusABC):
+    """A bus that fails at the first receive (an adapter pulled out)."""
+
+    def __init__(self):
+        super().__init__(channel="gone")
+
+    def send(self, msg, timeout=None):
+        pass
+
+    def _recv_internal(self, timeout):
+        raise can.CanOperationError("adapter gone")
+
+
+def test_a_bus_that_fails_ends_the_gateway_with_one_clear_error(network):
+    bench = can.Bus(interface="virtual", channel=f"bench-{uuid.uuid4()}")
+    try:
+        gateway = Gateway(network, Side("bench", bench, False), Side("device", VanishingBus(), False), [])
+        with pytest.raises(HilError, match="the device bus failed: adapter gone"):
+            gateway.run(start_timeout_s=5.0)
+    finally:
+        bench.shutdown()
+
+
+def test_no_start_frame_is_an_error(network):
+    buses = [can.Bus(interface="virtual", channel=f"{side}-{uuid.uuid4()}") for side in ("bench", "device")]
+    try:
+        gateway = Gateway(network, Side("bench", buses[0], False), Side("device", buses[1], False), [])
+        with pytest.raises(HilError, match="no BENCH_Control start frame on the bench's bus within 0.2 s"):
+            gateway.run(start_timeout_s=0.2)
+    finally:
+        for bus in buses:
+            bus.shutdown()
