@@ -80,7 +80,7 @@ def _do_gateway(args) -> int:
     if args.json:
         print_json(report)
     else:
-        print(f"gateway {':'.join(bench)} <-> {':'.join(device)}: {reason}")
+        print(f"gateway {':'.join(bench)} <-> {':'.join(device)} ({report['scheduler']}): {reason}")
         print_mapping("frames", report["frames"])
         for entry in report["faults"]:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})

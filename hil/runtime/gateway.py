@@ -13,6 +13,7 @@ forwarded frame comes back once: the gateway skips these echoes.
 
 from __future__ import annotations
 
+import gc
 import threading
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -25,6 +26,7 @@ from hil.faults.observer import FaultObserver
 from hil.network import Network
 from hil.runtime.clock import WallClock
 from hil.runtime.processes import START_TIMEOUT_S, StartWatch
+from hil.runtime.realtime import normal_priority, realtime_priority
 from hil.runtime.schedule import to_ns
 
 #: interfaces whose sockets receive the frames they send themselves
@@ -88,11 +90,15 @@ class Gateway:
         self.t0_ns: int | None = None  # the bench's tick 0 on our clock, once its Run frame came
         self.last_bench_ns = 0
         self.error: str | None = None
+        self.scheduler: str | None = None  # what the OS allowed the forwarding threads
 
     def run(self, duration_s: float | None = None, until: Callable[[], bool] = lambda: False,
             start_timeout_s: float = START_TIMEOUT_S) -> str:
         """Forward until the bench has been silent ``BENCH_SILENT_S`` after its start, ``duration_s`` of
         run time, or ``until()``; returns why it stopped."""
+        self.scheduler = realtime_priority()  # as the ECUs run: the threads inherit it
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # a collection would hold every frame in transit
         pumps = [threading.Thread(target=self._pump, args=sides, daemon=True)
                  for sides in ((self.bench, self.device), (self.device, self.bench))]
         for p in pumps:
@@ -105,6 +111,9 @@ class Gateway:
             self._stop.set()
             for p in pumps:
                 p.join()
+            normal_priority()
+            if gc_was_enabled:
+                gc.enable()
         with self._lock:
             self.injector.finish()
         return reason
@@ -158,7 +167,8 @@ class Gateway:
         self.injector.send(self._sender.get(msg.arbitration_id, f"0x{msg.arbitration_id:X}"), dst, msg)
 
     def report(self) -> dict:
-        """``faults`` (the observer's block) and ``frames`` (per side: received, sent, echoes skipped)."""
-        return {"faults": self.observer.report(),
+        """``faults`` (the observer's block), ``scheduler`` and ``frames`` (per side: received, sent, echoes
+        skipped)."""
+        return {"faults": self.observer.report(), "scheduler": self.scheduler,
                 "frames": {s.name: {"received": s.received, "sent": s.sent, "echoes_skipped": s.echoes}
                            for s in (self.bench, self.device)}}

@@ -25,7 +25,10 @@ from tests.examples.test_foreign_hvsc import NETNS, netns_available
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
 VEHICLE = "conv-100kw"
-FAULTS = ["drop:ECM_Status@4s+1s", "corrupt:ECM_Status@7s+0.5s", "busoff:ECM@10s+0.5s"]
+#: each starts 30 ms after a 100 ms slot of HVSC_Status, so a detection one HVSC period early or late is
+#: still reported in the same HVSC_Status frame as in lockstep (at a slot, an ECU process that steps
+#: before the HVSC in the same tick would show it in that tick's frame, 100 ms early)
+FAULTS = ["drop:ECM_Status@4.03s+1s", "corrupt:ECM_Status@7.03s+0.5s", "busoff:ECM@10.03s+0.5s"]
 DURATION_S = 12
 HVSC_PERIOD_MS = 10.0  # the HVSC's task period (its commands' GenMsgCycleTime): the detection tolerance
 DEVICE_CHANNEL = "239.74.163.3:43114"  # the gateway's device side: another port (one port carries every group)
@@ -67,8 +70,14 @@ def _bench_json(proc) -> dict:
     return json.loads(proc.stdout)
 
 
-def _within_a_period(rt_ms, ls_ms) -> bool:
-    return rt_ms is not None and abs(rt_ms - ls_ms) <= HVSC_PERIOD_MS + 1e-6
+def _within_a_period(rt_ms, ls_ms, stall_ms: float) -> bool:
+    """Within one HVSC period, and more only by the longest machine stall the bench measured (a stall
+    makes a frame late on the bus, or a sender's frames fall into a fault's window late)."""
+    return rt_ms is not None and abs(rt_ms - ls_ms) <= HVSC_PERIOD_MS + stall_ms + 1e-6
+
+
+def _longest_stall_ms(result: dict) -> float:
+    return result["timing"]["stalls"]["longest_ms"] if result["timing"].get("stalls") else 0.0
 
 
 def _same_reaction(rt: dict, ls: dict) -> None:
@@ -84,10 +93,11 @@ def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, laun
                      f"--processes --bus udp_multicast --duration {DURATION_S} {_fault_args()}")
     result = _bench_json(proc)
     assert result["timing"]["processes"] == 6 and "silent_nodes" not in result
+    stall = _longest_stall_ms(result)
     for rt, ls in zip(result["faults"], lockstep, strict=True):
         _same_reaction(rt, ls)
-        assert _within_a_period(rt["detected_ms"], ls["detected_ms"]), (rt, ls)  # the HVSC's own view
-        assert _within_a_period(rt["reported_ms"], ls["reported_ms"]), (rt, ls)  # its HVSC_Status on the bus
+        assert _within_a_period(rt["detected_ms"], ls["detected_ms"], stall), (rt, ls)  # the HVSC's own view
+        assert _within_a_period(rt["reported_ms"], ls["reported_ms"], stall), (rt, ls)  # HVSC_Status on the bus
         assert rt["recovered_s"] is not None
 
 
@@ -110,14 +120,17 @@ def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch
     assert "silent_nodes" not in result and result["metrics"]["distance_km"] > 0.05  # HVSC's commands crossed
     report = json.loads(Path(f"{gateway}.out").read_text().partition("\n")[2])
     assert report["frames"]["device"]["received"] > 0 and report["frames"]["bench"]["sent"] > 0
-    changes = json.loads(Path(f"{hvsc}.json").read_text())["status_changes"]
+    hvsc_report = json.loads(Path(f"{hvsc}.json").read_text())
+    assert report["scheduler"] == hvsc_report["timing"]["scheduler"]  # the gateway runs as the ECUs do
+    changes = hvsc_report["status_changes"]
+    stall = _longest_stall_ms(result)  # the bench's canaries watch the whole machine
     for rt, ls in zip(report["faults"], lockstep, strict=True):
         _same_reaction(rt, ls)
         # the gateway sees the device on the bus only: its first HVSC_Status frame not Ready
-        assert _within_a_period(rt["detected_ms"], ls["reported_ms"]), (rt, ls)
+        assert _within_a_period(rt["detected_ms"], ls["reported_ms"], stall), (rt, ls)
         # the outside HVSC's own view, from its report
         t_det, _, diag = next(c for c in changes if c[0] >= ls["start_s"] - 1e-9 and c[1] != 1)
-        assert _within_a_period((t_det - ls["start_s"]) * 1e3, ls["detected_ms"]), (changes, ls)
+        assert _within_a_period((t_det - ls["start_s"]) * 1e3, ls["detected_ms"], stall), (changes, ls)
         assert diag in ls["diag_codes"], (changes, ls)
 
 
