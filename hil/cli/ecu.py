@@ -21,11 +21,11 @@ from contextlib import contextmanager
 from hil.cli.common import print_json
 from hil.cycles import load_cycle
 from hil.errors import HilError
+from hil.faults import FaultInjector, check_fault_times, fault_specs
+from hil.faults.observer import FaultObserver
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.faults import FaultInjector, check_fault_times, fault_specs
-from hil.faults.observer import FaultObserver
 from hil.runtime.clock import WallClock
 from hil.runtime.processes import child_report, faults_at, wait_for_start
 from hil.runtime.runner import python_can_connect
