@@ -90,7 +90,7 @@ def _do_ecu(args) -> int:
     with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
                      stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
-        watch = BenchWatch(run)
+        watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node))
         try:
             with stop_on_signals(watch):
                 t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
@@ -127,10 +127,11 @@ def unexplained_misses_status(timing: dict) -> int:
 class BenchWatch:
     """``stopped()``: the bus went silent for ``BENCH_SILENT_S`` (nothing this ECU receives arrived:
     the bench and its ECUs have stopped) or a signal came. It reads the ECU's own receive counts, so
-    it opens no socket of its own (on a bus without kernel filters that one would take every frame)."""
+    it opens no socket of its own (on a bus without kernel filters that one would take every frame).
+    While ``offline()`` (an injected bus-off) the silence is the fault's, not the bench's end."""
 
-    def __init__(self, run: RealtimeRun) -> None:
-        self.run = run
+    def __init__(self, run: RealtimeRun, offline=lambda: False) -> None:
+        self.run, self.offline = run, offline
         self.signal: int | None = None
         self.reason: str | None = None
         self.heard()
@@ -144,7 +145,7 @@ class BenchWatch:
 
     def stopped(self) -> bool:
         now, count = self.run.clock.now_ns(), self._received()
-        if count != self.last_count:
+        if count != self.last_count or self.offline():
             self.last_count, self.last_heard_ns = count, now
         if self.signal is not None:
             self.reason = signal.Signals(self.signal).name

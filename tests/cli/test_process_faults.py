@@ -27,9 +27,10 @@ PY = shlex.quote(sys.executable)
 VEHICLE = "conv-100kw"
 #: each starts 30 ms after a 100 ms slot of HVSC_Status, so a detection one HVSC period early or late is
 #: still reported in the same HVSC_Status frame as in lockstep (at a slot, an ECU process that steps
-#: before the HVSC in the same tick would show it in that tick's frame, 100 ms early)
-FAULTS = ["drop:ECM_Status@4.03s+1s", "corrupt:ECM_Status@7.03s+0.5s", "busoff:ECM@10.03s+0.5s"]
-DURATION_S = 12
+#: before the HVSC in the same tick would show it in that tick's frame, 100 ms early); the bus-off
+#: outlasts the 1 s of silence after which an ECU process takes the bench for stopped
+FAULTS = ["drop:ECM_Status@4.03s+1s", "corrupt:ECM_Status@7.03s+0.5s", "busoff:ECM@10.03s+1.5s"]
+DURATION_S = 13
 HVSC_PERIOD_MS = 10.0  # the HVSC's task period (its commands' GenMsgCycleTime): the detection tolerance
 DEVICE_CHANNEL = "239.74.163.3:43114"  # the gateway's device side: another port (one port carries every group)
 
@@ -176,3 +177,22 @@ def test_an_ecu_process_takes_only_the_faults_acting_at_its_node(hil, tmp_path):
         "bad-interface"])
 def test_bad_gateway_input(hil, args, fragments):
     expect_error(hil("gateway", *args), *fragments)
+
+
+def test_an_ecu_in_bus_off_does_not_take_the_silence_for_the_benchs_end():
+    from types import SimpleNamespace
+
+    from hil.cli.ecu import BenchWatch
+    clock = SimpleNamespace(t=0)
+    run = SimpleNamespace(clock=SimpleNamespace(now_ns=lambda: clock.t),
+                          hosts=[SimpleNamespace(stats=SimpleNamespace(accepted=0, rejected=0))])
+    offline = SimpleNamespace(now=True)
+    watch = BenchWatch(run, lambda: offline.now)
+    for t_s in (0.5, 1.5, 2.5):  # 2.5 s without a frame, all of it in bus-off
+        clock.t = int(t_s * 1e9)
+        assert not watch.stopped()
+    offline.now = False
+    clock.t = int(3.4e9)
+    assert not watch.stopped()
+    clock.t = int(3.6e9)  # silent 1.1 s since the bus-off ended
+    assert watch.stopped() and watch.reason == "nothing received for 1 s"
