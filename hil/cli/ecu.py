@@ -64,6 +64,10 @@ def add_subparser(sub) -> None:
                         "times from the bench's start; repeatable")
     p.add_argument("--scenario", action="append", default=[], metavar="FILE",
                    help="a YAML scenario file whose faults all act at NODE; repeatable")
+    p.add_argument("--bench-silent", type=float, default=BENCH_SILENT_S, metavar="S",
+                   help=f"take the bench for stopped after S s without a frame this ECU receives (default "
+                        f"{BENCH_SILENT_S:g}; 0: never, the run ends at --duration or SIGTERM). The bench's own "
+                        "children get 0 in a run with faults: a fault may silence their inputs longer")
     p.add_argument("--no-stall-monitor", action="store_true",
                    help="run no stall canaries (the bench runs them for its children); then every deadline "
                         "miss counts as unexplained")
@@ -78,6 +82,8 @@ def _do_ecu(args) -> int:
     if args.node not in ecus:
         raise HilError(f"vehicle {vehicle.name} has no ECU {args.node!r} (its nodes: {', '.join(ecus)})")
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
+    if args.bench_silent < 0:
+        raise HilError(f"--bench-silent {args.bench_silent:g}: expected seconds >= 0 (0: never)")
     specs = fault_specs(args.fault, args.scenario, network)
     faults_at(specs, network, [args.node])
     check_fault_times(specs, duration)
@@ -90,7 +96,7 @@ def _do_ecu(args) -> int:
     with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
                      stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
-        watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node))
+        watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node), args.bench_silent)
         try:
             with stop_on_signals(watch):
                 t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
@@ -130,8 +136,9 @@ class BenchWatch:
     it opens no socket of its own (on a bus without kernel filters that one would take every frame).
     While ``offline()`` (an injected bus-off) the silence is the fault's, not the bench's end."""
 
-    def __init__(self, run: RealtimeRun, offline=lambda: False) -> None:
-        self.run, self.offline = run, offline
+    def __init__(self, run: RealtimeRun, offline=lambda: False, silent_s: float = BENCH_SILENT_S) -> None:
+        """``silent_s`` 0: silence never ends the run."""
+        self.run, self.offline, self.silent_s = run, offline, silent_s
         self.signal: int | None = None
         self.reason: str | None = None
         self.heard()
@@ -149,8 +156,8 @@ class BenchWatch:
             self.last_count, self.last_heard_ns = count, now
         if self.signal is not None:
             self.reason = signal.Signals(self.signal).name
-        elif now - self.last_heard_ns > BENCH_SILENT_S * 1e9:
-            self.reason = f"nothing received for {BENCH_SILENT_S:g} s"
+        elif self.silent_s and now - self.last_heard_ns > self.silent_s * 1e9:
+            self.reason = f"nothing received for {self.silent_s:g} s"
         return self.reason is not None
 
 

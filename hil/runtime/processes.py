@@ -108,8 +108,10 @@ class ProcessFaults:
         self.bench = FaultInjector(network, [self.specs[i] for i in self.routes[BENCH]])
 
     def child_args(self, node: str) -> list[str]:
-        """``--fault SPEC`` for each fault acting at ``node``."""
-        return [f"--fault={self.specs[i]}" for i in self.routes[node]]
+        """``--fault SPEC`` for each fault acting at ``node``, and ``--bench-silent=0``: a fault elsewhere
+        may silence the node's inputs for longer than the 1 s after which it would take the bench for
+        stopped (the bench ends its children: ``--duration``, or killed)."""
+        return ["--bench-silent=0", *(f"--fault={self.specs[i]}" for i in self.routes[node])]
 
     def report(self, parent: dict, reports: Sequence[dict]) -> list[dict]:
         """The ``faults`` block: frames affected summed over the processes, the DUT's changes from its child."""

@@ -196,3 +196,20 @@ def test_an_ecu_in_bus_off_does_not_take_the_silence_for_the_benchs_end():
     assert not watch.stopped()
     clock.t = int(3.6e9)  # silent 1.1 s since the bus-off ended
     assert watch.stopped() and watch.reason == "nothing received for 1 s"
+
+
+def test_an_ecu_told_so_never_takes_silence_for_the_benchs_end():
+    """What the bench's children get in a run with faults (a drop of VDS_Status silences DRIVER's inputs)."""
+    from types import SimpleNamespace
+
+    from hil.cli.ecu import BenchWatch
+    clock = SimpleNamespace(t=0)
+    run = SimpleNamespace(clock=SimpleNamespace(now_ns=lambda: clock.t),
+                          hosts=[SimpleNamespace(stats=SimpleNamespace(accepted=0, rejected=0))])
+    watch, default = BenchWatch(run, silent_s=0), BenchWatch(run)
+    clock.t = int(30e9)
+    assert not watch.stopped() and default.stopped()
+
+
+def test_a_negative_bench_silence(hil):
+    expect_error(hil("ecu", "ECM", "--vehicle", VEHICLE, "--bench-silent", "-1"), "--bench-silent -1: expected")

@@ -42,8 +42,10 @@ def test_a_node_fault_on_an_outside_node_is_an_error(network, ecus):
 
 def test_each_child_gets_its_specs_as_options(network, ecus):
     session = ProcessFaults(network, specs(network, "drop:ECM_Status@1s+1s", "babble:VDS@2s,id=0x10"), ecus, [], 10)
-    assert session.child_args("ECM") == ["--fault=drop:ECM_Status@1s+1s", "--fault=babble:VDS@2s,id=0x10"]
-    assert session.child_args("DRIVER") == ["--fault=babble:VDS@2s,id=0x10"]
+    assert session.child_args("ECM") == ["--bench-silent=0", "--fault=drop:ECM_Status@1s+1s",
+                                         "--fault=babble:VDS@2s,id=0x10"]
+    assert session.child_args("DRIVER") == ["--bench-silent=0", "--fault=babble:VDS@2s,id=0x10"]
+    assert session.child_args("TCM") == ["--bench-silent=0", "--fault=babble:VDS@2s,id=0x10"]
     assert [str(s) for s in session.bench.specs] == ["babble:VDS@2s,id=0x10"]
 
 
