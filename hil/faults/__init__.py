@@ -7,7 +7,10 @@ and options in docs/faults.md. Specs come from ``hil run --fault SPEC``, a YAML 
 (:mod:`hil.faults.scenario`) or pytest (``hil.pytest_plugin``). A :class:`FaultInjector` wraps each
 endpoint a runtime opens in a :class:`hil.buses.faulty.FaultyBus` (a ``can.BusABC``), so the same
 faults work in lockstep and real time. Its time is the run's: the lockstep virtual clock
-(deterministic), or the wall clock from tick 0 in real time.
+(deterministic), or the wall clock from tick 0 in real time. In a run in several processes each
+process injects the specs acting at its own endpoint (:meth:`Fault.acts_at`,
+:mod:`hil.runtime.processes`); ``hil gateway`` injects on the frames it forwards between two buses
+(:mod:`hil.runtime.gateway`).
 """
 
 from hil.faults import kinds  # noqa: F401  (registers the shipped kinds)
