@@ -5,6 +5,10 @@ It opens its bus, prints ``READY``, waits for the BENCH node's start frame
 until the bus goes silent for it (none of the frames it receives for
 ``BENCH_SILENT_S``: the bench and its ECUs have stopped), or SIGTERM/SIGINT.
 ``--report FILE`` then writes its history, receive statistics and timing as JSON.
+``--fault``/``--scenario`` give the faults acting at its node (a message it sends, a
+node fault naming it, babble); it wraps its endpoint with them, their times counted
+from the bench's tick 0. The report then has the frames each affected
+(``faults_affected``), and the DUT's report its status changes (``status_changes``).
 """
 
 from __future__ import annotations
@@ -17,10 +21,13 @@ from contextlib import contextmanager
 from hil.cli.common import print_json
 from hil.cycles import load_cycle
 from hil.errors import HilError
+from hil.faults import FaultInjector, check_fault_times, fault_specs
+from hil.faults.observer import FaultObserver
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.runtime.processes import child_report, wait_for_start
+from hil.runtime.clock import WallClock
+from hil.runtime.processes import child_report, faults_at, wait_for_start
 from hil.runtime.runner import python_can_connect
 from hil.runtime.realtime import RealtimeRun
 from hil.vehicles import load_vehicle
@@ -52,6 +59,15 @@ def add_subparser(sub) -> None:
     p.add_argument("--report", default=None, metavar="FILE.json",
                    help="write history, receive statistics and timing as JSON (default: the timing on stdout); "
                         "with it the caller judges the deadline misses, without it unexplained ones exit 1")
+    p.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                   help="inject a fault acting at NODE (a message it sends, busoff:NODE, babble), as for `hil run`; "
+                        "times from the bench's start; repeatable")
+    p.add_argument("--scenario", action="append", default=[], metavar="FILE",
+                   help="a YAML scenario file whose faults all act at NODE; repeatable")
+    p.add_argument("--bench-silent", type=float, default=BENCH_SILENT_S, metavar="S",
+                   help=f"take the bench for stopped after S s without a frame this ECU receives (default "
+                        f"{BENCH_SILENT_S:g}; 0: never, the run ends at --duration or SIGTERM). The bench's own "
+                        "children get 0 in a run with faults: a fault may silence their inputs longer")
     p.add_argument("--no-stall-monitor", action="store_true",
                    help="run no stall canaries (the bench runs them for its children); then every deadline "
                         "miss counts as unexplained")
@@ -66,21 +82,33 @@ def _do_ecu(args) -> int:
     if args.node not in ecus:
         raise HilError(f"vehicle {vehicle.name} has no ECU {args.node!r} (its nodes: {', '.join(ecus)})")
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
+    if args.bench_silent < 0:
+        raise HilError(f"--bench-silent {args.bench_silent:g}: expected seconds >= 0 (0: never)")
+    specs = fault_specs(args.fault, args.scenario, network)
+    faults_at(specs, network, [args.node])
+    check_fault_times(specs, duration)
+    injector = FaultInjector(network, specs)
+    observer = FaultObserver(network, injector)
+    ecu = observer.wrap([ecus[args.node]])[0]  # the DUT's status changes go into the report
+    clock = WallClock()
     connect = python_can_connect(args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
-    with RealtimeRun(network, [ecus[args.node]], connect, stall_monitor=not args.no_stall_monitor) as run:
+    with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
+                     stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
-        watch = BenchWatch(run)
+        watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node), args.bench_silent)
         try:
-            with _stop_on_signals(watch):
+            with stop_on_signals(watch):
                 t0 = wait_for_start(start_bus, network, run.clock, cancelled=lambda: watch.signal is not None)
         finally:
             start_bus.shutdown()
         if t0 is not None:
-            with _stop_on_signals(watch):
+            injector.t0_ns = t0
+            with stop_on_signals(watch):
                 watch.heard()
                 run.run(duration, t0_ns=t0, until=watch.stopped)
-        report = child_report(run)
+            injector.finish()
+        report = child_report(run, injector, observer)
     if args.report:
         with open(args.report, "w") as f:
             json.dump(report, f)
@@ -105,10 +133,12 @@ def unexplained_misses_status(timing: dict) -> int:
 class BenchWatch:
     """``stopped()``: the bus went silent for ``BENCH_SILENT_S`` (nothing this ECU receives arrived:
     the bench and its ECUs have stopped) or a signal came. It reads the ECU's own receive counts, so
-    it opens no socket of its own (on a bus without kernel filters that one would take every frame)."""
+    it opens no socket of its own (on a bus without kernel filters that one would take every frame).
+    While ``offline()`` (an injected bus-off) the silence is the fault's, not the bench's end."""
 
-    def __init__(self, run: RealtimeRun) -> None:
-        self.run = run
+    def __init__(self, run: RealtimeRun, offline=lambda: False, silent_s: float = BENCH_SILENT_S) -> None:
+        """``silent_s`` 0: silence never ends the run."""
+        self.run, self.offline, self.silent_s = run, offline, silent_s
         self.signal: int | None = None
         self.reason: str | None = None
         self.heard()
@@ -122,17 +152,17 @@ class BenchWatch:
 
     def stopped(self) -> bool:
         now, count = self.run.clock.now_ns(), self._received()
-        if count != self.last_count:
+        if count != self.last_count or self.offline():
             self.last_count, self.last_heard_ns = count, now
         if self.signal is not None:
             self.reason = signal.Signals(self.signal).name
-        elif now - self.last_heard_ns > BENCH_SILENT_S * 1e9:
-            self.reason = f"nothing received for {BENCH_SILENT_S:g} s"
+        elif self.silent_s and now - self.last_heard_ns > self.silent_s * 1e9:
+            self.reason = f"nothing received for {self.silent_s:g} s"
         return self.reason is not None
 
 
 @contextmanager
-def _stop_on_signals(watch: BenchWatch):
+def stop_on_signals(watch: BenchWatch):
     """SIGTERM and SIGINT end the run at the next check, so the report is still written."""
     def note(signum, frame):
         watch.signal = signum
