@@ -3,8 +3,9 @@ HWFET and US06 (``hil run NAME --cycle C --json --log``), its HVSC_Status frames
 anything but Ready, or Degraded for ``no_propulsion_power`` (the bottom of the battery's window, which
 is not a monitor finding). A monitor that trips on a clean run would change the study's results.
 
-Slow (21 runs of the whole cycle); ``python tests/scenarios/test_clean_runs_electrified.py`` prints the
-table, two runs at a time."""
+The suite runs the US06, the cycle of the highest power and the fastest SOC moves (7 runs, slow);
+``python tests/scenarios/test_clean_runs_electrified.py`` runs all 21 and prints the table, two runs at
+a time (all 21 were clean on 2026-12-17, with the SOC-jump fix of de51e68)."""
 
 from __future__ import annotations
 
@@ -51,10 +52,9 @@ def clean(seen: Counter) -> bool:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cycle", CYCLES)
 @pytest.mark.parametrize("vehicle", VEHICLES)
-def test_a_clean_run_never_leaves_ready(vehicle, cycle):
-    result, seen = hvsc_states(vehicle, cycle)
+def test_a_clean_run_never_leaves_ready(vehicle):
+    result, seen = hvsc_states(vehicle, "us06")
     assert "faults" not in result
     assert clean(seen), dict(seen)
 
