@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,6 +32,7 @@ from hil.errors import HilError
 from hil.faults import NODE, REGISTRY, FaultInjector, FaultSpec, FaultSpecError, check_fault_times
 from hil.faults.observer import STATUS_MESSAGE, FaultObserver
 from hil.network import Network
+from hil.runtime.forked import ForkedCommand
 from hil.runtime.realtime import RealtimeRun
 from hil.runtime.realtime_timing import miss_list
 from hil.runtime.schedule import to_ns
@@ -145,13 +145,13 @@ def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
 
 
 def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path,
-          argv_node=lambda node: ()) -> list[tuple[str, subprocess.Popen, Path]]:
+          argv_node=lambda node: ()) -> list[tuple[str, ForkedCommand, Path]]:
     """``hil ecu NODE`` for each node, with ``argv_common`` and ``argv_node(node)``; back once all are READY."""
     children = []
     for node in nodes:
         out = workdir / f"{node}.json"
-        cmd = [sys.executable, "-m", "hil.cli", "ecu", node, *argv_common, *argv_node(node), "--report", str(out)]
-        children.append((node, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out))
+        argv = ["ecu", node, *argv_common, *argv_node(node), "--report", str(out)]
+        children.append((node, ForkedCommand(_hil_main, argv), out))  # forked: no second start-up of Python
     for node, proc, _ in children:
         line = proc.stdout.readline().strip()
         if line != "READY":
@@ -159,6 +159,11 @@ def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path,
             stop(children)
             raise HilError(f"ECU process {node} did not start: {err[-1] if err else 'no output'}")
     return children
+
+
+def _hil_main(argv: list[str]) -> int:
+    from hil.cli import main
+    return main(argv)
 
 
 def stop(children) -> None:
