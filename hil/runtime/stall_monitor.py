@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import math
 import os
 import select
 import subprocess
@@ -34,6 +35,11 @@ CANARY_PRIORITY = 50
 #: a stall this close (ns) before or after a miss still explains it (the canary sees a stall's start
 #: only to within its period, and a woken ECU needs a moment to run)
 SLACK_NS = PERIOD_NS
+#: a canary takes at most this share of its CPU: where a wake-up costs more (QEMU's software
+#: emulation: about 0.3 ms of CPU, a third of a vCPU at 1 ms), it wakes less often (whole ms)
+MAX_CPU_SHARE = 0.05
+#: wake-ups a canary times before READY to know its cost
+CALIBRATION_WAKEUPS = 50
 #: explained miss episodes listed in the timing block
 EPISODES_LISTED = 20
 STEAL_COLUMN = 8  # cpuN user nice system idle iowait irq softirq steal ...
@@ -99,6 +105,13 @@ def classify(misses: Sequence[Miss], stalls: Sequence[Stall],
         else:
             unexplained.append(miss)
     return explained, unexplained
+
+
+def calibrated_period_ns(cost_ns: float, period_ns: int = PERIOD_NS, share: float = MAX_CPU_SHARE) -> int:
+    """The canary's period: ``period_ns``, or the whole ms in which one wake-up costing ``cost_ns``
+    of CPU takes no more than ``share`` of it."""
+    needed = math.ceil(cost_ns / share)
+    return period_ns if needed <= period_ns else -(-needed // 1_000_000) * 1_000_000
 
 
 def parse_steal(text: str) -> dict[str, int]:
@@ -196,7 +209,8 @@ class StallMonitor:
             if not line or line[0] != READY:
                 self.stop()
                 raise RuntimeError("a stall-monitor canary did not start")
-            self.settings.update(line[1:])
+            self.settings.update(w for w in line[1:] if not w.startswith("period_ns="))
+            self.period_ns = max([self.period_ns] + [int(w[10:]) for w in line[1:] if w.startswith("period_ns=")])
         self._steal_before = read_steal()
 
     def stop(self) -> None:
@@ -234,7 +248,8 @@ class StallMonitor:
 
 
 def canary(cpu: int, period_ns: int, threshold_ns: int) -> list[Stall]:
-    """The canary's body: pin, raise priority, say READY, wake every period until stdin closes."""
+    """The canary's body: pin, raise priority, time its own wake-ups (:func:`calibrated_period_ns`),
+    say READY with the period it keeps, wake every period until stdin closes."""
     settings = []
     try:
         if cpu >= 0:
@@ -250,12 +265,25 @@ def canary(cpu: int, period_ns: int, threshold_ns: int) -> list[Stall]:
             os.nice(-10)
         except OSError:
             pass
-    print(READY, *settings, flush=True)
-    wakeups = []
+    cpu_before = time.process_time_ns()
+    wakeups = _wake(period_ns, CALIBRATION_WAKEUPS)
+    period_ns = calibrated_period_ns((time.process_time_ns() - cpu_before) / max(1, len(wakeups)), period_ns)
+    print(READY, *settings, f"period_ns={period_ns}", flush=True)
+    wakeups = _wake(period_ns)
+    try:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except (AttributeError, OSError):
+        pass
+    return detect_stalls(wakeups, period_ns, threshold_ns, cpu if "pinned" in settings else None)
+
+
+def _wake(period_ns: int, limit: int | None = None) -> list[int]:
+    """Wake-up times (ns) every ``period_ns`` until stdin closes (or ``limit`` wake-ups)."""
+    wakeups: list[int] = []
     now = time.perf_counter_ns
     due = now()
     stdin = sys.stdin.fileno()
-    while True:
+    while limit is None or len(wakeups) < limit:
         due += period_ns
         t = now()
         if t > due:  # late: the next due time on the grid
@@ -263,11 +291,7 @@ def canary(cpu: int, period_ns: int, threshold_ns: int) -> list[Stall]:
         if select.select([stdin], [], [], (due - t) / 1e9)[0]:
             break
         wakeups.append(now())
-    try:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-    except (AttributeError, OSError):
-        pass
-    return detect_stalls(wakeups, period_ns, threshold_ns, cpu if "pinned" in settings else None)
+    return wakeups
 
 
 if __name__ == "__main__":

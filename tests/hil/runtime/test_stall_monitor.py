@@ -10,8 +10,8 @@ import time
 import pytest
 
 from hil.runtime.processes import merge
-from hil.runtime.stall_monitor import (Miss, Stall, StallMonitor, classify, detect_stalls, episodes, parse_steal,
-                                       stall_summary, steal_ms, timing_keys)
+from hil.runtime.stall_monitor import (Miss, Stall, StallMonitor, calibrated_period_ns, classify, detect_stalls, episodes,
+                                       parse_steal, stall_summary, steal_ms, timing_keys)
 
 MS = 1_000_000
 
@@ -126,8 +126,17 @@ def test_a_canary_says_what_the_os_allowed_and_reports_json():
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     ready = proc.stdout.readline().split()
     out, _ = proc.communicate("", timeout=10)
-    assert ready[0] == "READY" and set(ready[1:]) <= {"pinned", "fifo"}
+    assert ready[0] == "READY" and set(ready[1:-1]) <= {"pinned", "fifo"}
+    assert ready[-1].startswith("period_ns=") and int(ready[-1][10:]) % MS == 0 and int(ready[-1][10:]) >= MS
     assert isinstance(json.loads(out), list)
+
+
+def test_a_canary_whose_wake_up_costs_more_than_its_share_wakes_less_often():
+    assert calibrated_period_ns(20_000) == MS  # the host: 20 µs a wake-up is 2 % of 1 ms
+    assert calibrated_period_ns(50_000) == MS  # exactly 5 %
+    assert calibrated_period_ns(50_001) == 2 * MS
+    assert calibrated_period_ns(300_000) == 6 * MS  # software emulation: 0.3 ms a wake-up
+    assert calibrated_period_ns(300_000, share=0.5) == MS
 
 
 def _hil_run(*extra):
