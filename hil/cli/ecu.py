@@ -29,7 +29,7 @@ from hil.paths import DBC_DEFAULT
 from hil.runtime.clock import WallClock
 from hil.runtime.processes import child_report, faults_at, wait_for_start
 from hil.runtime.runner import python_can_connect
-from hil.runtime.realtime import RealtimeRun
+from hil.runtime.realtime import RealtimeRun, realtime_priority
 from hil.vehicles import load_vehicle
 
 DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
@@ -96,6 +96,7 @@ def _do_ecu(args) -> int:
     with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
                      stall_monitor=not args.no_stall_monitor) as run:
         print("READY", flush=True)
+        realtime_priority()  # wait at the run's priority: on one CPU the started ECUs would starve this one
         watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node), args.bench_silent)
         try:
             with stop_on_signals(watch):
