@@ -279,35 +279,99 @@ def test_send_on_a_vanished_interface_raises(open_bus):
     assert got is not None and got.arbitration_id == 0x11
 
 
-def _hil(*args: str, timeout: float = 420.0) -> subprocess.CompletedProcess:
+def _hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
     import sys
     return subprocess.run([sys.executable, "-m", "hil.cli", *args], capture_output=True, text=True, timeout=timeout)
 
 
-@pytest.mark.skip(reason="regression under emulation, being traced: the six-process run no longer finishes "
-                         "in the TCG guest within 420 s (it did in 1-2 min); it runs on the host over udp_multicast")
+#: the six-process run's length (s): long enough for every cyclic message (the slowest: 100 ms)
+PROCESS_RUN_S = 4.0
+
+
+def _log_frames(path: Path) -> list[tuple[float, int, bytes]]:
+    """``(timestamp s, frame id, data)`` of every line of a candump log."""
+    frames = []
+    for line in path.read_text().splitlines():
+        stamp, _, frame = line.split()
+        can_id, _, data = frame.partition("#")
+        frames.append((float(stamp.strip("()")), int(can_id, 16), bytes.fromhex(data)))
+    return frames
+
+
+def _run_time_origin(frames, network: Network) -> float:
+    """The log time of the bench's tick 0: its first BENCH_Control frame minus the ElapsedTime it carries."""
+    control, values = network.message("BENCH_Control"), {}
+    for stamp, can_id, data in frames:
+        if can_id == control.frame_id and control.codec.decode(data, values) >= 0:
+            return stamp - values["ElapsedTime"]
+    raise AssertionError("no BENCH_Control frame in the log")
+
+
+def _counter_gaps(frames, network: Network, t0: float) -> list[tuple[str, float, float]]:
+    """``(message, from s, to s)`` in run time: consecutive frames of a message whose alive counters
+    do not follow (a repeat is 16 frames lost: the 4-bit counter wrapped)."""
+    by_id = {m.frame_id: m for m in network.messages if m.codec.layout.counter_signal}
+    last: dict[int, tuple[float, int]] = {}
+    gaps = []
+    for stamp, can_id, data in frames:
+        message = by_id.get(can_id)
+        if message is None:
+            continue
+        counter = message.counter_of(data)
+        if can_id in last and (counter - last[can_id][1]) % 16 != 1:
+            gaps.append((message.name, last[can_id][0] - t0, stamp - t0))
+        last[can_id] = (stamp, counter)
+    return gaps
+
+
+def _reported(gap: tuple[str, float, float], timing: dict, slack_s: float) -> bool:
+    """A deadline miss (of any process: the sender's, or the recorder's while its socket filled up) or a
+    machine stall the run reports overlaps the gap. Beyond the listed misses the count reports it."""
+    _, start, end = gap
+    spans = [(m["t_s"], m["t_s"] + m["late_ms"] / 1e3) for m in timing["deadline_miss_list"]]
+    spans += [(e["stall"]["t_s"], e["stall"]["t_s"] + e["stall"]["ms"] / 1e3) for e in timing["deadline_misses_explained"]]
+    if any(a - slack_s <= end and b + slack_s >= start for a, b in spans):
+        return True
+    listed = timing["deadline_miss_list"]
+    return timing["deadline_misses"] > len(listed) and bool(listed) and start >= listed[-1]["t_s"]
+
+
 @pytest.mark.slow
 @pytest.mark.realtime
 def test_our_ecus_as_processes_on_vcan0(tmp_path):
-    """The bench on the kernel's CAN stack: one process per ECU, kernel acceptance filters, a log."""
+    """The bench on the kernel's CAN stack: one process per ECU, kernel acceptance filters, a log with
+    every cyclic message, and no counter gap in it that the run does not report. Emulation is slow:
+    this checks function, not timing (the ECUs fall behind and catch up)."""
     _ensure_vcan0()
     log = tmp_path / "vcan.log"
-    done = _hil("run", "conv-100kw", "--cycle", "hwfet", "--duration", "12", "--json", "--realtime",
-                "--processes", "--bus", "socketcan", "--channel", CHANNEL, "--log", str(log))
-    assert done.returncode == 0, done.stderr
+    done = _hil("run", "conv-100kw", "--cycle", "hwfet", "--duration", str(PROCESS_RUN_S), "--json", "--realtime",
+                "--processes", "--bus", "socketcan", "--channel", CHANNEL, "--log", str(log), timeout=170.0)
+    # exit 1 only for deadline misses no stall explains: under emulation the guest's timing is loose
+    assert done.returncode == 0 or (done.returncode == 1 and "deadline miss(es) no machine stall explains"
+                                    in done.stderr and done.stderr.count("hil: error:") == 1), done.stderr
     import json
     result = json.loads(done.stdout)
     timing = result["timing"]
-    print(f"\nconv-100kw, 6 processes on {timing['bus']}: trace misses {result['trace_misses']}, "
-          f"frames lost {timing['frames_lost']}, deadline misses {timing['deadline_misses']}, "
-          f"DRIVER_Pedals jitter p99 {timing['messages']['DRIVER_Pedals']['jitter_p99_ms']:.3f} ms")
+    network = Network.from_file(paths.DBC_DEFAULT)
+    frames = _log_frames(log)
+    t0 = _run_time_origin(frames, network)
+    gaps = _counter_gaps(frames, network, t0)
+    print(f"\nconv-100kw, {timing['processes']} processes on {timing['bus']}: wall {timing['wall_s']} s for "
+          f"{PROCESS_RUN_S:g} s, {len(frames)} frames logged, {len(gaps)} counter gaps, deadline misses "
+          f"{timing['deadline_misses']} ({timing['deadline_misses_unexplained']} unexplained), stalls "
+          f"{timing['stalls']}, frames lost {timing['frames_lost']}; {timing['stall_monitor']}")
     assert timing["bus"] == f"socketcan:{CHANNEL}" and timing["processes"] == 6
-    # no assertion on rejected or lost frames: starved emulated processes overflow socket queues, and a
-    # loss of 16 frames in a row aliases the 4-bit counter into a repeat, which the receiver rejects
-    assert timing["frames_received"] > 0 and result["metrics"]["distance_km"] > 0.01
-    # every ECU process put its frames on vcan0 (throughput under emulation is not a property of ours)
-    senders = {line.split()[2].split("#")[0] for line in log.read_text().splitlines()}
-    assert {"080", "0A1", "0B0", "0C0", "0C8", "050"} <= senders  # DRIVER HVSC ECM TCM VDS BENCH
+    assert "silent_nodes" not in result and timing["frames_received"] > 0
+    # every cyclic message of the vehicle's five ECU processes and of the bench is in the log
+    from hil.cycles import load_cycle
+    from hil.vehicles import load_vehicle
+    sent = {"BENCH_Control"} | {name for ecu in load_vehicle("conv-100kw").build_ecus(load_cycle("hwfet"))
+                                for name in ecu.tx}
+    cyclic = {name for name in sent if network.message(name).cycle_time_ns}
+    logged = {m.name for m in network.messages if m.frame_id in {can_id for _, can_id, _ in frames}}
+    assert len(cyclic) >= 6 and cyclic <= logged, f"never logged: {sorted(cyclic - logged)}"
+    silent = [g for g in gaps if not _reported(g, timing, slack_s=network.message(g[0]).cycle_time_ns / 1e9)]
+    assert not silent, f"{len(silent)} counter gaps the run does not report, first {silent[:5]}"
 
 
 @pytest.mark.slow
