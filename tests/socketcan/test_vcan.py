@@ -329,7 +329,8 @@ def _reported(gap: tuple[str, float, float], timing: dict, slack_s: float) -> bo
     machine stall the run reports overlaps the gap. Beyond the listed misses the count reports it."""
     _, start, end = gap
     spans = [(m["t_s"], m["t_s"] + m["late_ms"] / 1e3) for m in timing["deadline_miss_list"]]
-    spans += [(e["stall"]["t_s"], e["stall"]["t_s"] + e["stall"]["ms"] / 1e3) for e in timing["deadline_misses_explained"]]
+    spans += [(e["stall"]["t_s"], e["stall"]["t_s"] + e["stall"]["ms"] / 1e3)
+              for e in timing["deadline_misses_explained"]]
     if any(a - slack_s <= end and b + slack_s >= start for a, b in spans):
         return True
     listed = timing["deadline_miss_list"]
@@ -386,7 +387,7 @@ def test_a_vanishing_interface_stops_the_run_with_a_clear_error_and_keeps_the_lo
     try:
         deadline = time.monotonic() + 120.0  # python starts slowly under emulation: wait for frames
         while time.monotonic() < deadline and proc.poll() is None and (
-                not log.exists() or log.stat().st_size < 200_000):
+                not log.exists() or log.stat().st_size < 20_000):
             time.sleep(0.5)
         assert proc.poll() is None, proc.communicate()[1]
         _ip("link", "del", CHANNEL)

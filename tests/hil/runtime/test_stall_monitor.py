@@ -10,8 +10,8 @@ import time
 import pytest
 
 from hil.runtime.processes import merge
-from hil.runtime.stall_monitor import (Miss, Stall, StallMonitor, calibrated_period_ns, classify, detect_stalls, episodes,
-                                       parse_steal, stall_summary, steal_ms, timing_keys)
+from hil.runtime.stall_monitor import (Miss, Stall, StallMonitor, calibrated_period_ns, classify, detect_stalls,
+                                       episodes, parse_steal, stall_summary, steal_ms, timing_keys)
 
 MS = 1_000_000
 
