@@ -2,7 +2,7 @@
 
 One do-nothing canary process per CPU, pinned to it and above the ECUs' priority
 (SCHED_FIFO ``CANARY_PRIORITY`` against their ``RT_PRIORITY``), wakes every
-``PERIOD_NS``. A wake-up more than ``THRESHOLD_NS`` late can only be the CPU
+``PERIOD_NS`` (less often where a wake-up costs more than ``MAX_CPU_SHARE`` of it). A wake-up more than ``THRESHOLD_NS`` late can only be the CPU
 itself taken away (the hypervisor, the kernel), never an ECU: it is a stall
 episode. A deadline miss is *explained* when a stall of the CPU it ran on (any
 CPU when that is unknown) overlaps it, else *unexplained*. The steal time is
