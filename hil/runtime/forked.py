@@ -81,8 +81,8 @@ def _child(entry: Callable[[list[str]], int], argv: list[str], out_fd: int, err_
     """The forked child: stdio on the pipes, ``entry(argv)``, then ``os._exit`` (no atexit of the parent's)."""
     code = 1
     try:
-        for handled in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(handled, signal.SIG_DFL)
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a fresh Python, not the parent's
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         null = os.open(os.devnull, os.O_RDONLY)
         for fd, target in ((null, 0), (out_fd, 1), (err_fd, 2)):
             os.dup2(fd, target)
