@@ -124,9 +124,14 @@ class ElectricHvsc:
             checks["BMS_Status"] = self.soc_jump.plausible(t_s, rx["BMS_Status"]["SOC"])
         if m.fresh("BMS_Limits", t_s):
             limits = rx["BMS_Limits"]
-            checks["BMS_Limits"] = limits_cover_draw(mp, rx["BMS_Status"], limits, self.bms_limits_before)
+            checks["BMS_Limits"] = limits_cover_draw(mp, rx["BMS_Status"], limits, self.bms_limits_before,
+                                                     self.own_charge_kw())
             self.bms_limits_before = dict(limits)
         return checks
+
+    def own_charge_kw(self) -> float:
+        """Charge into the pack this HVSC commanded besides regeneration (kW; none in a battery car)."""
+        return 0.0
 
     def check_inputs(self, t_s: float, rx) -> int:
         """The monitor's state after this step's checks (Ready without monitoring)."""

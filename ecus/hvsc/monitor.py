@@ -155,13 +155,17 @@ class SocJump:
 
 
 def limits_cover_draw(p: MonitorParams, bms_status: Mapping[str, float], bms_limits: Mapping[str, float],
-                      previous: Mapping[str, float] | None = None) -> bool:
+                      previous: Mapping[str, float] | None = None, own_charge_kw: float = 0.0) -> bool:
     """The pack's draw (``PackVoltage`` × ``PackCurrent``, + = discharging) within the limits the BMS states,
     give or take the tolerance. The draw was asked under the ``previous`` report's limits, so the larger
-    of the two counts (a limit may fall to 0 between two reports, at the edge of the SOC window)."""
+    of the two counts (a limit may fall to 0 between two reports, at the edge of the SOC window).
+    ``own_charge_kw``: charge the HVSC itself commanded (a genset's power, decided every 100 ms while
+    the motor's draw moves), which explains a charge beyond the limit: the HVSC's doing, not a wrong report."""
     draw_kw = bms_status["PackVoltage"] * bms_status["PackCurrent"] / 1000.0
     key = "DischargePowerLimit" if draw_kw >= 0.0 else "ChargePowerLimit"
     limit_kw = max(bms_limits[key], previous[key]) if previous is not None else bms_limits[key]
+    if draw_kw < 0.0:
+        limit_kw += own_charge_kw
     return abs(draw_kw) <= limit_kw * (1.0 + p.bms_power_tol_fraction) + p.bms_power_tol_kw
 
 

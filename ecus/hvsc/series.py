@@ -55,7 +55,7 @@ class SeriesHvsc(ElectricHvsc):
         self.switch = Switch()
         self.shortfall = Shortfall()
         self.battery_j = battery_wh * J_PER_WH  # the HVSC's copy of the pack's capacity
-        self.demand_w = self.power_cmd_w = 0.0
+        self.demand_w = self.power_cmd_w = self.power_cmd_before_w = 0.0
         self._ticks = 0
         self.speed_requests = Echo()
         self._out["HVSC_EngineCmd"] = {"EngineOnReq": 0, "EngineSpeedReq": 0.0, "EngineTorqueReq": 0.0}
@@ -74,6 +74,13 @@ class SeriesHvsc(ElectricHvsc):
         draw, back = super().dc_window_w(rx)
         gen_w = -1000.0 * rx["GCU_Power"]["GenDcPower"]  # delivered to the bus
         return draw + gen_w, max(back - gen_w, 0.0)
+
+    def own_charge_kw(self) -> float:
+        """The genset's commanded power, the larger of this decision's and the one before (the BMS's
+        report may show the draw of either): decided every 100 ms, it may charge a full pack beyond its
+        limit while the motor's draw falls in between (the charge-balanced US06 of series-base's
+        shortfall variant: 9 kW into a pack at 85 % whose charge limit is 0)."""
+        return max(self.power_cmd_w, self.power_cmd_before_w) / 1000.0
 
     def genset_power_w(self, t_s: float, rx, torque_cmd_nm: float) -> float:
         """The strategy's electrical power for the genset now (0 = off)."""
@@ -111,6 +118,7 @@ class SeriesHvsc(ElectricHvsc):
     def step(self, t_s: float, rx) -> dict:
         out = super().step(t_s, rx)
         if self._ticks % ENERGY_EVERY == 0:
+            self.power_cmd_before_w = self.power_cmd_w
             self.power_cmd_w = self.genset_power_w(t_s, rx, out["HVSC_MotorCmd"]["MotorTorqueReq"])
         self._ticks += 1
         if out["HVSC_Status"]["HvscState"] == SAFE_STATE:   # an input is lost: no genset power (it idles)

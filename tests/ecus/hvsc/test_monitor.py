@@ -247,6 +247,19 @@ def test_a_draw_asked_under_the_previous_limits_is_plausible():
     assert not limits_cover_draw(p, draw, now, now)
 
 
+def test_a_charge_the_hvsc_commanded_itself_is_plausible():
+    """A genset's power, decided every 100 ms, charging a full pack (charge limit 0) as the motor's draw
+    falls: the HVSC's own doing; a charge beyond both is still implausible."""
+    from ecus.hvsc.monitor import limits_cover_draw
+    p, full = MonitorParams(), {"DischargePowerLimit": 50.0, "ChargePowerLimit": 0.0}
+    charging = {"PackVoltage": 300.0, "PackCurrent": -30.0}                               # 9 kW in
+    assert not limits_cover_draw(p, charging, full, full)
+    assert limits_cover_draw(p, charging, full, full, own_charge_kw=10.0)
+    assert not limits_cover_draw(p, {"PackVoltage": 300.0, "PackCurrent": -200.0}, full, full, own_charge_kw=10.0)
+    assert not limits_cover_draw(p, {"PackVoltage": 300.0, "PackCurrent": 300.0},
+                                 {"DischargePowerLimit": 50.0, "ChargePowerLimit": 0.0}, full, own_charge_kw=90.0)
+
+
 def test_the_pack_draw_must_fit_the_bms_limits():
     from ecus.hvsc.monitor import limits_cover_draw
     p, limits = MonitorParams(), {"DischargePowerLimit": 100.0, "ChargePowerLimit": 50.0}
