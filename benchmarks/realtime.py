@@ -9,8 +9,9 @@
    10 ms (4,000 frames/s, ~100 % of a 500 kbit/s bus at worst-case stuffing)
    for 30 s; the bench's recorder logs them in candump format; lost = sent − logged.
 
-Usage: .venv/bin/python benchmarks/realtime.py [--seconds 120] [--load-seconds 30]
-Re-executes itself inside ``unshare -n`` (root needed); prints a JSON line last.
+Usage: .venv/bin/python benchmarks/realtime.py [--seconds 120] [--runs 3] [--load-seconds 30]
+Re-executes itself inside ``unshare -n`` (root needed); prints a JSON line last, with
+``criteria``: issue 18's targets, each with the measured value and whether it holds.
 """
 
 from __future__ import annotations
@@ -59,18 +60,34 @@ def miss_instants(misses: list[dict]) -> list[dict]:
             for e in episodes]
 
 
-def cycle_processes(seconds: float) -> dict:
+#: issue 18's targets for the six-process run
+JITTER_P99_MS = 0.5
+FUEL_DISTANCE_PCT = 1.0
+LATENCY_SPREAD_MS = 1.0
+
+
+def lockstep_reference(seconds: float):
+    """The lockstep run of the same vehicle and cycle prefix (metrics only)."""
     from hil.cycles import load_cycle, truncate
     from hil.network import Network
     from hil.paths import DBC_DEFAULT
-    from hil.runtime.runner import run_lockstep, run_processes
+    from hil.runtime.runner import run_lockstep
+    from hil.vehicles import load_vehicle
+
+    return run_lockstep(load_vehicle("conv-100kw"), truncate(load_cycle("udds"), seconds),
+                        Network.from_file(DBC_DEFAULT))
+
+
+def cycle_processes(seconds: float, ls) -> dict:
+    from hil.cycles import load_cycle
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.runtime.runner import run_processes
     from hil.vehicles import load_vehicle
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
-    cycle = load_cycle("udds")
-    rt = run_processes(vehicle, cycle, network, "udp_multicast", GROUP, seconds,
+    rt = run_processes(vehicle, load_cycle("udds"), network, "udp_multicast", GROUP, seconds,
                        ["--vehicle", "conv-100kw", "--cycle", "udds"])
-    ls = run_lockstep(vehicle, truncate(cycle, seconds), network)
     ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
     return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,
             "jitter_p99_ms_worst": max(m["jitter_p99_ms"] for m in ten_ms.values()),
@@ -83,6 +100,28 @@ def cycle_processes(seconds: float) -> dict:
             "miss_instants": miss_instants(rt.timing["deadline_miss_list"]),
             "fuel_error_pct": 100 * (rt.metrics["fuel_wh_per_km"] / ls.metrics["fuel_wh_per_km"] - 1),
             "distance_error_pct": 100 * (rt.metrics["distance_km"] / ls.metrics["distance_km"] - 1)}
+
+
+def criteria(runs: list[dict]) -> dict:
+    """Issue 18's targets over all runs: each ``{"value": ..., "target": ..., "holds": bool}``. The
+    reaction-latency spread of a pair is its largest p99 less its smallest p50 over the runs."""
+    def check(value, target, holds):
+        return {"value": value, "target": target, "holds": bool(holds)}
+    out = {"jitter_p99_ms": check(max(r["jitter_p99_ms_worst"] for r in runs), f"<= {JITTER_P99_MS}",
+                                  max(r["jitter_p99_ms_worst"] for r in runs) <= JITTER_P99_MS),
+           "deadline_misses_unexplained": check(sum(r["deadline_misses_unexplained"] for r in runs), "0",
+                                                all(r["deadline_misses_unexplained"] == 0 for r in runs)),
+           "frames_lost": check(sum(r["frames_lost"] for r in runs), "0", all(r["frames_lost"] == 0 for r in runs))}
+    for key in ("fuel_error_pct", "distance_error_pct"):
+        worst = max((abs(r[key]) for r in runs), default=0.0)
+        out[key] = check(round(worst, 4), f"|x| <= {FUEL_DISTANCE_PCT}", worst <= FUEL_DISTANCE_PCT)
+    pairs = sorted({p for r in runs for p, v in r["reaction_latency"].items() if "p50_ms" in v})
+    for pair in pairs:
+        stats = [r["reaction_latency"][pair] for r in runs if "p50_ms" in r["reaction_latency"].get(pair, {})]
+        spread = max(s["p99_ms"] for s in stats) - min(s["p50_ms"] for s in stats)
+        out[f"reaction {pair}: p99 - p50 over runs (ms)"] = check(round(spread, 3), f"<= {LATENCY_SPREAD_MS}",
+                                                                   spread <= LATENCY_SPREAD_MS and len(stats) == len(runs))
+    return out
 
 
 def recorder_load(seconds: float, per_tick: int = 40) -> dict:
@@ -112,17 +151,24 @@ def recorder_load(seconds: float, per_tick: int = 40) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=120.0)
+    parser.add_argument("--runs", type=int, default=3, help="six-process runs (default 3)")
     parser.add_argument("--load-seconds", type=float, default=30.0)
     args = parser.parse_args()
     if os.environ.get("HIL_BENCH_NETNS") != "1":
         env = {**os.environ, "HIL_BENCH_NETNS": "1"}
         sys.exit(subprocess.call(["unshare", "-n", "sh", "-c", NETNS, "sh", sys.executable, *sys.argv], env=env))
     started = time.strftime("%Y-%m-%d")
-    cycle = cycle_processes(args.seconds)
-    print("processes:", cycle, flush=True)
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
+    ls = lockstep_reference(args.seconds)
+    runs = []
+    for i in range(args.runs):
+        runs.append(cycle_processes(args.seconds, ls))
+        print(f"processes, run {i + 1}:", runs[-1], flush=True)
     load = recorder_load(args.load_seconds)
     print("recorder load:", load, flush=True)
-    print(json.dumps({"date": started, "cycle": cycle, "recorder_load": load}))
+    print(json.dumps({"date": started, "uptime": Path("/proc/loadavg").read_text().split()[:3], "runs": runs,
+                      "criteria": criteria(runs), "recorder_load": load}))
 
 
 if __name__ == "__main__":
