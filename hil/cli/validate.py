@@ -54,10 +54,11 @@ def forward_runs(vehicle: Vehicle, bench: ProcedureBench) -> dict[str, Any]:
     return {cycle: kept[cycle] if cycle in kept else bench.run(cycle) for cycle in RUN_CYCLES}
 
 
-def evaluate(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The table of a vehicle and a summary of its forward runs (picklable, for worker processes)."""
+def evaluate(name: str, overrides: dict[str, Any] | None = None, bench_type=None) -> dict[str, Any]:
+    """The table of a vehicle and a summary of its forward runs (picklable, for worker processes);
+    ``bench_type`` as for :func:`hil.study.tables.vehicle_table`."""
     vehicle = load_vehicle(name, overrides)
-    done = vehicle_table(vehicle, Network.from_file(DBC_DEFAULT))
+    done = vehicle_table(vehicle, Network.from_file(DBC_DEFAULT), bench_type=bench_type)
     runs = {}
     for cycle, r in forward_runs(vehicle, done.bench).items():
         runs[cycle] = {"trace_misses": r.trace_misses, **{k: r.metrics.get(k) for k in (
@@ -65,9 +66,9 @@ def evaluate(name: str, overrides: dict[str, Any] | None = None) -> dict[str, An
     return {"table": done.table, "runs": runs, "variants": validation_variants(vehicle)}
 
 
-def variant_table(name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+def variant_table(name: str, overrides: dict[str, Any], bench_type=None) -> dict[str, Any]:
     """A variant's table, on the direct path (which tests/hil/runtime/test_direct.py holds to the bus)."""
-    return compute_table(name, overrides, bus=False)
+    return compute_table(name, overrides, bus=False, bench_type=bench_type)
 
 
 def _sources() -> str:
@@ -215,13 +216,21 @@ def _cost(name: str, overrides: dict[str, Any] | None = None) -> int:
     return rank * (3 if "ecms" in str((overrides or {}).values()) else 1)
 
 
-def _run_all(names: list[str], targets: dict, jobs: int) -> tuple[dict, dict]:
-    """Every vehicle's table and every validation variant's, all submitted at once, longest first; each
-    job's wall time is printed as it ends."""
+def validate_jobs(names: list[str], targets: dict) -> list[tuple[tuple[str, str, str], Any, tuple]]:
+    """``(key, fn, args)`` of every job of ``hil validate``, longest first: each vehicle's table
+    (``("table", NAME, "")``: :func:`evaluate`) and each validation variant of a vehicle with targets
+    (``("variant", NAME, LABEL)``: :func:`variant_table`)."""
     work = [(("table", n, ""), evaluate, (n,)) for n in names]
     work += [(("variant", n, label), variant_table, (n, ov)) for n in names if n in targets
              for label, ov in validation_variants(load_vehicle(n)).items()]
     work.sort(key=lambda w: -_cost(*w[2]))
+    return work
+
+
+def _run_all(names: list[str], targets: dict, jobs: int) -> tuple[dict, dict]:
+    """Every vehicle's table and every validation variant's, all submitted at once, longest first; each
+    job's wall time is printed as it ends."""
+    work = validate_jobs(names, targets)
     done: dict[tuple, Any] = {}
     with worker_pool(jobs) as pool:
         futures = {pool.submit(_timed, fn, *a): key for key, fn, a in work}

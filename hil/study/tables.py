@@ -48,14 +48,19 @@ class TableRun:
 
 
 def vehicle_table(vehicle: Vehicle, network: Network | None = None, *, bus: bool = True,
-                  progress_factory: ProgressFactory | None = None) -> TableRun:
-    """``vehicle``'s study table on a fresh bench (lockstep over CAN; ``bus=False``: the direct path)."""
-    bench = TableBench(vehicle, network, progress_factory, bus=bus)
+                  progress_factory: ProgressFactory | None = None,
+                  bench_type: Callable[..., TableBench] | None = None) -> TableRun:
+    """``vehicle``'s study table on a fresh bench (lockstep over CAN; ``bus=False``: the direct path);
+    ``bench_type``: makes the bench in :class:`TableBench`'s place (one that records its runs:
+    ``hil.study.work``)."""
+    bench = (bench_type or TableBench)(vehicle, network, progress_factory, bus=bus)
     return TableRun(vehicle.table(bench), bench)
 
 
 def compute_table(name: str, overrides: Mapping[str, object] | None = None, bus: bool = True,
-                  dbc: str | Path = DBC_DEFAULT, progress_factory: ProgressFactory | None = None) -> Table:
+                  dbc: str | Path = DBC_DEFAULT, progress_factory: ProgressFactory | None = None,
+                  bench_type: Callable[..., TableBench] | None = None) -> Table:
     """``hil table NAME --json`` of one vehicle, loaded here (picklable, for worker processes)."""
     vehicle = load_vehicle(name, overrides)
-    return vehicle_table(vehicle, Network.from_file(dbc), bus=bus, progress_factory=progress_factory).table
+    return vehicle_table(vehicle, Network.from_file(dbc), bus=bus, progress_factory=progress_factory,
+                         bench_type=bench_type).table
