@@ -36,6 +36,19 @@ def imbalance(metrics: Mapping[str, Any]) -> float:
 Run = Callable[[float], Any]
 
 
+def remembered(run: Run) -> Run:
+    """``run`` making each start SOC's run once: asked for a start again, it returns the earlier result.
+    A run is a function of its start, so a search that comes back to a start (a bracket's end, a scan
+    point as the first guess) gets the same run without running it again; its count is unchanged."""
+    done: dict[float, Any] = {}
+
+    def once(soc_start: float) -> Any:
+        if soc_start not in done:
+            done[soc_start] = run(soc_start)
+        return done[soc_start]
+    return once
+
+
 def charge_balanced(run: Run, soc_lo: float, soc_hi: float, soc_guess: float,
                     tolerance: float = CHARGE_BALANCE_TOLERANCE) -> tuple[Any, int]:
     """Iterate the starting SOC until |net battery energy| < ``tolerance`` × fuel energy.
@@ -45,8 +58,9 @@ def charge_balanced(run: Run, soc_lo: float, soc_hi: float, soc_guess: float,
     run narrows the bracket; the next start is the run's end SOC (the repeated-run fixed point)
     while only one side is known, then the secant of the bracket (bisection if that stalls).
     Returns the first run within tolerance, or the best run after ``MAX_ITERATIONS``, and the
-    number of runs made.
+    number of runs asked for (a start asked again is not run again: ``remembered``).
     """
+    run = remembered(run)
     lo, hi = (soc_lo, None), (soc_hi, None)   # (start, h) at the bracket's ends
     best, s = None, soc_guess
     for i in range(1, MAX_ITERATIONS + 1):

@@ -121,7 +121,7 @@ class ParallelVehicle(BatteryHybrid):
         adjacent pair whose gains change sign with the smallest jump, refined by
         ``charge.charge_balanced``; without a sign change in the band, the battery's window."""
         c, b = self.params.parallel, self.params.battery
-        run = self._runner(bench, cycle_name)
+        run = charge.remembered(self._runner(bench, cycle_name))  # the search may come back to a scan point
         scanned = []
         for start in np.linspace(c.soc_low, c.soc_high, n_scan):
             result = run(float(start))

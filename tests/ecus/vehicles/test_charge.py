@@ -60,3 +60,25 @@ def test_neither_end_stops_at_max_repeats():
     runs = charge.charge_depleting(lambda soc: _repeat(soc, soc, 50.0, 1000.0), 0.95, FLOOR,
                                    max_repeats=5, on_column=None)
     assert runs.end == "" and len(runs.repeats) == 5 and runs.metrics(0.87, 648.0, 300.0)["cd_end"] is None
+
+
+def test_a_search_that_comes_back_to_a_start_does_not_run_it_again():
+    """A car that discharges from every start: the search clips to the window's bottom and stays there;
+    the count of runs asked for is the same, the start is run once."""
+    starts = []
+
+    def discharging(soc: float):
+        starts.append(soc)
+        return _repeat(soc, soc - 0.2, 300.0, 1000.0)
+
+    result, iterations = charge.charge_balanced(discharging, 0.3, 0.9, 0.5)
+    assert iterations == charge.MAX_ITERATIONS and result.metrics["soc_start"] == 0.5  # the first of equals
+    assert starts == [0.5, 0.3]
+
+
+def test_remembered_runs_each_start_once_and_returns_the_same_result():
+    calls = []
+    run = charge.remembered(lambda soc: calls.append(soc) or _repeat(soc, soc, 0.0, 100.0))
+    first = run(0.55)
+    assert run(0.55) is first and run(0.6) is not first
+    assert calls == [0.55, 0.6]

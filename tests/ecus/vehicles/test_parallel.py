@@ -281,3 +281,21 @@ def test_the_rule_before_the_revision_and_ecms_are_validation_variants():
         variants = vehicle.validation_variants()
         assert variants["demand assist"] == {"parallel.strategy": "demand_assist"}
         assert ("ECMS" in variants) == (name != "parallel-bas")
+
+
+def test_the_search_after_a_scan_without_a_sign_change_does_not_rerun_its_midpoint():
+    """Every start of the band charges (parallel-bas on the UDDS): the search over the window begins at
+    the band's middle, a scan point; it is run once, and the count of runs asked for is unchanged."""
+    from types import SimpleNamespace
+    vehicle = load_vehicle("pttr-hev")
+    starts = []
+
+    def charges_to_the_top(soc: float):
+        starts.append(soc)
+        h = 0.9 - soc
+        return SimpleNamespace(cycle="udds", metrics={"soc_start": soc, "soc_end": 0.9, "fuel_wh_per_km": 400.0,
+                                                      "net_battery_wh_per_km": -1000.0 * h})
+    vehicle._runner = lambda bench, name: charges_to_the_top
+    result = vehicle.charge_balanced_run(None, "udds")
+    assert result.metrics["soc_start"] == 0.9 and result.metrics["charge_balance_iterations"] == 7
+    assert starts == [0.5, 0.525, 0.55, 0.575, 0.6, 0.9]
