@@ -4,6 +4,9 @@ their simulated seconds, and the runs that repeat an earlier one."""
 from __future__ import annotations
 
 import functools
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -47,3 +50,11 @@ def test_the_jobs_are_validates_tables_and_variants_and_take_a_recording_bench()
     done = vehicle_table(load_vehicle("glider"), bench_type=functools.partial(WorkBench, work=work))
     assert isinstance(done.bench, WorkBench) and work.runs == []  # the glider's table runs nothing
     assert done.table["udds"]["net_tractive_wh_per_km"] == pytest.approx(68.0, rel=0.1)
+
+
+def test_the_tool_lists_validates_jobs_and_refuses_an_unknown_one():
+    tool = Path(__file__).resolve().parents[3] / "tools" / "validate-work"
+    listed = subprocess.run([sys.executable, str(tool), "--list"], capture_output=True, text=True, timeout=120)
+    assert listed.returncode == 0 and {"pttr-phev", "pttr-phev:ECMS", "glider"} <= set(listed.stdout.split("\n"))
+    bad = subprocess.run([sys.executable, str(tool), "no-such-car"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "unknown job 'no-such-car'" in bad.stderr
