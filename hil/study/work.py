@@ -4,8 +4,8 @@
 A job runs as ``hil validate`` runs it (``hil.cli.validate.validate_jobs``: a table over CAN and its
 forward runs, or a variant's table on the direct path) on a :class:`WorkBench`, which records every
 run with the purpose of the procedure that asked for it (:data:`PURPOSES`: ``cycle`` is the table's
-own run of a named cycle; ``forward``: a run after the table). A run is ``repeated`` when the job already ran the
-same cycle from the same start SOC on the same path.
+own run of a named cycle; ``forward``: a run after the table). A run is ``repeated`` when the job
+already ran the same cycle from the same start SOC on the same path.
 """
 
 from __future__ import annotations
@@ -27,7 +27,8 @@ PURPOSES = {"table": "cycle", "charge_balanced_run": "cs", "charge_depleting_run
 
 @dataclass(frozen=True)
 class RunWork:
-    """One run of a job: its purpose, cycle, simulated seconds, path, start SOC (None: the file's) and CPU s."""
+    """One run of a job: its purpose, cycle, simulated seconds, path (``bus``), start SOC (None: the
+    file's) and CPU seconds."""
 
     purpose: str
     cycle: str
@@ -115,7 +116,7 @@ class WorkBench(TableBench):
 
 
 def tag_procedures(vehicle: Any, bench: WorkBench) -> None:
-    """Wrap the vehicle's :data:`PURPOSES` procedures (those it has) so that their runs carry the purpose."""
+    """Wrap the vehicle's :data:`PURPOSES` procedures (those it has): their runs carry the purpose."""
     for method, purpose in PURPOSES.items():
         fn = getattr(vehicle, method, None)
         if callable(fn):
