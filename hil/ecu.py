@@ -91,14 +91,24 @@ MAX_PHASES = 10_000
 
 
 class TxSchedule:
-    """Send what is due: each ``tx`` message at its DBC cycle time, with the latest values the ECU gave.
+    """Send what is due: each ``tx`` message at its DBC cycle time, from the node's phase on, with the
+    latest values the ECU gave.
 
-    The host encodes the due slots into frames; the direct transport hands their values over."""
+    The node is due at ticks k with ``(k - phase_ticks) % every == 0``, ``offset_ns`` into the tick
+    (its phase, :mod:`hil.phases`, is ``phase_ticks * tick + offset_ns``). The host encodes the due
+    slots into frames; the direct transport hands their values over."""
 
     def __init__(self, ecu: Ecu, network: Network, tick_ns: int) -> None:
+        period_ns = to_ns(ecu.period_s)
+        self.every = every_ticks(period_ns, tick_ns)
+        phase_ns = network.phases.get(ecu.node, 0)
+        if phase_ns >= period_ns:
+            raise DbcError(f"{network.path}: node {ecu.node}'s phase {phase_ns / 1e6:g} ms is not below its "
+                           f"period {period_ns / 1e6:g} ms")
+        self.phase_ticks, self.offset_ns = divmod(phase_ns, tick_ns)
         self.slots: list[TxSlot] = []
         for m in (network.message(n) for n in ecu.tx):
-            if m.cycle_time_ns % to_ns(ecu.period_s):
+            if m.cycle_time_ns % period_ns:
                 raise DbcError(f"{network.path}: message {m.name} has a cycle time of {m.cycle_time_ns / 1e6:g} ms, "
                                f"not a multiple of node {ecu.node}'s period {ecu.period_s * 1e3:g} ms")
             self.slots.append(TxSlot(m.name, m.frame_id, m.is_extended_id, every_ticks(m.cycle_time_ns, tick_ns),
@@ -110,6 +120,10 @@ class TxSchedule:
         else:
             self._phases = [tuple(s for s in self.slots if p % s.every == 0) for p in range(self._n_phases)]
 
+    def sends(self, slot: TxSlot, tick: int) -> bool:
+        """Whether ``slot`` is due at ``tick``."""
+        return (tick - self.phase_ticks) % slot.every == 0
+
     def due(self, out: Mapping[str, Signals], tick: int) -> Sequence[TxSlot]:
         """Keep the latest values of ``out`` (a message the ECU left out keeps its last) and return the
         slots due at ``tick``, in ``tx`` order."""
@@ -119,8 +133,8 @@ class TxSchedule:
             if values is not None:
                 slot.values = values
         if self._phases is not None:
-            return self._phases[tick % self._n_phases]
-        return [s for s in self.slots if tick % s.every == 0]
+            return self._phases[(tick - self.phase_ticks) % self._n_phases]
+        return [s for s in self.slots if self.sends(s, tick)]
 
 
 class EcuHost:
@@ -131,7 +145,6 @@ class EcuHost:
         network.require(ecu.node, ecu.tx, ecu.rx)
         self.ecu = ecu
         self.node = ecu.node
-        self.every = every_ticks(to_ns(ecu.period_s), tick_ns)
         self.rx_state: dict[str, dict[str, float]] = {}
         self.checker = FrameChecker(network, ecu.rx)
         self._rx: dict[int, tuple] = {}  # frame id -> (check, scratch, rx_state of the message)
@@ -143,17 +156,13 @@ class EcuHost:
         if attach is not None:
             self.rx_status = {name: check.status for name, check in self.checker.by_name.items()}
         self.tx = TxSchedule(ecu, network, tick_ns)
+        self.every, self.phase_ticks, self.offset_ns = self.tx.every, self.tx.phase_ticks, self.tx.offset_ns
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
         # a lockstep endpoint takes frames without a can.Message
         self._send_frame = getattr(self.bus, "send_frame", None) or self._send_message
         if attach is not None:
             attach(self.rx_status)
-
-    @property
-    def tx_schedule(self) -> list[tuple[str, int]]:
-        """``(message, every n ticks)`` of what this host sends."""
-        return [(slot.name, slot.every) for slot in self.tx.slots]
 
     @property
     def stats(self) -> RxStats:

@@ -16,6 +16,7 @@ from hil.codec import Codec, compile_codec, field_limits
 from hil.dbc import load_dbc
 from hil.e2e import COUNTER_MASK, crc8_j1850
 from hil.errors import DbcError
+from hil.phases import node_phases
 from hil.runtime.schedule import to_ns
 
 
@@ -137,6 +138,8 @@ class Network:
             raise DbcError(f"{self.path}: {exc}") from None
         self.by_name: dict[str, CompiledMessage] = {m.name: m for m in compiled}
         self.by_id: dict[int, CompiledMessage] = {m.frame_id: m for m in compiled}
+        #: every node's phase in ns: when within its period it is activated (:mod:`hil.phases`)
+        self.phases: dict[str, int] = node_phases(self.path, self.nodes, compiled)
 
     @classmethod
     def from_file(cls, path: str | Path) -> Network:

@@ -1,8 +1,10 @@
 """The in-process lockstep bus: a ``can.BusABC`` whose channel belongs to a run.
 
-Frames sent during tick k wait in the channel until the runtime calls
-:meth:`LockstepChannel.deliver` at the start of tick k+1, so a receiver never
-sees a frame in the tick it was sent, like a real bus. Each endpoint states
+Frames sent wait in the channel until the runtime calls
+:meth:`LockstepChannel.deliver` at the next activation instant (later in the
+tick when a node with a larger phase is due, else at the start of the next
+tick), so a receiver never sees a frame at the instant it was sent, like a
+real bus. Each endpoint states
 the identifiers it accepts (its acceptance filter); a sender does not
 receive its own frames. No module globals: two runs never share a channel.
 
@@ -39,7 +41,8 @@ class LockstepChannel:
         self._taps: list[Listener] = []
         self.frames = 0
         self.timing_model = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
-        self.frames_late = 0      # frames the modelled bus could not finish within their tick
+        self.frames_late = 0      # frames the modelled bus finished only after they were delivered
+        self._delivered_at: dict[int, int] = {}  # modelled frame seq -> the instant it was delivered (ns)
 
     def connect(self, name: str, rx_ids: Iterable[int] | None = None) -> LockstepBus:
         """A new endpoint; ``rx_ids=None`` receives every frame."""
@@ -91,19 +94,22 @@ class LockstepChannel:
         self.frames += len(pending)
         return len(pending)
 
-    def model_wire(self, model, tick_ns: int) -> None:
+    def model_wire(self, model) -> None:
         """Time every frame on a modelled wire (``hil.buses.wire_timing.BusTimingModel``).
 
-        Delivery stays at the next tick; a frame the modelled bus does not finish
-        within one tick of being sent is counted in ``frames_late`` (an overloaded bus).
+        Delivery stays at the next activation instant; a frame the modelled bus finishes only after
+        that instant (its receivers took it before it could have arrived) is counted in
+        ``frames_late`` (an overloaded bus).
         """
-        self.timing_model, self._tick_ns = model, tick_ns
+        self.timing_model = model
 
     def _model_wire(self, pending: list[Frame], until_ns: int | None) -> None:
-        model = self.timing_model
+        model, delivered_at = self.timing_model, self._delivered_at
         messages = map(self.message, pending)
-        model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for m in messages)
-        self.frames_late += sum(tx.end_ns > tx.ready_ns + self._tick_ns for tx in model.advance(until_ns))
+        seqs = model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for m in messages)
+        for seq in seqs:
+            delivered_at[seq] = until_ns
+        self.frames_late += sum(tx.end_ns > delivered_at.pop(tx.seq) for tx in model.advance(until_ns))
 
     def finish_model(self) -> None:
         """Run the modelled backlog to the end (after the last tick)."""

@@ -1,8 +1,8 @@
 """Direct transport (``--no-bus``): the lockstep schedule with signal values handed over instead of frames.
 
 The same ECU objects, the same tick grid, the same send schedule (each
-message at its DBC cycle time, ``hil.ecu.TxSchedule``) and the same one-tick
-delivery delay as the lockstep bus; what is skipped is packing, counters, CRC
+message at its DBC cycle time, ``hil.ecu.TxSchedule``), the same phases and the
+same delivery as the lockstep bus (to every node activated strictly later); what is skipped is packing, counters, CRC
 and decoding, so values are not quantised to the DBC's scaling. For sweeps of
 thousands of points. ``tests/hil/runtime/test_direct.py`` holds it to the bus
 path within 0.5 %.
@@ -17,7 +17,6 @@ from hil.ecu import Ecu, TxSchedule, common_tick_ns
 from hil.errors import HilError
 from hil.network import Network
 from hil.runtime.loop import Activate, FrameListener, Run
-from hil.runtime.schedule import every_ticks, to_ns
 
 
 class DirectNode:
@@ -26,13 +25,14 @@ class DirectNode:
     def __init__(self, ecu: Ecu, network: Network, tick_ns: int) -> None:
         self.ecu = ecu
         self.node = ecu.node
-        self.every = every_ticks(to_ns(ecu.period_s), tick_ns)
         self.rx_state = {name: dict(network.message(name).start_values) for name in ecu.rx}
         self.tx = TxSchedule(ecu, network, tick_ns)
+        self.every, self.phase_ticks, self.offset_ns = self.tx.every, self.tx.phase_ticks, self.tx.offset_ns
 
 
 class DirectTransport:
-    """ECUs stepped on the lockstep grid; what one sends in tick k, its receivers see in tick k+1."""
+    """ECUs stepped on the lockstep grid; what one sends, its receivers see at their next activation
+    strictly later (later in the tick if their offset is larger, else in a later tick)."""
 
     bus_errors: tuple[type[BaseException], ...] = ()
     end_tick = None
@@ -66,13 +66,17 @@ class DirectTransport:
         self.pending = []
 
     def begin_tick(self, k: int) -> None:
-        """What was handed over in tick k-1 reaches its receivers."""
+        """What was handed over since the last delivery (in tick k-1) reaches its receivers."""
         pending, self.pending = self.pending, []
         receivers = self.receivers
         for name, values in pending:
             for state in receivers.get(name, ()):
                 state.update(values)
         self.messages += len(pending)
+
+    def begin_phase(self, k: int, offset_ns: int) -> None:
+        """What the tick's earlier groups handed over reaches its receivers."""
+        self.begin_tick(k)
 
     def finish(self, n_ticks: int) -> None:
         self.begin_tick(n_ticks)

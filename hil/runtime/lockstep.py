@@ -2,7 +2,10 @@
 
 Each tick: frames sent in the previous tick are delivered; every ECU due at
 this tick decodes what it received, steps, and sends what is due (the loop,
-``hil/runtime/loop.py``, does the rest). Deterministic: ECUs run in a fixed
+``hil/runtime/loop.py``, does the rest). ECUs with a phase (:mod:`hil.phases`)
+run later in the tick, in groups by offset: before each group the virtual
+clock moves to the group's instant and what the earlier groups sent is
+delivered, so a frame reaches every node activated strictly after its sender. Deterministic: ECUs run in a fixed
 order and time is integer nanoseconds, so the same run gives the same trace
 byte for byte.
 """
@@ -48,7 +51,7 @@ class LockstepTransport:
         self.nodes = self.hosts
         self.bus_model = BusTimingModel(bitrate_bps) if bitrate_bps else None
         if self.bus_model is not None:
-            self.channel.model_wire(self.bus_model, self.tick_ns)
+            self.channel.model_wire(self.bus_model)
 
     def add_listener(self, listener: FrameListener) -> None:
         """Every frame, in bus order, when it is delivered."""
@@ -70,6 +73,11 @@ class LockstepTransport:
     def begin_tick(self, k: int) -> None:
         """Tick k's time; the frames of tick k-1 reach their receivers."""
         self.clock.set_ns(k * self.tick_ns)
+        self.channel.deliver()
+
+    def begin_phase(self, k: int, offset_ns: int) -> None:
+        """The instant ``offset_ns`` into tick k; what the tick's earlier groups sent reaches its receivers."""
+        self.clock.set_ns(k * self.tick_ns + offset_ns)
         self.channel.deliver()
 
     def finish(self, n_ticks: int) -> None:
@@ -138,6 +146,11 @@ class PacedLockstepTransport(LockstepTransport):
         """Wait for tick k's wall deadline, then as unpaced."""
         self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns))
         super().begin_tick(k)
+
+    def begin_phase(self, k: int, offset_ns: int) -> None:
+        """Wait for the group's wall deadline, then as unpaced."""
+        self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns + offset_ns))
+        super().begin_phase(k, offset_ns)
 
     def stop(self) -> None:
         normal_priority()

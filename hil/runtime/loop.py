@@ -10,6 +10,13 @@ fault observer, the reaction meter) see every frame the transport carries;
 tick listeners run after every tick's activations (the history recorder is
 one; a replay's stimulus player is another, sending the recorded frames due
 before the next tick).
+
+Phases (:mod:`hil.phases`): a node is due at tick k when
+``(k - phase_ticks) % every == 0`` and runs ``offset_ns`` into the tick. The
+due nodes of a tick run in groups of equal offset, in offset order; before a
+group with an offset the transport's ``begin_phase`` carries what the earlier
+groups sent (and, in real time, waits for the group's instant), so a frame
+reaches every node activated strictly later.
 """
 
 from __future__ import annotations
@@ -32,6 +39,8 @@ FrameListener = Callable[[can.Message], None]
 TickListener = Callable[[int, float], None]
 #: ``activate(k, t_s)``: the node takes what arrived, steps and sends what is due
 Activate = Callable[[int, float], None]
+#: the nodes due at one instant of a tick: ``(offset_ns, ((node, activate), ...))``
+Group = tuple[int, tuple]
 
 #: how often a run's ``until()`` is asked (s)
 UNTIL_EVERY_S = 0.05
@@ -47,12 +56,15 @@ class Node(Protocol):
     node: str
     ecu: Ecu
     every: int  # steps every this many ticks
+    phase_ticks: int  # from this tick on
+    offset_ns: int  # this far into its ticks
 
 
 class Transport(Protocol):
     """How time passes and values travel; the loop calls it in this order:
-    ``start``; per tick ``begin_tick``, each due node's activation, ``end_tick``; ``finish`` after the
-    last tick; ``stop`` always (after an error too)."""
+    ``start``; per tick ``begin_tick``, then per group of due nodes (by offset) ``begin_phase`` (offsets
+    above 0 only) and each node's activation, then ``end_tick``; ``finish`` after the last tick; ``stop``
+    always (after an error too)."""
 
     tick_ns: int
     nodes: Sequence[Node]
@@ -67,6 +79,7 @@ class Transport(Protocol):
     def start(self, t0_ns: int) -> None: ...
     def stop(self) -> None: ...
     def begin_tick(self, k: int) -> None: ...
+    def begin_phase(self, k: int, offset_ns: int) -> None: ...
     def finish(self, n_ticks: int) -> None: ...
     def add_listener(self, listener: FrameListener) -> None: ...
     def timing(self, duration_s: float, wall_s: float, reports: dict) -> dict: ...
@@ -86,12 +99,18 @@ class HistoryRecorder:
 
 
 def due_phases(nodes: Sequence[Node], activations: Sequence[Activate]) -> tuple[int, list[tuple] | None]:
-    """``(n, phases)``: ``phases[k % n]`` lists ``(node, activate)`` of the nodes due at tick k, in run order
-    (``phases`` None when the pattern repeats too slowly to tabulate)."""
+    """``(n, phases)``: ``phases[k % n]`` is :func:`due_groups` of tick k (``phases`` None when the
+    pattern repeats too slowly to tabulate)."""
     n = math.lcm(*(node.every for node in nodes)) if nodes else 1
     if n > MAX_PHASES:
         return n, None
-    return n, [tuple((node, a) for node, a in zip(nodes, activations) if p % node.every == 0) for p in range(n)]
+    return n, [due_groups(nodes, activations, p) for p in range(n)]
+
+
+def due_groups(nodes: Sequence[Node], activations: Sequence[Activate], k: int) -> tuple[Group, ...]:
+    """The nodes due at tick k in groups of equal ``offset_ns``, by offset; each group in run order."""
+    due = [(n, a) for n, a in zip(nodes, activations) if (k - n.phase_ticks) % n.every == 0]
+    return tuple((o, tuple(d for d in due if d[0].offset_ns == o)) for o in sorted({n.offset_ns for n, _ in due}))
 
 
 class Run:
@@ -146,22 +165,27 @@ class Run:
         activations = [transport.activation(n) for n in nodes]
         n_phases, phases = due_phases(nodes, activations)
         begin, end, bus_errors = transport.begin_tick, transport.end_tick, transport.bus_errors
+        begin_phase = transport.begin_phase
         listeners = self.tick_listeners
         report_every = max(1, n_ticks // PROGRESS_STEPS)
         until_every = max(1, to_ns(UNTIL_EVERY_S) // tick)
         for k in range(n_ticks):
             begin(k)
-            t_s = k * tick / 1e9
-            due = phases[k % n_phases] if phases is not None else _due(nodes, activations, k)
-            for node, activate in due:
-                try:
-                    activate(k, t_s)
-                except bus_errors as exc:
-                    raise HilError(f"t={t_s:.3f} s, node {node.node}: bus failed: {exc}") from None
-                except Exception as exc:
-                    raise StepError(t_s, node.node, f"{type(exc).__name__}: {exc}") from exc
+            base = k * tick
+            for offset, due in phases[k % n_phases] if phases is not None else due_groups(nodes, activations, k):
+                if offset:
+                    begin_phase(k, offset)
+                t_s = (base + offset) / 1e9
+                for node, activate in due:
+                    try:
+                        activate(k, t_s)
+                    except bus_errors as exc:
+                        raise HilError(f"t={t_s:.3f} s, node {node.node}: bus failed: {exc}") from None
+                    except Exception as exc:
+                        raise StepError(t_s, node.node, f"{type(exc).__name__}: {exc}") from exc
             if end is not None:
                 end()
+            t_s = base / 1e9
             for listener in listeners:
                 listener(k, t_s)
             if progress is not None and k % report_every == 0:
@@ -184,7 +208,3 @@ class Run:
     def __exit__(self, *exc) -> None:
         self.close()
 
-
-def _due(nodes: Sequence[Node], activations: Sequence[Activate], k: int) -> list[tuple]:
-    """The slow path of ``due_phases``: the due nodes of tick k, filtered."""
-    return [(n, a) for n, a in zip(nodes, activations) if k % n.every == 0]

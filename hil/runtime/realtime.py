@@ -1,10 +1,13 @@
 """Real-time transport: ECUs paced by the wall clock against absolute deadlines, on any python-can bus.
 
-Tick k is due at ``t0 + k·tick``; the runtime sleeps until then (and spins the
-last fraction of a millisecond), so sleep overshoot never accumulates. Catch-up
+Tick k is due at ``t0 + k·tick``, and an ECU with a phase (:mod:`hil.phases`)
+at ``t0 + k·tick + offset``; the runtime sleeps until then (and spins the
+last fraction of a millisecond), so sleep overshoot never accumulates. Every
+process computes the phases from the same DBC, so ECUs in separate processes
+wake in the designed order. Catch-up
 policy: a late activation runs at once and the schedule is not shifted; an
 activation that starts more than half its ECU's period late counts as a deadline miss.
-ECUs always see their nominal ``t_s`` (k·tick), so the physics is the same as
+ECUs always see their nominal ``t_s`` (k·tick + offset), so the physics is the same as
 in lockstep; only the bus and the timing are real. With ``stall_monitor=True``
 canaries beside the run (``stall_monitor.py``) tell the misses a machine stall
 explains from the others.
@@ -151,19 +154,23 @@ class RealtimeTransport:
         if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
             os.sched_yield()
 
+    def begin_phase(self, k: int, offset_ns: int) -> None:
+        """Sleep until ``offset_ns`` into tick k."""
+        self.late_ns = self.clock.sleep_until(deadline_ns(self.t0_ns, k, self.tick_ns) + offset_ns)
+
     def activation(self, host: EcuHost) -> Activate:
         tick, clock, recorder = self.tick_ns, self.clock, self.timing_recorder
-        schedule = [(name, every, every * tick) for name, every in host.tx_schedule]
-        node, every_ns, allowed_ns = host.node, host.every * tick, host.every * tick // 2
+        schedule = [(slot, slot.every * tick) for slot in host.tx.slots]
+        node, offset_ns, allowed_ns, sends = host.node, host.offset_ns, host.every * tick // 2, host.tx.sends
 
         def activate(k: int, t_s: float) -> None:
-            recorder.activation(node, self.late_ns, k * tick, allowed_ns)
+            recorder.activation(node, self.late_ns, k * tick + offset_ns, allowed_ns)
             host.receive(drain(host.bus))
             host.step(k, t_s)
             sent_ns = clock.now_ns() - self.t0_ns
-            for name, every, period_ns in schedule:
-                if k % every == 0:
-                    recorder.sent(name, period_ns, sent_ns)
+            for slot, period_ns in schedule:
+                if sends(slot, k):
+                    recorder.sent(slot.name, period_ns, sent_ns)
         return activate
 
     def finish(self, n_ticks: int) -> None:

@@ -21,8 +21,17 @@ def test_load_and_latency_at_500_kbit(hil, short_cycle):
     assert bus["bus_load_pct"] == pytest.approx(expected, rel=0.01)
     assert bus["frames_late"] == 0
     assert max(v["max_ms"] for v in bus["latency"].values()) <= 10 * frame_bits(8, False) / 500
-    # lower identifiers win arbitration: the pedals (0x080) wait less than the VDS status (0x0C8)
-    assert bus["latency"]["DRIVER_Pedals"]["mean_ms"] < bus["latency"]["VDS_Status"]["mean_ms"]
+    # lower identifiers win arbitration: of the HVSC's frames (all sent at its phase, 0 ms) the motor
+    # command (0x0A0) waits less than the brake command (0x0A3)
+    assert bus["latency"]["HVSC_MotorCmd"]["mean_ms"] < bus["latency"]["HVSC_BrakeCmd"]["mean_ms"]
+
+
+def test_a_frame_is_late_when_the_wire_finishes_it_after_its_receivers_took_it(hil, short_cycle):
+    # at 200 kbit/s the HVSC's burst at 0 ms (up to 5 frames every 100 ms, 0.555 ms each) outlasts the
+    # 2 ms until the actuators' phase, though the load is only 43 %: the last frames are late
+    bus = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 200000, "--json").json()["timing"]["bus_model"]
+    assert bus["bus_load_pct"] < 50 and bus["frames_late"] > 0
+    assert bus["latency"]["HVSC_Status"]["max_ms"] > 2.0
 
 
 def test_an_overloaded_bus_shows_it(hil, short_cycle):

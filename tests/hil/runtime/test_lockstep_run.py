@@ -1,4 +1,5 @@
-"""hil.runtime.lockstep.LockstepRun: ECUs exchange frames one tick late, on a drift-free grid."""
+"""hil.runtime.lockstep.LockstepRun: ECUs on a drift-free grid at their DBC phases (HVSC 0 ms, DRIVER
+8 ms); a frame reaches every node activated strictly after its sender."""
 
 from __future__ import annotations
 
@@ -7,6 +8,11 @@ import pytest
 
 from hil.errors import StepError
 from hil.runtime.lockstep import LockstepRun
+
+
+def _tick(t_s):
+    """The 10 ms tick an activation at ``t_s`` belongs to (DRIVER runs 8 ms into it)."""
+    return int(t_s * 100 + 1e-6)
 
 
 class Driver:
@@ -21,7 +27,7 @@ class Driver:
         self.seen = []
 
     def step(self, t_s, rx):
-        k = round(t_s * 100)
+        k = _tick(t_s)
         self.seen.append((k, rx["HVSC_MotorCmd"]["MotorTorqueReq"], rx["HVSC_Status"]["DiagCode"]))
         return {"DRIVER_Pedals": {"AccelPedalPos": float(k)}, "DRIVER_Status": {"TargetSpeed": float(k)}}
 
@@ -44,7 +50,7 @@ class Hvsc:
     def step(self, t_s, rx):
         if self.fail_at_s is not None and t_s >= self.fail_at_s:
             raise RuntimeError("strategy diverged")
-        k = round(t_s * 100)
+        k = _tick(t_s)
         self.seen.append((k, rx["DRIVER_Pedals"]["AccelPedalPos"]))
         return {"HVSC_MotorCmd": {"MotorTorqueReq": float(k)}, "HVSC_Status": {"DiagCode": k}}
 
@@ -70,22 +76,20 @@ def test_tick_is_10_ms(network):
         run.close()
 
 
-def test_frames_are_seen_one_tick_later(network):
+def test_a_frame_reaches_the_nodes_activated_strictly_later(network):
     _, driver, hvsc, _, _ = _run(network)
-    assert [k for k, _ in hvsc.seen] == list(range(51))
-    # HVSC runs after DRIVER in the same tick, yet sees DRIVER's frame of the previous tick only
+    assert [k for k, _ in hvsc.seen] == list(range(51)) == [k for k, _, _ in driver.seen]
+    # HVSC (0 ms) comes before DRIVER (8 ms) in a tick: it sees DRIVER's frame of the previous tick
     assert hvsc.seen[0] == (0, 0.0)
     assert all(pedal == pytest.approx(k - 1) for k, pedal in hvsc.seen[1:])
-    # and DRIVER sees HVSC's 10 ms command of the previous tick
-    assert driver.seen[0][1] == 0.0
-    assert all(torque == pytest.approx(k - 1) for k, torque, _ in driver.seen[1:])
+    # and DRIVER sees HVSC's 10 ms command of the same tick, sent 8 ms before
+    assert all(torque == pytest.approx(k) for k, torque, _ in driver.seen)
 
 
-def test_100_ms_status_is_seen_the_tick_after_it_was_sent(network):
+def test_100_ms_status_is_seen_8_ms_after_it_was_sent(network):
     _, driver, _, _, _ = _run(network)
     for k, _, diag in driver.seen:
-        expected = 0 if k == 0 else ((k - 1) // 10) * 10
-        assert diag == expected, k
+        assert diag == (k // 10) * 10, k
 
 
 def test_message_periods(network):
@@ -94,9 +98,9 @@ def test_message_periods(network):
     for m in frames:
         name = network.by_id[m.arbitration_id].name
         by_name.setdefault(name, []).append(round(m.timestamp * 1000))
-    assert by_name["DRIVER_Pedals"] == list(range(0, 501, 10))
+    assert by_name["DRIVER_Pedals"] == list(range(8, 509, 10))
     assert by_name["HVSC_MotorCmd"] == list(range(0, 501, 10))
-    assert by_name["DRIVER_Status"] == list(range(0, 501, 100))
+    assert by_name["DRIVER_Status"] == list(range(8, 509, 100))
     assert by_name["HVSC_Status"] == list(range(0, 501, 100))
 
 
@@ -133,7 +137,7 @@ def test_python_can_listener(network):
         got.append(m.arbitration_id)
     pedals, cmd = network.message("DRIVER_Pedals").frame_id, network.message("HVSC_MotorCmd").frame_id
     status = network.message("DRIVER_Status").frame_id, network.message("HVSC_Status").frame_id
-    assert got == [pedals, status[0], cmd, status[1], pedals, cmd, pedals, cmd]
+    assert got == [cmd, status[1], pedals, status[0], cmd, pedals, cmd, pedals]
 
 
 def test_run_is_deterministic(network):

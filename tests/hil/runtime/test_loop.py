@@ -12,8 +12,9 @@ TICK_NS = 10_000_000
 
 
 class _Ecu:
-    def __init__(self, node, every, fail_at=None, snapshot=True):
+    def __init__(self, node, every, fail_at=None, snapshot=True, phase_ticks=0, offset_ns=0):
         self.node, self.every, self.fail_at = node, every, fail_at
+        self.phase_ticks, self.offset_ns = phase_ticks, offset_ns
         if snapshot:
             self.snapshot = lambda: {"every": float(every)}
 
@@ -21,6 +22,7 @@ class _Ecu:
 class _Node:
     def __init__(self, ecu):
         self.ecu, self.node, self.every = ecu, ecu.node, ecu.every
+        self.phase_ticks, self.offset_ns = ecu.phase_ticks, ecu.offset_ns
 
 
 class _Transport:
@@ -51,6 +53,9 @@ class _Transport:
 
     def begin_tick(self, k):
         self.calls.append(("begin", k))
+
+    def begin_phase(self, k, offset_ns):
+        self.calls.append(("phase", k, offset_ns))
 
     def finish(self, n_ticks):
         self.calls.append(("finish", n_ticks))
@@ -114,9 +119,21 @@ def test_an_ecu_error_is_a_step_error_a_bus_error_a_hil_error_and_the_transport_
 def test_due_phases_tabulate_the_pattern_or_give_up():
     nodes = [_Node(_Ecu("A", 2)), _Node(_Ecu("B", 3))]
     n, phases = due_phases(nodes, ["a", "b"])
-    assert n == 6 and [[a for _, a in p] for p in phases] == [["a", "b"], [], ["a"], ["b"], ["a"], []]
+    assert n == 6 and [[a for _, g in p for _, a in g] for p in phases] == [
+        ["a", "b"], [], ["a"], ["b"], ["a"], []]
     n, phases = due_phases([_Node(_Ecu("A", MAX_PHASES + 1))], ["a"])
     assert phases is None
+
+
+def test_phased_nodes_run_in_offset_groups_after_begin_phase_at_their_instant():
+    t = _Transport(_Ecu("C", 1, offset_ns=4_000_000), _Ecu("A", 1), _Ecu("B", 2, phase_ticks=1, offset_ns=2_000_000),
+                   _Ecu("D", 1, offset_ns=2_000_000), end_tick=False)
+    history = Run(t).run(0.01)
+    assert t.calls == ["start", ("begin", 0), ("A", 0, 0.0), ("phase", 0, 2_000_000), ("D", 0, 0.002),
+                       ("phase", 0, 4_000_000), ("C", 0, 0.004),
+                       ("begin", 1), ("A", 1, 0.01), ("phase", 1, 2_000_000), ("B", 1, 0.012), ("D", 1, 0.012),
+                       ("phase", 1, 4_000_000), ("C", 1, 0.014), ("finish", 2), "stop"]
+    assert list(history.arrays()["t_s"]) == pytest.approx([0.0, 0.01])
 
 
 def test_a_slow_pattern_filters_each_tick():
