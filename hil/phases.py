@@ -13,9 +13,10 @@ Where a phase comes from:
   Only a message's own ``BA_`` line counts: the definition's default is not a
   phase.
 - **Computed**, for a node none of whose messages carries it:
-  ``rank * COMPUTED_STEP_NS``. The rank is the longest chain of *forward*
-  edges leading to the node, an edge ``u -> v`` meaning that ``u`` sends a
-  cyclic message ``v`` receives. Feedback edges are left out, which breaks
+  ``COMPUTED_STEP_NS`` (1 ms) after the latest phase of the nodes it reads
+  over *forward* edges, 0 if it reads none (so without any explicit phase a
+  node's phase is the longest chain of forward edges into it, in ms). An edge
+  ``u -> v`` means that ``u`` sends a cyclic message ``v`` receives. Feedback edges are left out, which breaks
   every cycle: an edge into ``HVSC`` or ``DRIVER`` (the controller and its
   driver are at the start of the loop), and an edge to a node listed earlier
   in the DBC's node list (``BU_``: the plant's causal order). So the HVSC is
@@ -24,7 +25,8 @@ Where a phase comes from:
 
 Bad values are a :class:`DbcError` naming the message: negative, not below
 the message's cycle time, on a message without a cycle time, or unlike the
-node's other messages.
+node's other messages; a computed phase not below the node's cycle time is one
+too (give that node explicit values).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from collections.abc import Mapping, Sequence
 from hil.errors import DbcError
 
 ATTRIBUTE = "GenMsgStartDelayTime"
-#: a computed phase is this many ns per rank
+#: a computed phase is this long after the latest phase of the nodes the node reads (ns)
 COMPUTED_STEP_NS = 1_000_000
 #: edges into these nodes are feedback (seen the next period) when phases are computed
 LOOP_STARTS = ("HVSC", "DRIVER")
@@ -47,8 +49,7 @@ def node_phases(path, nodes: Sequence[str], messages: Sequence) -> dict[str, int
     for m in messages:
         if ATTRIBUTE in m.attributes and not m.cycle_time_ns:
             raise DbcError(f"{path}: message {m.name} has {ATTRIBUTE} but no GenMsgCycleTime")
-    ranks = _ranks(nodes, messages)
-    return {n: explicit[n] if explicit[n] is not None else ranks[n] * COMPUTED_STEP_NS for n in nodes}
+    return _computed(path, nodes, messages, explicit)
 
 
 def _explicit_phase(path, node: str, cyclic: Sequence) -> int | None:
@@ -79,8 +80,9 @@ def _shown(value) -> str:
     return "none" if value is None else f"{value} ms"
 
 
-def _ranks(nodes: Sequence[str], messages: Sequence) -> Mapping[str, int]:
-    """Longest chain of forward edges into each node (see the module docstring)."""
+def _computed(path, nodes: Sequence[str], messages: Sequence, explicit: Mapping[str, int | None]) -> dict[str, int]:
+    """Each node's explicit phase, else ``COMPUTED_STEP_NS`` after the latest of its forward senders
+    (0 without any; see the module docstring)."""
     order = {n: i for i, n in enumerate(nodes)}
     senders: dict[str, set[str]] = {n: set() for n in nodes}
     for m in messages:
@@ -90,7 +92,18 @@ def _ranks(nodes: Sequence[str], messages: Sequence) -> Mapping[str, int]:
             for v in m.receivers:
                 if v in senders and u in order and v not in LOOP_STARTS and order[u] < order[v]:
                     senders[v].add(u)
-    ranks: dict[str, int] = {}
-    for n in nodes:  # forward edges go down the node list: earlier nodes are ranked first
-        ranks[n] = 1 + max((ranks[u] for u in senders[n]), default=-1)
-    return ranks
+    phases: dict[str, int] = {}
+    for n in nodes:  # forward edges go down the node list: a node's senders have their phases already
+        own = explicit[n]
+        phases[n] = own if own is not None else _check_computed(
+            path, n, max((phases[u] + COMPUTED_STEP_NS for u in senders[n]), default=0), messages)
+    return phases
+
+
+def _check_computed(path, node: str, phase_ns: int, messages: Sequence) -> int:
+    for m in messages:
+        if node in m.senders and m.cycle_time_ns and phase_ns >= m.cycle_time_ns:
+            raise DbcError(f"{path}: node {node}'s computed phase {phase_ns / 1e6:g} ms (after the nodes it "
+                           f"reads) is not below {m.name}'s cycle time {m.cycle_time_ns / 1e6:g} ms: give its "
+                           f"messages a {ATTRIBUTE}")
+    return phase_ns

@@ -109,3 +109,11 @@ def test_console_script_prints_no_traceback():
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.startswith("hil: error: unknown vehicle") and "Traceback" not in proc.stderr
+
+
+def test_dbc_with_a_start_delay_not_below_the_cycle_time(hil, tmp_path):
+    path = tmp_path / "late_phase.dbc"
+    path.write_text(DBC_DEFAULT.read_text().replace('"GenMsgStartDelayTime" BO_ 178 2;',
+                                                   '"GenMsgStartDelayTime" BO_ 178 12;'))
+    expect_error(hil("run", "glider", "--cycle", "udds", "--dbc", path), str(path), "MCU_Status",
+                 "GenMsgStartDelayTime 12 ms")
