@@ -150,15 +150,16 @@ class Run:
         t0 = clock.now_ns() if t0_ns is None else t0_ns
         try:
             transport.start(t0)
-            self._ticks(n_ticks, progress, until)
+            self._ticks(n_ticks, to_ns(duration_s), progress, until)
             transport.finish(n_ticks)
             self.wall_s = (clock.now_ns() - t0) / 1e9
         finally:
             transport.stop()
         return self.history
 
-    def _ticks(self, n_ticks: int, progress: Progress | None, until: Callable[[], bool] | None) -> None:
-        """The tick loop."""
+    def _ticks(self, n_ticks: int, end_ns: int, progress: Progress | None,
+               until: Callable[[], bool] | None) -> None:
+        """The tick loop; no activation after ``end_ns``, so a run covers the same instants on any tick."""
         transport = self.transport
         tick = transport.tick_ns
         nodes = transport.nodes
@@ -172,7 +173,10 @@ class Run:
         for k in range(n_ticks):
             begin(k)
             base = k * tick
-            for offset, due in phases[k % n_phases] if phases is not None else due_groups(nodes, activations, k):
+            groups = phases[k % n_phases] if phases is not None else due_groups(nodes, activations, k)
+            if groups and base + groups[-1][0] > end_ns:  # the last tick: only up to the run's end
+                groups = [g for g in groups if base + g[0] <= end_ns]
+            for offset, due in groups:
                 if offset:
                     begin_phase(k, offset)
                 t_s = (base + offset) / 1e9

@@ -78,7 +78,8 @@ def test_tick_is_10_ms(network):
 
 def test_a_frame_reaches_the_nodes_activated_strictly_later(network):
     _, driver, hvsc, _, _ = _run(network)
-    assert [k for k, _ in hvsc.seen] == list(range(51)) == [k for k, _, _ in driver.seen]
+    assert [k for k, _ in hvsc.seen] == list(range(51))
+    assert [k for k, _, _ in driver.seen] == list(range(50))  # no activation after the run's 0.5 s
     # HVSC (0 ms) comes before DRIVER (8 ms) in a tick: it sees DRIVER's frame of the previous tick
     assert hvsc.seen[0] == (0, 0.0)
     assert all(pedal == pytest.approx(k - 1) for k, pedal in hvsc.seen[1:])
@@ -98,9 +99,9 @@ def test_message_periods(network):
     for m in frames:
         name = network.by_id[m.arbitration_id].name
         by_name.setdefault(name, []).append(round(m.timestamp * 1000))
-    assert by_name["DRIVER_Pedals"] == list(range(8, 509, 10))
+    assert by_name["DRIVER_Pedals"] == list(range(8, 499, 10))
     assert by_name["HVSC_MotorCmd"] == list(range(0, 501, 10))
-    assert by_name["DRIVER_Status"] == list(range(8, 509, 100))
+    assert by_name["DRIVER_Status"] == list(range(8, 409, 100))
     assert by_name["HVSC_Status"] == list(range(0, 501, 100))
 
 
@@ -108,14 +109,14 @@ def test_counters_advance_per_frame_and_nothing_is_rejected(network):
     run, _, _, frames, _ = _run(network)
     status = network.message("DRIVER_Status")
     counters = [status.codec.decode(bytes(m.data), {}) for m in frames if m.arbitration_id == status.frame_id]
-    assert counters == list(range(6))
+    assert counters == list(range(5))  # DRIVER_Status at 8, 108, ... 408 ms
     timing = run.timing()
-    assert timing["frames"] == len(frames) == 2 * 51 + 2 * 6
+    assert timing["frames"] == len(frames) == 51 + 50 + 6 + 5  # HVSC's and DRIVER's
     assert timing["frames_rejected"] == 0 and timing["counter_gaps"] == 0
     assert timing["tick_ms"] == 10.0
     assert all(h.stats.rejected == 0 for h in run.hosts)
     hvsc_host = next(h for h in run.hosts if h.node == "HVSC")
-    assert hvsc_host.stats.accepted == 50  # 51 pedal frames sent; the last is delivered after the run
+    assert hvsc_host.stats.accepted == 50  # every pedal frame (the last, at 498 ms, read at 500 ms)
 
 
 def test_frames_are_tapped_in_time_order(network):
@@ -137,7 +138,7 @@ def test_python_can_listener(network):
         got.append(m.arbitration_id)
     pedals, cmd = network.message("DRIVER_Pedals").frame_id, network.message("HVSC_MotorCmd").frame_id
     status = network.message("DRIVER_Status").frame_id, network.message("HVSC_Status").frame_id
-    assert got == [cmd, status[1], pedals, status[0], cmd, pedals, cmd, pedals]
+    assert got == [cmd, status[1], pedals, status[0], cmd, pedals, cmd]  # no DRIVER after 20 ms
 
 
 def test_run_is_deterministic(network):
@@ -150,7 +151,8 @@ def test_history_records_snapshots(network):
     _, _, _, _, history = _run(network, 0.1)
     cols = history.arrays()
     assert list(cols["t_s"]) == pytest.approx([k / 100 for k in range(11)])
-    assert list(cols["DRIVER.k"]) == [float(k + 1) for k in range(11)]
+    # DRIVER's activations so far; the last tick's, 8 ms after the run's end, does not happen
+    assert list(cols["DRIVER.k"]) == [float(k + 1) for k in range(10)] + [10.0]
     assert "HVSC.k" not in cols  # Hvsc has no snapshot()
 
 

@@ -128,12 +128,19 @@ def test_due_phases_tabulate_the_pattern_or_give_up():
 def test_phased_nodes_run_in_offset_groups_after_begin_phase_at_their_instant():
     t = _Transport(_Ecu("C", 1, offset_ns=4_000_000), _Ecu("A", 1), _Ecu("B", 2, phase_ticks=1, offset_ns=2_000_000),
                    _Ecu("D", 1, offset_ns=2_000_000), end_tick=False)
-    history = Run(t).run(0.01)
+    history = Run(t).run(0.015)
     assert t.calls == ["start", ("begin", 0), ("A", 0, 0.0), ("phase", 0, 2_000_000), ("D", 0, 0.002),
                        ("phase", 0, 4_000_000), ("C", 0, 0.004),
                        ("begin", 1), ("A", 1, 0.01), ("phase", 1, 2_000_000), ("B", 1, 0.012), ("D", 1, 0.012),
                        ("phase", 1, 4_000_000), ("C", 1, 0.014), ("finish", 2), "stop"]
     assert list(history.arrays()["t_s"]) == pytest.approx([0.0, 0.01])
+
+
+def test_no_activation_after_the_end_of_the_run():
+    t = _Transport(_Ecu("A", 1), _Ecu("D", 1, offset_ns=2_000_000), end_tick=False)
+    Run(t).run(0.011)
+    assert [c for c in t.calls if isinstance(c, tuple) and c[0] in "AD"] == [
+        ("A", 0, 0.0), ("D", 0, 0.002), ("A", 1, 0.01)]
 
 
 def test_a_slow_pattern_filters_each_tick():

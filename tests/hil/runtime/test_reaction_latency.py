@@ -67,3 +67,22 @@ def test_a_reaction_naming_a_missing_signal_is_a_clear_error(dbc_path, tmp_path)
     bad.write_text(text)
     with pytest.raises(DbcError, match="ECM_Status.EngineTorque has HilReactionTo 'HVSC_EngineCmd.NoSuchSignal'"):
         reactions(Network.from_file(bad))
+
+
+@pytest.mark.parametrize("vehicle", ["conv-100kw", "series-base"])
+def test_in_lockstep_each_latency_is_the_designed_phase_offset(network, vehicle):
+    from hil.cycles import load_cycle, truncate
+    from hil.runtime.runner import run_lockstep
+    from hil.vehicles import load_vehicle
+
+    meter = ReactionMeter(network)
+    run_lockstep(load_vehicle(vehicle), truncate(load_cycle("udds"), 60.0), network, listeners=[meter],
+                 metrics=False)
+    report = meter.report()
+    hvsc = network.phases["HVSC"]
+    timed = {pair: entry for pair, entry in report.items() if entry["events"]}  # a series' ECM is not run
+    assert len(timed) >= 2, report
+    for pair, entry in timed.items():
+        reactor = network.phases[network.message(pair.split("-> ")[1].split(".")[0]).senders[0]]
+        designed_ms = (reactor - hvsc) / 1e6  # 2 ms from the HVSC to an actuator, 6 ms to VDS
+        assert entry["p50_ms"] == entry["max_ms"] == pytest.approx(designed_ms, abs=1e-6), (pair, entry)

@@ -35,6 +35,41 @@ def test_sleep_until_never_wakes_early():
         assert late >= 0 and clock.now_ns() >= k * 2_000_000
 
 
+class _Sender:
+    """Sends one 10 ms message with the tick it is at."""
+
+    period_s, rx = 0.01, {}
+
+    def __init__(self, node, message, signal):
+        self.node, self.tx, self._out = node, {message: (signal,)}, {message: {signal: 0.0}}
+
+    def step(self, t_s, rx):
+        return self._out
+
+
+@pytest.mark.realtime
+def test_a_realtime_run_wakes_each_node_at_its_phase(network):
+    import os
+    import statistics
+
+    import can
+
+    from hil.runtime.realtime import RealtimeRun
+
+    channel = f"phases-{os.getpid()}"
+    ecus = [_Sender("DRIVER", "DRIVER_Pedals", "AccelPedalPos"), _Sender("HVSC", "HVSC_MotorCmd", "MotorTorqueReq")]
+    frames = []
+    with RealtimeRun(network, ecus, lambda node, ids: can.Bus(interface="virtual", channel=channel),
+                     record=True) as run:
+        run.add_listener(frames.append)
+        run.run(0.3)
+    ids = network.message("DRIVER_Pedals").frame_id, network.message("HVSC_MotorCmd").frame_id
+    pedals, cmds = ([m.timestamp for m in frames if m.arbitration_id == i] for i in ids)
+    assert len(cmds) == 31 and len(pedals) == 30  # none after the run's end (300 ms)
+    # HVSC wakes at the tick (0 ms), DRIVER 8 ms into it (dbc/powertrain.dbc)
+    assert statistics.median(p - c for p, c in zip(pedals, cmds)) == pytest.approx(0.008, abs=0.001)
+
+
 SEGMENT_S = 16  # the `launch_cycle` of tests/conftest.py: 1600 ticks
 
 
@@ -97,6 +132,8 @@ def test_every_ecu_its_own_process_over_udp_multicast(launch_cycle, lockstep_seg
     brake = timing["reaction_latency"]["HVSC_BrakeCmd.FrictionBrakeReq -> VDS_Status.BrakeForce"]
     assert engine["events"] > 500 and brake["events"] > 100
     assert 0 < engine["p50_ms"] <= engine["p99_ms"] <= engine["max_ms"]
+    # one designed latency each (the plant node's phase: ECM 2 ms, VDS 6 ms after the HVSC), not two
+    assert engine["p50_ms"] == pytest.approx(2.0, abs=1.0) and brake["p50_ms"] == pytest.approx(6.0, abs=1.0)
     assert engine["unanswered"] <= 1 and brake["unanswered"] <= 1  # a change in the last tick has no answer yet
     lines = log.read_text().splitlines()
     assert len(lines) > SEGMENT_S * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
