@@ -198,7 +198,8 @@ class McuEcu:
     both ways.
 
     Power is booked where the torque acts: on the bench a torque sent at tick k reaches the body
-    ``acting_lag_ticks`` steps later (one tick per hop: MCU → TCM → VDS is 2), and the speeds of
+    ``acting_lag_ticks`` steps later (0 when MCU → TCM → VDS follow each other within one period,
+    as the DBC's phases have them; one tick per hop that goes to an earlier phase), and the speeds of
     the latest body step the MCU knows are those of the step before the one it receives. So each
     tick books the torque of ``acting_lag_ticks + 1`` ticks ago at the mean speed of the latest
     known step, the DC power the bus really drew while that torque worked the body. Booked at the

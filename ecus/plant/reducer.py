@@ -60,8 +60,8 @@ class ReducerEcu:
 
     Speeds come from the vehicle speed (the machine turns at v·ratio/r), as for the MCU. Energy is
     booked where the torque acts (see ``McuEcu``): the wheel torque sent at tick k drives body step
-    k+1, so with ``book_where_acting`` each tick books the torques of two ticks ago at the mean
-    speed of the latest body step it knows.
+    k (VDS's phase comes after the TCM's), so with ``book_where_acting`` each tick books the torques
+    of one tick ago at the mean speed of the latest body step it knows (the one they drove).
     """
 
     node = "TCM"
@@ -75,7 +75,7 @@ class ReducerEcu:
         self.drag_nm = params.drag_nm(machine_torque_max_nm)
         self.r = wheel_radius_m
         self.state = ReducerState()
-        self._pending = [(0.0, 0.0)] * 2 if book_where_acting else []
+        self._pending = [(0.0, 0.0)] if book_where_acting else []
         self._wheel_prev = 0.0
         self._out = {"TCM_Status": {"GearActual": 1, "ShiftInProgress": 0}}
 

@@ -42,7 +42,7 @@ class ElectricVehicle:
         r, ratio = p.glider.wheel_radius_m, p.reducer.ratio
         return [CycleFollower(p.driver, cycle),
                 ElectricHvsc(p.hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.hvsc_monitor()),
-                mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
+                mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=0),  # MCU → TCM → VDS in one period (DBC phases)
                 bat.BmsEcu(p.battery, p.accessory_w),
                 ReducerEcu(p.reducer, p.motor.torque_max_nm, r),
                 GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]

@@ -64,7 +64,7 @@ class ParallelVehicle(BatteryHybrid):
             mcu = BeltMcuEcu(p.motor, c.belt_ratio)
             tcm = BeltedGearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name, c.belt_ratio)
         else:
-            mcu = mot.McuEcu(p.motor, p.reducer.ratio, r, acting_lag_ticks=2)  # MCU → TCM → VDS
+            mcu = mot.McuEcu(p.motor, p.reducer.ratio, r, acting_lag_ticks=0)  # MCU → TCM → VDS in one period (DBC phases)
             # the launch device slips with the engine at the speed where WOT makes its floor (at least idle)
             launch = launch_speed_rad_per_s(e, 1000.0 * c.engine_min_power_kw * FLOOR_MARGIN, False)
             tcm = TwoAxleTcm(p.gearbox, p.reducer, p.motor.torque_max_nm, r, launch, e.redline_rad_per_s, cycle.name)

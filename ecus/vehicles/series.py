@@ -44,7 +44,7 @@ class SeriesVehicle(BatteryHybrid):
         return [CycleFollower(p.driver, cycle),
                 SeriesHvsc(hvsc, p.brakes, p.glider.mass_kg, p.motor, ratio, r, p.accessory_w, p.engine,
                            p.generator, bat.energy_wh(p.battery), p.hvsc_monitor()),
-                mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=2),  # MCU → TCM → VDS
+                mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=0),  # MCU → TCM → VDS in one period (DBC phases)
                 GcuEcu(p.engine, p.generator),
                 bat.BmsEcu(battery, p.accessory_w, loads=(("MCU_Status", "MotorDcPower"), ("GCU_Power", "GenDcPower"))),
                 ReducerEcu(p.reducer, p.motor.torque_max_nm, r),

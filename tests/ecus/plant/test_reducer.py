@@ -24,11 +24,12 @@ def test_tcm_reports_wheel_torque_and_books_input_minus_output_as_loss():
     assert s.input_j - s.output_j == pytest.approx(3.72 * wheel * 7.05 * 0.01)
 
 
-def test_tcm_books_the_torque_of_two_ticks_ago_at_the_latest_step_speed():
+def test_tcm_books_the_torque_of_one_tick_ago_at_the_latest_step_speed():
+    # the torque of tick 0 drives body step 0 (VDS after TCM in the period); tick 1 sees that step's speed
     ecu = ReducerEcu(ReducerParams(), 310.0, 0.32)
     for k, torque in enumerate((100.0, 0.0, 0.0)):
         ecu.step(0.01 * k, {"MCU_Status": {"MotorTorque": torque}, "VDS_Status": {"VehicleSpeed": 36.0 + k}})
-    mean_wheel = 0.5 * (37.0 + 38.0) / 3.6 / 0.32
+    mean_wheel = 0.5 * (36.0 + 37.0) / 3.6 / 0.32
     assert ecu.state.input_j == pytest.approx(100.0 * mean_wheel * 7.05 * 0.01)
 
 
