@@ -273,8 +273,8 @@ class CanBusProbe:
 
     def send(self, name: str, at_s: float, counter: int | None = None, **values: float) -> None:
         """Put one ``name`` frame with ``values`` (physical; DBC start values for the rest, CRC set) on the
-        bus at ``at_s`` (s), beside the traffic of the run: at the first tick at or after ``at_s``, before
-        the frames sent in that tick. Its alive counter is ``counter`` (default: 0, 1, ... per message).
+        bus at ``at_s`` (s), beside the traffic of the run: at the first activation at or after ``at_s`` of
+        a node that is none of its receivers, before that node's frames. Its alive counter is ``counter`` (default: 0, 1, ... per message).
         Before the run only (``RuntimeError`` after); a frame after the run's end is a ``ValueError``
         when the bench runs; :class:`hil.errors.DbcError` for an unknown message."""
         self.bench._before_the_run("send")

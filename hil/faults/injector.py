@@ -36,7 +36,8 @@ class FaultInjector:
         self._scheduled: list[tuple[int, can.Message]] = []  # frames to put on the bus at a time
 
     def schedule_frame(self, t_s: float, msg: can.Message) -> None:
-        """Put ``msg`` on the bus at ``t_s`` (through the first endpoint that sends then): test frames."""
+        """Put ``msg`` on the bus at ``t_s``, through the first endpoint that sends then and is none of its
+        DBC receivers (an endpoint does not hear its own frames): test frames."""
         self._scheduled.append((to_ns(t_s), msg))
         self._scheduled.sort(key=lambda item: item[0])
 
@@ -61,8 +62,9 @@ class FaultInjector:
         """``node`` sends ``msg`` through its inner ``bus``: node faults, then its message's faults, in
         spec order; a fault that takes the frame ends the walk."""
         now = self.now_ns()
-        while self._scheduled and self._scheduled[0][0] <= now:
-            bus.send(self._scheduled.pop(0)[1])
+        scheduled = self._scheduled
+        while scheduled and scheduled[0][0] <= now and node not in self._receivers(scheduled[0][1]):
+            bus.send(scheduled.pop(0)[1])
         for f in self.faults:
             f.release(now)
         faults = self._by_id.get(msg.arbitration_id)
@@ -77,6 +79,10 @@ class FaultInjector:
                 if outcome is Outcome.TAKEN:
                     return
         frame.send()
+
+    def _receivers(self, msg: can.Message) -> frozenset[str]:
+        m = self.network.by_id.get(msg.arbitration_id)
+        return frozenset() if m is None else m.receivers
 
     def finish(self) -> None:
         """After the last tick (e.g. frames still held by a delay are lost with the run's end)."""

@@ -55,15 +55,17 @@ def _run(network, spec=None, ticks=30):
 def test_the_host_keeps_age_and_e2e_counts_for_a_monitoring_ecu(network):
     driver, host, _, _ = _run(network)
     assert set(driver.status["VDS_Status"]) == set(RX_STATUS_FIELDS)
+    # DRIVER (8 ms into each tick) sees the VDS frame of the same tick (sent at 6 ms)
     t, _, status = driver.seen[5]
-    assert status["cycle_s"] == 0.01 and status["last_s"] == t and status["accepted"] == 5
-    assert driver.seen[0][2]["last_s"] == 0.0 and driver.seen[0][2]["accepted"] == 0
+    assert status["cycle_s"] == 0.01 and status["last_s"] == t == 0.058 and status["accepted"] == 6
+    assert driver.seen[0][2]["last_s"] == 0.008 and driver.seen[0][2]["accepted"] == 1
 
 
 def test_drop_window_ages_the_input(network):
     driver, host, injector, _ = _run(network, "drop:VDS_Status@0.1s+0.05s")
     ages = {t: round(t - s["last_s"], 3) for t, _, s in driver.seen}
-    assert ages[0.1] == 0.0 and ages[0.15] == 0.05 and ages[0.16] == 0.0
+    # VDS's frames of 0.106 .. 0.146 s are dropped; DRIVER runs at 0.098, 0.108, ...
+    assert ages[0.098] == 0.0 and ages[0.148] == 0.05 and ages[0.158] == 0.0
     assert injector.faults[0].frames_affected == 5 and host.stats.counter_gaps == 5
 
 
@@ -79,10 +81,11 @@ def test_e2e_faults_are_counted_per_message(network, spec, field):
 def test_stuck_and_delay_change_what_arrives(network):
     driver, _, _, _ = _run(network, "stuck:VDS_Status.VehicleSpeed@0.1s+0.05s,value=42")
     seen = dict((t, v) for t, v, _ in driver.seen)
-    assert seen[0.11] == pytest.approx(42.0) and seen[0.15] == pytest.approx(42.0) and seen[0.16] == pytest.approx(15.0)
+    assert seen[0.108] == pytest.approx(42.0) and seen[0.148] == pytest.approx(42.0)
+    assert seen[0.158] == pytest.approx(15.6)  # VDS's speed of 0.156 s, seen 2 ms later
     driver, _, _, frames = _run(network, "delay:VDS_Status@0.1s+0.1s,by=30ms")
     seen = dict((t, v) for t, v, _ in driver.seen)
-    assert seen[0.13] == pytest.approx(9.0) and seen[0.14] == pytest.approx(10.0)  # the 0.10 s frame, 30 ms late
+    assert seen[0.128] == pytest.approx(9.6) and seen[0.138] == pytest.approx(10.6)  # the 0.106 s frame, 30 ms late
 
 
 def test_babble_floods_and_starves(network):
