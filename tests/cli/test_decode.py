@@ -21,8 +21,9 @@ def test_decodes_every_frame_with_units(hil, tmp_path, frames):
     assert r.code == 0
     lines = r.out.splitlines()
     assert len(lines) == len(frames)
-    assert lines[0].split() == ["0.000000", "080", "DRIVER_Pedals(AccelPedalPos:", "0", "%,", "BrakePedalPos:",
-                                "20", "%,", "PedalValid:", "Valid)"]
+    first_pedals = next(line for line in lines if line.split()[1] == "080")  # DRIVER sends 8 ms into a tick
+    assert first_pedals.split() == ["0.008000", "080", "DRIVER_Pedals(AccelPedalPos:", "0", "%,", "BrakePedalPos:",
+                                    "20", "%,", "PedalValid:", "Valid)"]
     assert f"{len(frames)} frames; {len(frames)} decoded; 0 counter/CRC faults" in r.err
 
 

@@ -80,6 +80,6 @@ def test_an_ecu_exception_leaves_every_log_readable(tmp_path):
             run.add_listener(logs)
             run.run(cycle.duration_s)
     reference = _candump(tmp_path / "fail.log")
-    assert reference and reference[-1].timestamp == pytest.approx(0.99)
+    assert reference and reference[-1].timestamp == pytest.approx(0.998)  # DRIVER's, 8 ms into the last tick
     for path in paths:
         assert _same(reference, list(can.LogReader(path))), path.suffix
