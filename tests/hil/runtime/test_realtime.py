@@ -89,7 +89,8 @@ def test_udp_multicast_in_a_netns_matches_lockstep(launch_cycle, lockstep_segmen
     for key in ("fuel_wh_per_km", "distance_km"):
         assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
     pedals = rt["timing"]["messages"]["DRIVER_Pedals"]
-    assert pedals["count"] == SEGMENT_S * 100 + 1 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
+    # DRIVER runs 8 ms into each tick: none after the run's end, so one less than the ticks
+    assert pedals["count"] == SEGMENT_S * 100 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
 
 
 @pytest.mark.slow
@@ -132,8 +133,10 @@ def test_every_ecu_its_own_process_over_udp_multicast(launch_cycle, lockstep_seg
     brake = timing["reaction_latency"]["HVSC_BrakeCmd.FrictionBrakeReq -> VDS_Status.BrakeForce"]
     assert engine["events"] > 500 and brake["events"] > 100
     assert 0 < engine["p50_ms"] <= engine["p99_ms"] <= engine["max_ms"]
-    # one designed latency each (the plant node's phase: ECM 2 ms, VDS 6 ms after the HVSC), not two
-    assert engine["p50_ms"] == pytest.approx(2.0, abs=1.0) and brake["p50_ms"] == pytest.approx(6.0, abs=1.0)
+    # one value each, not two: the plant node's phase after the HVSC's (ECM 2 ms, VDS 6 ms), less the time
+    # the HVSC takes to step and send (about 0.5 ms to the engine command, 1.2 ms to the brake command)
+    for entry, designed_ms in ((engine, 2.0), (brake, 6.0)):
+        assert designed_ms - 1.5 < entry["p50_ms"] <= designed_ms + 0.5 and entry["p99_ms"] - entry["p50_ms"] <= 1.0
     assert engine["unanswered"] <= 1 and brake["unanswered"] <= 1  # a change in the last tick has no answer yet
     lines = log.read_text().splitlines()
     assert len(lines) > SEGMENT_S * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
