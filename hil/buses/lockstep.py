@@ -76,11 +76,16 @@ class LockstepChannel:
             return can.Message(sent / 1e9, frame[0], frame[3], False, False, self.name, None, frame[1])
         return sent
 
-    def deliver(self) -> int:
-        """Hand the frames sent since the last call to their receivers; returns their number."""
+    def deliver(self, at_ns: int | None = None) -> int:
+        """Hand the frames sent since the last call to their receivers (first moving the clock to
+        ``at_ns``, if given); returns their number."""
+        if at_ns is not None:
+            self.clock.set_ns(at_ns)
         pending, self._pending = self._pending, []
         if self.timing_model is not None:
             self._model_wire(pending, self.clock.now_ns())
+        elif not pending:
+            return 0
         routes, promiscuous, taps, message = self._routes, self._promiscuous, self._taps, self.message
         for frame in pending:
             sender = frame[2]

@@ -74,9 +74,9 @@ class DirectTransport:
                 state.update(values)
         self.messages += len(pending)
 
-    def begin_phase(self, k: int, offset_ns: int) -> None:
+    def begin_phase(self, t_ns: int) -> None:
         """What the tick's earlier groups handed over reaches its receivers."""
-        self.begin_tick(k)
+        self.begin_tick(0)
 
     def finish(self, n_ticks: int) -> None:
         self.begin_tick(n_ticks)

@@ -49,6 +49,9 @@ class LockstepTransport:
             self.close()
             raise
         self.nodes = self.hosts
+        #: ``begin_phase(t_ns)``: the clock moves to the group's instant and what the tick's earlier
+        #: groups sent reaches its receivers (the channel's own method: the loop calls it per group)
+        self.begin_phase = self.channel.deliver
         self.bus_model = BusTimingModel(bitrate_bps) if bitrate_bps else None
         if self.bus_model is not None:
             self.channel.model_wire(self.bus_model)
@@ -72,17 +75,10 @@ class LockstepTransport:
 
     def begin_tick(self, k: int) -> None:
         """Tick k's time; the frames of tick k-1 reach their receivers."""
-        self.clock.set_ns(k * self.tick_ns)
-        self.channel.deliver()
-
-    def begin_phase(self, k: int, offset_ns: int) -> None:
-        """The instant ``offset_ns`` into tick k; what the tick's earlier groups sent reaches its receivers."""
-        self.clock.set_ns(k * self.tick_ns + offset_ns)
-        self.channel.deliver()
+        self.channel.deliver(k * self.tick_ns)
 
     def finish(self, n_ticks: int) -> None:
-        self.clock.set_ns(n_ticks * self.tick_ns)
-        self.channel.deliver()  # the last tick's frames reach the bus (and the logs)
+        self.channel.deliver(n_ticks * self.tick_ns)  # the last tick's frames reach the bus (and the logs)
         self.channel.finish_model()
 
     def stop(self) -> None:
@@ -126,6 +122,7 @@ class PacedLockstepTransport(LockstepTransport):
     def __init__(self, network: Network, ecus: Sequence[Ecu], speed: float) -> None:
         """``speed``: real-time factor (> 0; 1.0 is real time)."""
         super().__init__(network, ecus)
+        self.begin_phase = self._paced_phase
         self.speed = speed
         self.wall_clock = _PacingClock()
         self.t0_ns = 0
@@ -147,10 +144,10 @@ class PacedLockstepTransport(LockstepTransport):
         self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns))
         super().begin_tick(k)
 
-    def begin_phase(self, k: int, offset_ns: int) -> None:
+    def _paced_phase(self, t_ns: int) -> None:
         """Wait for the group's wall deadline, then as unpaced."""
-        self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns + offset_ns))
-        super().begin_phase(k, offset_ns)
+        self.wall_clock.sleep_until(self.due_ns(t_ns))
+        self.channel.deliver(t_ns)
 
     def stop(self) -> None:
         normal_priority()

@@ -154,9 +154,9 @@ class RealtimeTransport:
         if late >= tick:  # behind schedule: let the other ECUs at our priority run before catching up
             os.sched_yield()
 
-    def begin_phase(self, k: int, offset_ns: int) -> None:
-        """Sleep until ``offset_ns`` into tick k."""
-        self.late_ns = self.clock.sleep_until(deadline_ns(self.t0_ns, k, self.tick_ns) + offset_ns)
+    def begin_phase(self, t_ns: int) -> None:
+        """Sleep until run time ``t_ns`` (a group's offset into its tick)."""
+        self.late_ns = self.clock.sleep_until(self.t0_ns + t_ns)
 
     def activation(self, host: EcuHost) -> Activate:
         tick, clock, recorder = self.tick_ns, self.clock, self.timing_recorder

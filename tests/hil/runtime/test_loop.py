@@ -54,8 +54,8 @@ class _Transport:
     def begin_tick(self, k):
         self.calls.append(("begin", k))
 
-    def begin_phase(self, k, offset_ns):
-        self.calls.append(("phase", k, offset_ns))
+    def begin_phase(self, t_ns):
+        self.calls.append(("phase", t_ns))
 
     def finish(self, n_ticks):
         self.calls.append(("finish", n_ticks))
@@ -129,10 +129,10 @@ def test_phased_nodes_run_in_offset_groups_after_begin_phase_at_their_instant():
     t = _Transport(_Ecu("C", 1, offset_ns=4_000_000), _Ecu("A", 1), _Ecu("B", 2, phase_ticks=1, offset_ns=2_000_000),
                    _Ecu("D", 1, offset_ns=2_000_000), end_tick=False)
     history = Run(t).run(0.015)
-    assert t.calls == ["start", ("begin", 0), ("A", 0, 0.0), ("phase", 0, 2_000_000), ("D", 0, 0.002),
-                       ("phase", 0, 4_000_000), ("C", 0, 0.004),
-                       ("begin", 1), ("A", 1, 0.01), ("phase", 1, 2_000_000), ("B", 1, 0.012), ("D", 1, 0.012),
-                       ("phase", 1, 4_000_000), ("C", 1, 0.014), ("finish", 2), "stop"]
+    assert t.calls == ["start", ("begin", 0), ("A", 0, 0.0), ("phase", 2_000_000), ("D", 0, 0.002),
+                       ("phase", 4_000_000), ("C", 0, 0.004),
+                       ("begin", 1), ("A", 1, 0.01), ("phase", 12_000_000), ("B", 1, 0.012), ("D", 1, 0.012),
+                       ("phase", 14_000_000), ("C", 1, 0.014), ("finish", 2), "stop"]
     assert list(history.arrays()["t_s"]) == pytest.approx([0.0, 0.01])
 
 
