@@ -122,7 +122,9 @@ def test_cantools_decode_reads_the_candump_log(udds_logs, tmp_path):
                              stdin=f, capture_output=True, text=True, check=True).stdout
     lines = out.splitlines()
     assert len(lines) == 20_000 and all(" :: " in ln and "Unknown frame id" not in ln for ln in lines)
-    assert lines[0].startswith("(0.000000) can0 080#") and "DRIVER_Pedals(" in lines[0]
+    # the HVSC sends first (0 ms into the tick), the DRIVER 8 ms later
+    assert lines[0].startswith("(0.000000) can0 0A1#") and "HVSC_EngineCmd(" in lines[0]
+    assert any(ln.startswith("(0.008000) can0 080#") and "DRIVER_Pedals(" in ln for ln in lines)
 
 
 @pytest.mark.slow
