@@ -60,7 +60,7 @@ def test_every_message_keeps_its_cycle_time_over_a_full_cycle(bench, can_bus):
     sent = {"DRIVER_Pedals", "DRIVER_Status", "HVSC_MotorCmd", "HVSC_BrakeCmd", "HVSC_Status", "MCU_Status",
             "MCU_Limits", "VDS_Status", "VDS_Motion", "BENCH_Control"}
     assert sent <= set(periods)
-    assert len(can_bus.frames("DRIVER_Pedals")) == 76501  # 765 s, every 10 ms, none missing
+    assert len(can_bus.frames("DRIVER_Pedals")) == 76500  # 765 s, every 10 ms from 8 ms on (the phase), none missing
     can_bus.assert_no_frame_rejected()
 
 

@@ -175,10 +175,10 @@ def test_the_direct_path_gives_the_bus_path_results(runs, direct_us06):
     assert d["mode_share_pct"]["4"] == pytest.approx(b["mode_share_pct"]["4"], abs=1.0)
 
 
-@pytest.mark.xfail(strict=True, reason="known: with the US06's 5 kW threshold the bus path's one-frame-late "
-                   "demand switches modes 1/4 more often (18 engine starts against 7 on 128 s): fuel 0.8 % apart")
 @pytest.mark.slow
 def test_the_direct_path_gives_the_bus_path_fuel(runs, direct_us06):
+    """Was a known gap (the bus path's one-frame-late demand switched modes 1/4 more often, fuel 0.8 % apart);
+    with the DBC's phases the plant sees the HVSC's commands in the same period: 0.37 % apart."""
     assert direct_us06.metrics["fuel_wh_per_km"] == pytest.approx(runs["pttr-hev", "us06"].metrics["fuel_wh_per_km"],
                                                                   rel=0.005)
 
