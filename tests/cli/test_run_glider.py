@@ -82,10 +82,12 @@ def test_log_has_every_frame_of_every_transmitter_for_the_whole_cycle(udds_logge
         if m.frame_id not in stamps:
             continue
         period_us = m.cycle_time_ns // 1000
-        expected = list(range(0, 1369 * 1_000_000 + 1, period_us))
+        phase_us = network.phases[m.senders[0]] // 1000  # each node sends at its phase into the period
+        expected = list(range(phase_us, 1369 * 1_000_000 + 1, period_us))
         assert stamps[m.frame_id] == expected, m.name
         assert counters[m.frame_id] == [k % 16 for k in range(len(expected))], m.name
-    assert len(stamps[network.message("DRIVER_Pedals").frame_id]) == n_ticks
+    assert len(stamps[network.message("DRIVER_Pedals").frame_id]) == n_ticks - 1  # none 8 ms after the end
+    assert len(stamps[network.message("HVSC_MotorCmd").frame_id]) == n_ticks
 
 
 @pytest.mark.slow
