@@ -121,6 +121,13 @@ class ParallelHvsc(ElectricHvsc):
         propel, regen = torque_limits_for_dc_nm(self.motor, omega, *self.dc_window_w(rx))
         return min(propel, mcu["MotorTorqueMaxPropel"]), min(regen, mcu["MotorTorqueMaxRegen"])
 
+    @staticmethod
+    def _running_rad_per_s(rx, w_e: float) -> float:
+        """The engine's speed in the ECM's last report (rad/s), or ``w_e`` while it is off. At a
+        downshift the torque acts a period before the speed rises: the floor is priced at the slower."""
+        reported = rx["ECM_Status"]["EngineSpeed"] / RPM_PER_RAD_PER_S
+        return reported if reported > 0.0 else w_e
+
     def situation(self, rx, app_pct: float) -> pm.Situation:
         """The tick's forces and torques from the frames (see ``parallel_modes.Situation``)."""
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
@@ -134,7 +141,7 @@ class ParallelHvsc(ElectricHvsc):
         propel, regen = self.torque_limits_nm = (max(propel - TORQUE_REQ_STEP_NM, 0.0),
                                                  max(regen - TORQUE_REQ_STEP_NM, 0.0))
         wot = eng.wot_torque_nm(self.engine, w_e)
-        floor = self.floor_w / w_e
+        floor = self.floor_w / min(w_e, self._running_rad_per_s(rx, w_e))
         if self.belted:  # nothing else can launch the car (see the module's docstring)
             slipping = w_in <= self.engine.idle_rad_per_s
             floor = 0.0 if slipping else min(floor, wot)
