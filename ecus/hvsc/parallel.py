@@ -66,7 +66,7 @@ def launch_speed_rad_per_s(engine: eng.EngineParams, floor_w: float, belted: boo
 class ParallelHvsc(ElectricHvsc):
     tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
           "HVSC_DriveCmd": ("GearReq", "HvscMode", "PropulsionTorqueReq")}
-    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque",), "ECM_Limits": ("EngineTorqueMax",)}
+    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque", "EngineSpeed"), "ECM_Limits": ("EngineTorqueMax",)}
 
     def __init__(self, params: ElectricHvscParams, control: pm.ParallelControlParams, brakes: BrakeParams,
                  mass_kg: float, engine: eng.EngineParams, gearbox: GearboxParams, motor: MotorParams,
@@ -158,6 +158,8 @@ class ParallelHvsc(ElectricHvsc):
         if self.c.strategy == "demand_assist":
             return pm.demand_is_high(s, self.threshold_w, self.c.electric_drive)
         threshold_w = self.threshold_w if self.c.high_demand else float("inf")
+        if self.engine_nm > 0.0:  # hysteresis: a running engine stops below the threshold less the band
+            threshold_w -= 1000.0 * self.c.demand_high_hysteresis_kw
         return pm.five_modes_high(s, threshold_w, self.soc_low, self.c.electric_drive)
 
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:

@@ -95,6 +95,9 @@ class ParallelControlParams:
     braking_engine_off_s: float = 5.0  # mode 5 after braking for longer than this
     engine_min_on_s: float = 0.0       # once started the engine runs at least this long (0: no timer)
     high_demand: bool = True           # five_modes: false = no threshold (modes 3, 4 only where needed)
+    #: five_modes: a running engine's demand stays high until this far below the threshold (our choice:
+    #: without it a demand at the threshold switched the engine every period on the bus)
+    demand_high_hysteresis_kw: float = 1.0
     strategy: str = "five_modes"       # five_modes, demand_assist (docs/models.md §11) or ecms (rear_axle only)
     ecms: EcmsParams = field(default_factory=EcmsParams)
 
@@ -111,6 +114,7 @@ class ParallelControlParams:
         check_range("engine_min_power_kw", self.engine_min_power_kw, lo=0.0)
         check_range("braking_engine_off_s", self.braking_engine_off_s, lo=0.0)
         check_range("engine_min_on_s", self.engine_min_on_s, lo=0.0)
+        check_range("demand_high_hysteresis_kw", self.demand_high_hysteresis_kw, lo=0.0)
 
     @property
     def electric_drive(self) -> bool:

@@ -95,4 +95,7 @@ parallel:
   soc_high: 0.60
   engine_min_power_kw: 10.0    # docs/models.md §11: never below 10 kW when on
   braking_engine_off_s: 5.0    # mode 5 after 5 s of braking
+  # a running engine's demand stays high until 1 kW below the threshold: our choice (the study gives
+  # none; without it a demand at the threshold switched the engine every 10 ms on the bus)
+  demand_high_hysteresis_kw: 1.0
   engine_min_on_s: 0.0         # no 30 s engine-on timer: the machine is smaller than pttr-hev's (3.8)

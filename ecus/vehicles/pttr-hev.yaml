@@ -101,6 +101,9 @@ parallel:
   soc_high: 0.60
   engine_min_power_kw: 10.0    # "when the engine is on, it is acting along the minimum power limit (10 kW)" (3.8)
   braking_engine_off_s: 5.0    # "Mode 5 is only engaged if the brake pedal is engaged for a period of longer than 5 seconds"
+  # a running engine's demand stays high until 1 kW below the threshold: our choice (the study gives
+  # none; without it a demand at the threshold switched the engine every 10 ms on the bus)
+  demand_high_hysteresis_kw: 1.0
   # "the engine does not have a 30 seconds on timer because the motor is not large enough to meet
   # driver demand itself" (3.8, Figure 3-35: this car)
   engine_min_on_s: 0.0

@@ -104,6 +104,9 @@ parallel:
   soc_high: 0.15
   engine_min_power_kw: 10.0    # docs/models.md §11: never below 10 kW when on
   braking_engine_off_s: 5.0    # "Mode 5 is only engaged if the brake pedal is engaged for a period of longer than 5 seconds"
+  # a running engine's demand stays high until 1 kW below the threshold: our choice (the study gives
+  # none; without it a demand at the threshold switched the engine every 10 ms on the bus)
+  demand_high_hysteresis_kw: 1.0
   # 30 s engine-on timer: the study's 3.8 leaves it out of pttr-hev only "because the motor is not
   # large enough to meet driver demand itself"; this motor is (our reading: the plug-in has one)
   engine_min_on_s: 30.0

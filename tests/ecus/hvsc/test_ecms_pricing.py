@@ -60,7 +60,8 @@ def frames(speed_kph: float, app: float, soc_pct: float, r: float, ratio: float)
             "MCU_Limits": {"MotorTorqueMaxPropel": 130.0, "MotorTorqueMaxRegen": 130.0},
             "MCU_Status": {"MotorSpeed": speed_kph / KPH_PER_M_PER_S / r * ratio * RPM_PER_RAD_PER_S},
             "BMS_Limits": {"DischargePowerLimit": 32.0, "ChargePowerLimit": 32.0},
-            "VDS_Status": {"VehicleSpeed": speed_kph}, "BMS_Status": {"SOC": soc_pct}}
+            "VDS_Status": {"VehicleSpeed": speed_kph}, "BMS_Status": {"SOC": soc_pct},
+            "ECM_Status": {"EngineTorque": 0.0, "EngineSpeed": 0.0}}
 
 
 VARIANTS = [("pttr-hev", None, None), ("pttr-phev", None, None),

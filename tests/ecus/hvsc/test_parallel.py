@@ -35,7 +35,8 @@ def frames(speed_kph: float, app: float = 0.0, bpp: float = 0.0, soc_pct: float 
             "MCU_Status": {"MotorSpeed": rpm},
             "BMS_Limits": {"DischargePowerLimit": 32.0, "ChargePowerLimit": 32.0},
             "VDS_Status": {"VehicleSpeed": speed_kph},
-            "BMS_Status": {"SOC": soc_pct}}
+            "BMS_Status": {"SOC": soc_pct},
+            "ECM_Status": {"EngineTorque": 0.0, "EngineSpeed": 0.0}}  # 0: the floor at the gear's speed
 
 
 def drive(h: ParallelHvsc, seconds: float, t0: float = 0.0, **kw) -> list[int]:
@@ -288,6 +289,21 @@ def test_high_demand_above_the_cycles_wheel_power_threshold():
     below, above = (app_for_force(h, 50.0, kw * 1000.0 / v, 80.0) for kw in (7.0, 9.0))
     assert drive(h, 0.3, speed_kph=50.0, app=below, soc_pct=80.0)[-1] == pm.ELECTRIC
     assert drive(h, 0.3, speed_kph=50.0, app=above, soc_pct=80.0)[-1] == pm.MOTOR_FIRST
+
+
+def test_a_running_engine_stops_only_below_the_threshold_less_the_hysteresis():
+    """A demand between the threshold and 1 kW below it keeps a running engine on and leaves a stopped
+    one off (without the band a demand at the threshold switched the engine every period on the bus)."""
+    h = hvsc_with(demand_high_kw=pm.DemandThresholds(8.0, 8.0, 8.0))
+    v = 50.0 / KPH_PER_M_PER_S
+    above, inside, below = (app_for_force(h, 50.0, kw * 1000.0 / v, 80.0) for kw in (9.0, 7.5, 6.5))
+    assert drive(h, 0.3, speed_kph=50.0, app=inside, soc_pct=80.0)[-1] == pm.ELECTRIC
+    assert drive(h, 0.3, speed_kph=50.0, app=above, soc_pct=80.0)[-1] == pm.MOTOR_FIRST
+    assert set(drive(h, 0.3, speed_kph=50.0, app=inside, soc_pct=80.0)) == {pm.MOTOR_FIRST}
+    assert drive(h, 0.3, speed_kph=50.0, app=below, soc_pct=80.0)[-1] == pm.ELECTRIC
+    h = hvsc_with(demand_high_kw=pm.DemandThresholds(8.0, 8.0, 8.0), demand_high_hysteresis_kw=0.0)
+    drive(h, 0.3, speed_kph=50.0, app=above, soc_pct=80.0)
+    assert drive(h, 0.3, speed_kph=50.0, app=inside, soc_pct=80.0)[-1] == pm.ELECTRIC
 
 
 def test_mode_4_saturates_the_machine_and_the_engine_takes_only_the_rest():
