@@ -66,7 +66,7 @@ def launch_speed_rad_per_s(engine: eng.EngineParams, floor_w: float, belted: boo
 class ParallelHvsc(ElectricHvsc):
     tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
           "HVSC_DriveCmd": ("GearReq", "HvscMode", "PropulsionTorqueReq")}
-    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque",), "ECM_Limits": ("EngineTorqueMax",)}
+    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque", "EngineSpeed"), "ECM_Limits": ("EngineTorqueMax",)}
 
     def __init__(self, params: ElectricHvscParams, control: pm.ParallelControlParams, brakes: BrakeParams,
                  mass_kg: float, engine: eng.EngineParams, gearbox: GearboxParams, motor: MotorParams,
@@ -121,6 +121,13 @@ class ParallelHvsc(ElectricHvsc):
         propel, regen = torque_limits_for_dc_nm(self.motor, omega, *self.dc_window_w(rx))
         return min(propel, mcu["MotorTorqueMaxPropel"]), min(regen, mcu["MotorTorqueMaxRegen"])
 
+    @staticmethod
+    def _running_rad_per_s(rx, w_e: float) -> float:
+        """The engine's speed in the ECM's last report (rad/s), or ``w_e`` while it is off. At a
+        downshift the torque acts a period before the speed rises: the floor is priced at the slower."""
+        reported = rx["ECM_Status"]["EngineSpeed"] / RPM_PER_RAD_PER_S
+        return reported if reported > 0.0 else w_e
+
     def situation(self, rx, app_pct: float) -> pm.Situation:
         """The tick's forces and torques from the frames (see ``parallel_modes.Situation``)."""
         v = rx["VDS_Status"]["VehicleSpeed"] / KPH_PER_M_PER_S
@@ -134,7 +141,7 @@ class ParallelHvsc(ElectricHvsc):
         propel, regen = self.torque_limits_nm = (max(propel - TORQUE_REQ_STEP_NM, 0.0),
                                                  max(regen - TORQUE_REQ_STEP_NM, 0.0))
         wot = eng.wot_torque_nm(self.engine, w_e)
-        floor = self.floor_w / w_e
+        floor = self.floor_w / min(w_e, self._running_rad_per_s(rx, w_e))
         if self.belted:  # nothing else can launch the car (see the module's docstring)
             slipping = w_in <= self.engine.idle_rad_per_s
             floor = 0.0 if slipping else min(floor, wot)
@@ -151,6 +158,8 @@ class ParallelHvsc(ElectricHvsc):
         if self.c.strategy == "demand_assist":
             return pm.demand_is_high(s, self.threshold_w, self.c.electric_drive)
         threshold_w = self.threshold_w if self.c.high_demand else float("inf")
+        if self.engine_nm > 0.0:  # hysteresis: a running engine stops below the threshold less the band
+            threshold_w -= 1000.0 * self.c.demand_high_hysteresis_kw
         return pm.five_modes_high(s, threshold_w, self.soc_low, self.c.electric_drive)
 
     def _propel(self, s: pm.Situation, app_pct: float) -> tuple[int, float, float]:

@@ -2,7 +2,10 @@
 
 Each tick: frames sent in the previous tick are delivered; every ECU due at
 this tick decodes what it received, steps, and sends what is due (the loop,
-``hil/runtime/loop.py``, does the rest). Deterministic: ECUs run in a fixed
+``hil/runtime/loop.py``, does the rest). ECUs with a phase (:mod:`hil.phases`)
+run later in the tick, in groups by offset: before each group the virtual
+clock moves to the group's instant and what the earlier groups sent is
+delivered, so a frame reaches every node activated strictly after its sender. Deterministic: ECUs run in a fixed
 order and time is integer nanoseconds, so the same run gives the same trace
 byte for byte.
 """
@@ -46,9 +49,12 @@ class LockstepTransport:
             self.close()
             raise
         self.nodes = self.hosts
+        #: ``begin_phase(t_ns)``: the clock moves to the group's instant and what the tick's earlier
+        #: groups sent reaches its receivers (the channel's own method: the loop calls it per group)
+        self.begin_phase = self.channel.deliver
         self.bus_model = BusTimingModel(bitrate_bps) if bitrate_bps else None
         if self.bus_model is not None:
-            self.channel.model_wire(self.bus_model, self.tick_ns)
+            self.channel.model_wire(self.bus_model)
 
     def add_listener(self, listener: FrameListener) -> None:
         """Every frame, in bus order, when it is delivered."""
@@ -69,12 +75,10 @@ class LockstepTransport:
 
     def begin_tick(self, k: int) -> None:
         """Tick k's time; the frames of tick k-1 reach their receivers."""
-        self.clock.set_ns(k * self.tick_ns)
-        self.channel.deliver()
+        self.channel.deliver(k * self.tick_ns)
 
     def finish(self, n_ticks: int) -> None:
-        self.clock.set_ns(n_ticks * self.tick_ns)
-        self.channel.deliver()  # the last tick's frames reach the bus (and the logs)
+        self.channel.deliver(n_ticks * self.tick_ns)  # the last tick's frames reach the bus (and the logs)
         self.channel.finish_model()
 
     def stop(self) -> None:
@@ -118,6 +122,7 @@ class PacedLockstepTransport(LockstepTransport):
     def __init__(self, network: Network, ecus: Sequence[Ecu], speed: float) -> None:
         """``speed``: real-time factor (> 0; 1.0 is real time)."""
         super().__init__(network, ecus)
+        self.begin_phase = self._paced_phase
         self.speed = speed
         self.wall_clock = _PacingClock()
         self.t0_ns = 0
@@ -138,6 +143,11 @@ class PacedLockstepTransport(LockstepTransport):
         """Wait for tick k's wall deadline, then as unpaced."""
         self.wall_clock.sleep_until(self.due_ns(k * self.tick_ns))
         super().begin_tick(k)
+
+    def _paced_phase(self, t_ns: int) -> None:
+        """Wait for the group's wall deadline, then as unpaced."""
+        self.wall_clock.sleep_until(self.due_ns(t_ns))
+        self.channel.deliver(t_ns)
 
     def stop(self) -> None:
         normal_priority()

@@ -35,6 +35,41 @@ def test_sleep_until_never_wakes_early():
         assert late >= 0 and clock.now_ns() >= k * 2_000_000
 
 
+class _Sender:
+    """Sends one 10 ms message with the tick it is at."""
+
+    period_s, rx = 0.01, {}
+
+    def __init__(self, node, message, signal):
+        self.node, self.tx, self._out = node, {message: (signal,)}, {message: {signal: 0.0}}
+
+    def step(self, t_s, rx):
+        return self._out
+
+
+@pytest.mark.realtime
+def test_a_realtime_run_wakes_each_node_at_its_phase(network):
+    import os
+    import statistics
+
+    import can
+
+    from hil.runtime.realtime import RealtimeRun
+
+    channel = f"phases-{os.getpid()}"
+    ecus = [_Sender("DRIVER", "DRIVER_Pedals", "AccelPedalPos"), _Sender("HVSC", "HVSC_MotorCmd", "MotorTorqueReq")]
+    frames = []
+    with RealtimeRun(network, ecus, lambda node, ids: can.Bus(interface="virtual", channel=channel),
+                     record=True) as run:
+        run.add_listener(frames.append)
+        run.run(0.3)
+    ids = network.message("DRIVER_Pedals").frame_id, network.message("HVSC_MotorCmd").frame_id
+    pedals, cmds = ([m.timestamp for m in frames if m.arbitration_id == i] for i in ids)
+    assert len(cmds) == 31 and len(pedals) == 30  # none after the run's end (300 ms)
+    # HVSC wakes at the tick (0 ms), DRIVER 8 ms into it (dbc/powertrain.dbc)
+    assert statistics.median(p - c for p, c in zip(pedals, cmds)) == pytest.approx(0.008, abs=0.001)
+
+
 SEGMENT_S = 16  # the `launch_cycle` of tests/conftest.py: 1600 ticks
 
 
@@ -54,7 +89,8 @@ def test_udp_multicast_in_a_netns_matches_lockstep(launch_cycle, lockstep_segmen
     for key in ("fuel_wh_per_km", "distance_km"):
         assert rt["metrics"][key] == pytest.approx(lockstep_segment["metrics"][key], rel=0.01)
     pedals = rt["timing"]["messages"]["DRIVER_Pedals"]
-    assert pedals["count"] == SEGMENT_S * 100 + 1 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
+    # DRIVER runs 8 ms into each tick: none after the run's end, so one less than the ticks
+    assert pedals["count"] == SEGMENT_S * 100 and pedals["mean_period_ms"] == pytest.approx(10.0, rel=0.01)
 
 
 @pytest.mark.slow
@@ -97,6 +133,10 @@ def test_every_ecu_its_own_process_over_udp_multicast(launch_cycle, lockstep_seg
     brake = timing["reaction_latency"]["HVSC_BrakeCmd.FrictionBrakeReq -> VDS_Status.BrakeForce"]
     assert engine["events"] > 500 and brake["events"] > 100
     assert 0 < engine["p50_ms"] <= engine["p99_ms"] <= engine["max_ms"]
+    # one value each, not two: the plant node's phase after the HVSC's (ECM 2 ms, VDS 6 ms), less the time
+    # the HVSC takes to step and send (about 0.5 ms to the engine command, 1.2 ms to the brake command)
+    for entry, designed_ms in ((engine, 2.0), (brake, 6.0)):
+        assert designed_ms - 1.5 < entry["p50_ms"] <= designed_ms + 0.5 and entry["p99_ms"] - entry["p50_ms"] <= 1.0
     assert engine["unanswered"] <= 1 and brake["unanswered"] <= 1  # a change in the last tick has no answer yet
     lines = log.read_text().splitlines()
     assert len(lines) > SEGMENT_S * 100 * 7 * 0.99 and all(" can0 " in line for line in lines[:10])
