@@ -84,17 +84,18 @@ parallel:
   # High-demand wheel power threshold, per cycle: "The power threshold is a value that was iterated to
   # first meet the drive schedule, then most efficiently navigate each drive cycle" (3.8). Chosen by
   # that iteration (tools/pttr_threshold_sweep.py: 0 trace misses first, then the least charge-balanced
-  # fuel; every value below had 0 misses). Fuel, Wh/km, by threshold (kW):
-  #   udds : 5 415.2, 7.5 414.7, 10 388.3, 12.5 407.9, 15 422.8, 20 441.4, 27 440.8, 1000 440.8
-  #   hwfet: 10 407.8, 20 391.6, 27 394.1, 40 394.1
-  #   us06 : 2.5 557.5, 5 553.1, 10 559.2, 15 574.0, 20 560.6 (lower than the UDDS's, as in 3.8)
+  # fuel; every value below had 0 misses). Fuel, Wh/km, by threshold (kW), with the 1 kW hysteresis
+  # below (2026-12-18; before it the engine switched every 10 ms at the threshold on the bus):
+  #   udds : 5 445.4, 7.5 440.3, 10 426.3, 12.5 409.2, 15 409.7, 20 437.7
+  #   hwfet: 10 395.5, 20 390.5, 27 394.1, 40 394.1
+  #   us06 : 2.5 574.6, 5 554.7, 10 547.0, 15 566.7, 20 564.0 (lower than the UDDS's, as in 3.8)
   # The demand is also high where "driver demand
   # cannot be met with the engine operating along the minimum BSFC line" (3.8; with SOC high, where the
   # machine alone cannot meet it).
   demand_high_kw:
-    udds: 10.0
+    udds: 12.5
     hwfet: 20.0
-    us06: 5.0
+    us06: 10.0
   # SOC low/high with hysteresis, mid-window (the CS band), ±5 points: our choice (the study gives
   # "a certain threshold where the battery can freely discharge", no value)
   soc_low: 0.50
