@@ -217,7 +217,7 @@ def test_plot_draws_modes_on_the_engine_map(tmp_path, runs):
     (("  soc_high: 0.60", "  soc_high: 0.40"), "parallel.soc_high: expected a value"),
     (("    hwfet: 20.0\n", ""), "missing key parallel.demand_high_kw.hwfet"),
     (("  soc_low: 0.50", "  soc_low: 0.50\n  soc_mid: 0.55"), "unknown key parallel.soc_mid"),
-    (("    us06: 5.0", "    us06: fast"), "parallel.demand_high_kw.us06: expected float, got 'fast'"),
+    (("    us06: 10.0", "    us06: fast"), "parallel.demand_high_kw.us06: expected float, got 'fast'"),
 ])
 def test_bad_parallel_files_name_the_file_and_key(tmp_path, edit, fragment):
     src = Catalog().directory / "pttr-hev.yaml"
