@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import subprocess
 import tempfile
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -40,6 +41,17 @@ from hil.runtime.stall_monitor import Miss, Stall, timing_keys
 
 START_TIMEOUT_S = 30.0
 BENCH = "BENCH"
+#: a start frame's kernel receive stamp (``msg.timestamp``, epoch s on socketcan and udp_multicast) this
+#: much older than our reading of it at most is trusted; else (another clock, a replay) our reading is
+MAX_STAMP_AGE_NS = 50_000_000
+
+
+def received_ns(msg: can.Message, now_ns: int) -> int:
+    """When ``msg`` reached this host on the local clock (``now_ns``: when we read it). The kernel stamps
+    a frame on arrival; reading it may come a scheduler slice later, differently in each process, so the
+    stamp, not the reading, puts every process's tick 0 at the same instant."""
+    age_ns = time.time_ns() - round(msg.timestamp * 1e9)
+    return now_ns - age_ns if 0 <= age_ns <= MAX_STAMP_AGE_NS else now_ns
 
 
 class StartWatch:
@@ -50,7 +62,7 @@ class StartWatch:
         self._values: dict = {}
 
     def t0_ns(self, msg: can.Message, now_ns: int) -> int | None:
-        """The bench's tick 0 on the local clock (``now_ns`` when ``msg`` came), if ``msg`` starts the run."""
+        """The bench's tick 0 on the local clock (``now_ns``: when ``msg`` came), if ``msg`` starts the run."""
         if msg.arbitration_id != self.control.frame_id or self.control.codec.decode(msg.data, self._values) < 0:
             return None
         return now_ns - to_ns(self._values["ElapsedTime"]) if self._values.get("RunState") == RUN else None
@@ -66,7 +78,7 @@ def wait_for_start(bus: can.BusABC, network: Network, clock, timeout_s: float = 
         if cancelled():
             return None
         msg = bus.recv(0.5)
-        t0 = None if msg is None else watch.t0_ns(msg, clock.now_ns())
+        t0 = None if msg is None else watch.t0_ns(msg, received_ns(msg, clock.now_ns()))
         if t0 is not None:
             return t0
     raise HilError(f"no BENCH_Control start frame within {timeout_s:g} s")
