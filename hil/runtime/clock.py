@@ -47,3 +47,8 @@ class WallClock:
         while (now := self.now_ns()) < t_ns:
             pass
         return now - t_ns
+
+
+def stamp_age_ns(timestamp_s: float) -> int:
+    """How long ago (ns) an epoch timestamp was (a frame's kernel receive stamp, ``msg.timestamp``)."""
+    return time.time_ns() - round(timestamp_s * 1e9)

@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import subprocess
 import tempfile
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -28,6 +27,7 @@ import can
 import numpy as np
 
 from hil.runtime.bench_control import RUN
+from hil.runtime.clock import stamp_age_ns
 from hil.ecu import Ecu
 from hil.errors import HilError
 from hil.faults import NODE, REGISTRY, FaultInjector, FaultSpec, FaultSpecError, check_fault_times
@@ -50,7 +50,7 @@ def received_ns(msg: can.Message, now_ns: int) -> int:
     """When ``msg`` reached this host on the local clock (``now_ns``: when we read it). The kernel stamps
     a frame on arrival; reading it may come a scheduler slice later, differently in each process, so the
     stamp, not the reading, puts every process's tick 0 at the same instant."""
-    age_ns = time.time_ns() - round(msg.timestamp * 1e9)
+    age_ns = stamp_age_ns(msg.timestamp)
     return now_ns - age_ns if 0 <= age_ns <= MAX_STAMP_AGE_NS else now_ns
 
 
