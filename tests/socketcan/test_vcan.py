@@ -237,9 +237,10 @@ def test_our_scheduler_against_the_kernel_bcm_side_by_side(open_bus):
     for name, st in (("ours (RealtimeRun)", ours), ("kernel BCM", bcm)):
         print(f"\n10 ms sender on {CHANNEL}, {name}: {st['n']} intervals, mean {st['mean_ms']:.3f} ms, "
               f"|error| p50 {st['err_p50_ms']:.3f} p99 {st['err_p99_ms']:.3f} max {st['err_max_ms']:.3f} ms")
-    assert ours["n"] == 300  # 301 frames of 3 s at 10 ms: none lost by our sender
+    # 300 frames in 3 s: DRIVER's phase is 8 ms, so 0.008 + k * 0.010 s <= 3 s; none lost by our sender
+    assert ours["n"] == 299
     assert abs(ours["mean_ms"] - 10.0) <= 1.0 and abs(bcm["mean_ms"] - 10.0) <= 1.0
-    assert run.timing()["messages"]["DRIVER_Pedals"]["count"] == 301
+    assert run.timing()["messages"]["DRIVER_Pedals"]["count"] == 300
 
 
 def test_error_frame_sent_by_one_bus_reaches_error_filtered_bus(open_bus):
