@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from ecus.hvsc.monitor import E2E, TIMEOUT
 from hil.cli import main
 from tests.cli.test_faults import expect_error
 from tests.examples.test_foreign_hvsc import NETNS, netns_available
@@ -81,10 +82,18 @@ def _longest_stall_ms(result: dict) -> float:
     return result["timing"]["stalls"]["longest_ms"] if result["timing"].get("stalls") else 0.0
 
 
-def _same_reaction(rt: dict, ls: dict) -> None:
-    """The same fault, the same kind of diagnosis and the safe state, about as many frames affected."""
+def _same_reaction(rt: dict, ls: dict, stall_ms: float) -> None:
+    """The same fault, the same kind of diagnosis and the safe state, about as many frames affected.
+
+    One exception, only with a machine stall of at least an HVSC period: a timeout of the same input
+    in place of its E2E error. The E2E safe state needs the second corrupted frame (10 ms after the
+    first) before the input's 30 ms timeout; a stall that holds those frames back that long starves
+    the HVSC of the message, and then the timeout is the right diagnosis."""
     assert rt["fault"] == ls["fault"] and rt["state"] == ls["state"] == "SafeState", (rt, ls)
-    assert rt["diag_code"] >> 8 == ls["diag_code"] >> 8 and rt["diag_code"] in ls["diag_codes"], (rt, ls)
+    code, expected = rt["diag_code"], ls["diag_code"]
+    starved = (expected >> 8 == E2E and code == (TIMEOUT << 8 | expected & 0xFF)
+               and stall_ms >= HVSC_PERIOD_MS)
+    assert starved or (code >> 8 == expected >> 8 and code in ls["diag_codes"]), (rt, ls, stall_ms)
     assert abs(rt["frames_affected"] - ls["frames_affected"]) <= 2, (rt, ls)
 
 
@@ -96,7 +105,7 @@ def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, laun
     assert result["timing"]["processes"] == 6 and "silent_nodes" not in result
     stall = _longest_stall_ms(result)
     for rt, ls in zip(result["faults"], lockstep, strict=True):
-        _same_reaction(rt, ls)
+        _same_reaction(rt, ls, stall)
         assert _within_a_period(rt["detected_ms"], ls["detected_ms"], stall), (rt, ls)  # the HVSC's own view
         assert _within_a_period(rt["reported_ms"], ls["reported_ms"], stall), (rt, ls)  # HVSC_Status on the bus
         assert rt["recovered_s"] is not None
@@ -126,7 +135,7 @@ def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch
     changes = hvsc_report["status_changes"]
     stall = _longest_stall_ms(result)  # the bench's canaries watch the whole machine
     for rt, ls in zip(report["faults"], lockstep, strict=True):
-        _same_reaction(rt, ls)
+        _same_reaction(rt, ls, stall)
         # the gateway sees the device on the bus only: its first HVSC_Status frame not Ready
         assert _within_a_period(rt["detected_ms"], ls["reported_ms"], stall), (rt, ls)
         # the outside HVSC's own view, from its report
