@@ -117,8 +117,8 @@ class Echo:
 
     def plausible(self, reported: float, tol_abs: float, tol_fraction: float,
                   lo: float = float("-inf"), hi: float = float("inf")) -> bool:
-        expected = [min(max(v, lo), hi) for v in self.values]
-        low, high = min(expected), max(expected)
+        values = self.values  # clamping is monotone: the clamped extremes are the extremes clamped
+        low, high = min(max(min(values), lo), hi), min(max(max(values), lo), hi)
         tol = tol_abs + tol_fraction * max(abs(low), abs(high))
         return low - tol <= reported <= high + tol
 

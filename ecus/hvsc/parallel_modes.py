@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ecus.interp import Table1D
 from ecus.params import check_range
 from ecus.plant import engine as eng
 
@@ -128,9 +129,14 @@ class BsfcLine:
 
     speed_rad_per_s: np.ndarray
     torque_nm: np.ndarray
+    _table: Table1D = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_table", Table1D(self.speed_rad_per_s, self.torque_nm))
 
     def torque_at(self, speed_rad_per_s: float) -> float:
-        return float(np.interp(speed_rad_per_s, self.speed_rad_per_s, self.torque_nm))
+        """``np.interp`` of the line at one speed (:class:`ecus.interp.Table1D`, the same value)."""
+        return self._table(speed_rad_per_s)
 
 
 def min_bsfc_line(p: eng.EngineParams, n_speeds: int = 60, n_torques: int = 400) -> BsfcLine:

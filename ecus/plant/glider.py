@@ -13,6 +13,7 @@ import numpy as np
 
 from ecus.params import check_range
 from ecus.units import AIR_DENSITY_KG_PER_M3, G_M_PER_S2, J_PER_WH, KPH_PER_M_PER_S
+from ecus.interp import Table1D
 
 
 @dataclass(frozen=True)
@@ -169,13 +170,13 @@ class GliderEcu:
         self.rx = {"HVSC_BrakeCmd": ("FrictionBrakeReq",)}
         for msg, sig, _ in torque_sources:
             self.rx[msg] = (*self.rx.get(msg, ()), sig)
-        self._grade = (np.asarray(cycle.time_s, float), np.asarray(cycle.grade, float))
-        self._flat = not np.any(self._grade[1])
+        self._grade = Table1D(cycle.time_s, cycle.grade)
+        self._flat = not any(self._grade.ys)
         self.state = GliderState()
         self._out = {"VDS_Status": {}, "VDS_Motion": {}}
 
     def _grade_at(self, t_s: float) -> float:
-        return 0.0 if self._flat else float(np.interp(t_s, *self._grade))
+        return 0.0 if self._flat else self._grade(t_s)
 
     def step(self, t_s: float, rx) -> dict:
         torque_nm = 0.0

@@ -117,26 +117,36 @@ class ParallelVehicle(BatteryHybrid):
         """The CS run of a cycle, charge balanced. The SOC latch makes the SOC gained over a run jump
         where a charging episode starts or ends with the cycle, so a bisection over the whole window
         can close in on a jump instead of a root (pttr-hev, UDDS: +0.033 at 0.555, −0.040 at 0.56,
-        while 0.54 balances). So ``n_scan`` starts across the SOC band come first; the bracket is the
-        adjacent pair whose gains change sign with the smallest jump, refined by
-        ``charge.charge_balanced``; without a sign change in the band, the battery's window."""
+        while 0.54 balances). So the search starts on ``n_scan`` starts across the SOC band: the first
+        of them (in SOC order) that does not charge beyond the tolerance is found by bisection over
+        them (the charge a run leaves falls as its start rises); balanced, it is the run; else it and
+        the start below it bracket the root, refined by ``charge.charge_balanced``. Without such a
+        pair in the band (every start charges, or none does), the battery's window."""
         c, b = self.params.parallel, self.params.battery
         run = charge.remembered(self._runner(bench, cycle_name))  # the search may come back to a scan point
-        scanned = []
-        for start in np.linspace(c.soc_low, c.soc_high, n_scan):
-            result = run(float(start))
-            if abs(charge.imbalance(result.metrics)) < charge.CHARGE_BALANCE_TOLERANCE:
-                return self._balanced(result, len(scanned) + 1)
-            scanned.append((float(start), result.metrics["soc_end"] - result.metrics["soc_start"], result))
-        pairs = [(a, b_) for a, b_ in zip(scanned, scanned[1:]) if a[1] > 0.0 >= b_[1]]
-        if pairs:
-            (lo, h_lo, _), (hi, h_hi, _) = min(pairs, key=lambda ab: ab[0][1] - ab[1][1])
-            guess = lo + h_lo * (hi - lo) / (h_lo - h_hi)
+        starts = [float(x) for x in np.linspace(c.soc_low, c.soc_high, n_scan)]
+        probed: dict[int, object] = {}
+
+        def charges(i: int) -> bool:
+            probed[i] = run(starts[i])
+            return charge.imbalance(probed[i].metrics) <= -charge.CHARGE_BALANCE_TOLERANCE
+
+        lo, hi = 0, n_scan
+        while lo < hi:
+            mid = (lo + hi) // 2
+            lo, hi = (mid + 1, hi) if charges(mid) else (lo, mid)
+        first = probed.get(lo)
+        if first is not None and abs(charge.imbalance(first.metrics)) < charge.CHARGE_BALANCE_TOLERANCE:
+            return self._balanced(first, len(probed))
+        if 0 < lo < n_scan:
+            (s_lo, s_hi), (r_lo, r_hi) = starts[lo - 1:lo + 1], (probed[lo - 1], probed[lo])
+            h_lo, h_hi = (r.metrics["soc_end"] - r.metrics["soc_start"] for r in (r_lo, r_hi))
+            guess = s_lo + h_lo * (s_hi - s_lo) / (h_lo - h_hi) if h_lo > h_hi else 0.5 * (s_lo + s_hi)
         else:
-            lo, hi, guess = b.soc_min, b.soc_max, self.cs_soc_guess()
-        result, iterations = charge.charge_balanced(run, lo, hi, guess)
-        best = min([result] + [r for _, _, r in scanned], key=lambda r: abs(charge.imbalance(r.metrics)))
-        return self._balanced(best, len(scanned) + iterations)
+            s_lo, s_hi, guess = b.soc_min, b.soc_max, self.cs_soc_guess()
+        result, iterations = charge.charge_balanced(run, s_lo, s_hi, guess)
+        best = min([result, *probed.values()], key=lambda r: abs(charge.imbalance(r.metrics)))
+        return self._balanced(best, len(probed) + iterations)
 
     def _balanced(self, result, iterations: int):
         result.metrics["charge_balance_iterations"] = iterations

@@ -297,5 +297,40 @@ def test_the_search_after_a_scan_without_a_sign_change_does_not_rerun_its_midpoi
                                                       "net_battery_wh_per_km": -1000.0 * h})
     vehicle._runner = lambda bench, name: charges_to_the_top
     result = vehicle.charge_balanced_run(None, "udds")
-    assert result.metrics["soc_start"] == 0.9 and result.metrics["charge_balance_iterations"] == 7
-    assert starts == [0.5, 0.525, 0.55, 0.575, 0.6, 0.9]
+    assert result.metrics["soc_start"] == 0.9 and result.metrics["charge_balance_iterations"] == 4
+    assert starts == [0.55, 0.6, 0.9]
+
+
+def _gaining(starts: list, root: float, slope: float = 0.5):
+    """A run whose SOC gain falls linearly with its start, zero at ``root`` (net battery ∝ −gain)."""
+    from types import SimpleNamespace
+
+    def run(soc: float):
+        starts.append(soc)
+        h = slope * (root - soc)
+        return SimpleNamespace(cycle="udds", metrics={"soc_start": soc, "soc_end": soc + h, "fuel_wh_per_km": 400.0,
+                                                      "net_battery_wh_per_km": -1000.0 * h})
+    return run
+
+
+@pytest.mark.parametrize("root, chosen, runs", [
+    (0.575, 0.575, [0.55, 0.6, 0.575]),          # the fourth scan start balances: three runs, not four
+    (0.525, 0.525, [0.55, 0.525, 0.5]),          # the second: the first is run to know it charges
+    (0.5, 0.5, [0.55, 0.525, 0.5]),              # the first start balances
+])
+def test_the_scan_is_bisected_to_its_first_balanced_start(root, chosen, runs):
+    """The first scan start (in SOC order) within the tolerance, found in about log2(5) runs."""
+    vehicle, starts = load_vehicle("pttr-hev"), []
+    vehicle._runner = lambda bench, name: _gaining(starts, root)
+    result = vehicle.charge_balanced_run(None, "udds")
+    assert result.metrics["soc_start"] == chosen and starts == runs
+    assert result.metrics["charge_balance_iterations"] == len(runs)
+
+
+def test_between_two_scan_starts_the_search_refines_their_bracket():
+    """No scan start balances: the pair around the sign change brackets the search, whose first start
+    is their secant (here the root itself)."""
+    vehicle, starts = load_vehicle("pttr-hev"), []
+    vehicle._runner = lambda bench, name: _gaining(starts, 0.53, slope=2.0)
+    result = vehicle.charge_balanced_run(None, "udds")
+    assert starts == [0.55, 0.525, 0.53] and result.metrics["soc_start"] == 0.53
