@@ -9,6 +9,7 @@ a time (all 21 were clean on 2026-12-17, with the SOC-jump fix of de51e68)."""
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 import sys
@@ -40,11 +41,19 @@ def hvsc_states(vehicle: str, cycle: str) -> tuple[dict, Counter]:
                               capture_output=True, text=True, cwd=ROOT)
         assert proc.returncode in (0, 1), proc.stderr
         seen = Counter()
-        for msg in can.LogReader(str(log)):
+        for msg in can.CanutilsLogReader(status_lines(log, status.frame_id)):
             if msg.arbitration_id == status.frame_id:
                 v = status.physical_values(bytes(msg.data))
                 seen[(int(v["HvscState"]), int(v["DiagCode"]))] += 1
     return json.loads(proc.stdout), seen
+
+
+def status_lines(log: Path, frame_id: int) -> io.StringIO:
+    """The candump lines that can hold ``frame_id`` (a standard or an extended ID ending in its hex
+    digits), for python-can's reader: it parses these, not the rest (some 99 % of the frames)."""
+    tail = f"{frame_id:03X}#"
+    with open(log) as f:
+        return io.StringIO("".join(line for line in f if tail in line))
 
 
 def clean(seen: Counter) -> bool:
