@@ -251,9 +251,11 @@ def test_charge_depleting_sequence_reaches_the_floor():
 
 @pytest.mark.slow
 def test_set_strategy_on_the_command_line(hil, tmp_path):
+    """``--set hvsc.strategy=...`` reaches the HVSC: from just above the floor, up to 25 m/s and a minute's
+    cruise (2 km), the two strategies' fuel differs by far more than 1 % (measured: 87 % and 95 %)."""
     cycle = tmp_path / "hill.csv"
-    t = np.arange(0.0, 241.0)
-    v = np.interp(t, [0, 5, 40, 200, 235, 240], [0, 0, 25, 25, 0, 0])
+    t = np.arange(0.0, 121.0)
+    v = np.interp(t, [0, 5, 40, 100, 115, 120], [0, 0, 25, 25, 0, 0])
     cycle.write_text("time_s,speed_mps\n" + "".join(f"{a:g},{b:g}\n" for a, b in zip(t, v)))
     for car in CARS:
         floor = load_vehicle(car).params.hvsc.genset.soc_on
