@@ -16,6 +16,7 @@ from ecus.fuel_bound import parallel as parallel_bound
 from ecus.plant.glider import interval_power
 from ecus.vehicles import Catalog, VehicleFileError, charge
 from ecus.vehicles.loader import load_file
+from hil.cycles import truncate
 from hil.runtime.runner import Bench
 from hil.vehicles import load_vehicle
 
@@ -183,18 +184,31 @@ def test_the_direct_path_gives_the_bus_path_fuel(runs, direct_us06):
                                                                   rel=0.005)
 
 
+class FirstSecondsBench(Bench):
+    """A bench whose named cycles are their first ``end_s`` seconds (the same name: the same parameters)."""
+
+    def __init__(self, vehicle, end_s: float, bus: bool = True) -> None:
+        super().__init__(vehicle, bus=bus)
+        self.end_s = end_s
+
+    def cycle(self, name: str):
+        return truncate(super().cycle(name), self.end_s)
+
+
 @pytest.mark.slow
 def test_charge_depleting_runs_electrically_to_the_floor():
-    """pttr-phev with a 1 kWh pack (the same resistance): CD until the CS floor, the engine's fuel counted
-    (none: without a high-demand state the engine is only used in CS, the study's 9.3)."""
+    """pttr-phev with a 1 kWh pack (the same resistance), the HWFET's first 400 s repeated: CD until the CS
+    floor (at 254 s), the engine's fuel counted (none: without a high-demand state the engine is only used
+    in CS, the study's 9.3), then a CS repeat."""
     vehicle = load_vehicle("pttr-phev", {"battery.energy_kwh": 1.0, "battery.r_int_ohm_kwh": 1.2 / 7.1})
-    bench = Bench(vehicle, bus=False)
+    bench = FirstSecondsBench(vehicle, 400.0, bus=False)
     runs = vehicle.charge_depleting_runs(bench, "hwfet", extra_repeats=1)
     floor = vehicle.params.parallel.soc_low
     assert runs.reached_floor and floor == vehicle.cd_floor()
     first = runs.repeats[0].history
     end = int(np.argmax((first["BMS.soc"] <= floor) | (first["HVSC.soc_low"] > 0.0)))
-    assert end > 0 and runs.cd_range_km == pytest.approx(first["VDS.distance_m"][end] / 1000.0)
+    assert 0 < end and first["t_s"][end] < 340.0   # the floor, and a minute of CS, within the first repeat
+    assert runs.cd_range_km == pytest.approx(first["VDS.distance_m"][end] / 1000.0)
     assert runs.fuel_wh == pytest.approx(first["ECM.fuel_j"][end] / 3600.0) == 0.0
     m = runs.metrics(0.87, 648.0, 261.0)
     assert m["grid_ac_wh_per_km"] == pytest.approx(m["battery_dc_wh_per_km"] / 0.87)
