@@ -16,9 +16,9 @@ from ecus.fuel_bound import parallel as parallel_bound
 from ecus.plant.glider import interval_power
 from ecus.vehicles import Catalog, VehicleFileError, charge
 from ecus.vehicles.loader import load_file
-from hil.cycles import truncate
+from hil.cycles import Cycle, truncate
 from hil.runtime.runner import Bench
-from hil.vehicles import load_vehicle
+from hil.vehicles import Vehicle, load_vehicle
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 LOSSES = {"engine", "generator", "motor", "battery", "driveline", "friction_brake", "accessory"}
@@ -187,11 +187,11 @@ def test_the_direct_path_gives_the_bus_path_fuel(runs, direct_us06):
 class FirstSecondsBench(Bench):
     """A bench whose named cycles are their first ``end_s`` seconds (the same name: the same parameters)."""
 
-    def __init__(self, vehicle, end_s: float, bus: bool = True) -> None:
+    def __init__(self, vehicle: Vehicle, end_s: float, bus: bool = True) -> None:
         super().__init__(vehicle, bus=bus)
         self.end_s = end_s
 
-    def cycle(self, name: str):
+    def cycle(self, name: str) -> Cycle:
         return truncate(super().cycle(name), self.end_s)
 
 
