@@ -1,6 +1,7 @@
 """Shared helpers: run the CLI in-process and capture what it prints."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -45,13 +46,29 @@ def launch_cycle(tmp_path_factory):
     return path
 
 
+#: each module's measured seconds (tools/suite-durations): only the order of the modules below
+DURATIONS = Path(__file__).with_name("durations.json")
+
+
+def _recorded_seconds() -> dict[str, float]:
+    try:
+        return json.loads(DURATIONS.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
 def pytest_collection_modifyitems(config, items):
-    """Longest first, for ``-n auto`` (README): the QEMU guest's module, then the modules with a slow
-    test, then the rest, each module's tests kept together and in their order (so a module fixture is
-    set up once per worker). Without xdist the order changes nothing but the run's order."""
+    """Longest first, for ``-n auto`` (README): the QEMU guest's module, then the modules by their
+    recorded time (``durations.json``, longest first), then the other modules with a slow test, then
+    the rest, each module's tests kept together and in their order (so a module fixture is set up once
+    per worker). Without xdist the order changes nothing but the run's order."""
+    seconds = _recorded_seconds()
+
     def rank(item):
-        return 0 if item.get_closest_marker("guest") else 1 if item.get_closest_marker("slow") else 2
-    module_rank: dict[str, int] = {}
+        return 0 if item.get_closest_marker("guest") else 2 if item.get_closest_marker("slow") else 3
+    module_key: dict[str, tuple] = {}
     for item in items:
-        module_rank[item.nodeid.split("::")[0]] = min(rank(item), module_rank.get(item.nodeid.split("::")[0], 2))
-    items.sort(key=lambda item: module_rank[item.nodeid.split("::")[0]])  # stable: collection order within
+        module = item.nodeid.split("::")[0]
+        r = min(rank(item), module_key.get(module, (3,))[0])
+        module_key[module] = (r,) if r == 0 or module not in seconds else (1, -seconds[module])
+    items.sort(key=lambda item: module_key[item.nodeid.split("::")[0]])  # stable: collection order within
