@@ -18,7 +18,6 @@ from pathlib import Path
 
 import pytest
 
-from ecus.hvsc.monitor import E2E, TIMEOUT
 from hil.cli import main
 from tests.cli.test_faults import expect_error
 from tests.examples.test_foreign_hvsc import NETNS, netns_available
@@ -82,19 +81,28 @@ def _longest_stall_ms(result: dict) -> float:
     return result["timing"]["stalls"]["longest_ms"] if result["timing"].get("stalls") else 0.0
 
 
-def _same_reaction(rt: dict, ls: dict, stall_ms: float) -> None:
+def _same_reaction(rt: dict, ls: dict, episode_codes: tuple[int, ...] = ()) -> None:
     """The same fault, the same kind of diagnosis and the safe state, about as many frames affected.
 
-    One exception, only with a machine stall of at least an HVSC period: a timeout of the same input
-    in place of its E2E error. The E2E safe state needs the second corrupted frame (10 ms after the
-    first) before the input's 30 ms timeout; a stall that holds those frames back that long starves
-    the HVSC of the message, and then the timeout is the right diagnosis."""
+    ``episode_codes``: the codes an outside HVSC itself went through in this fault's episode (its own
+    status changes, whose first the caller holds to lockstep's). The gateway reads them off
+    ``HVSC_Status``, a 100 ms frame, which may carry a later one of them: in a corrupt window the E2E
+    safe state can give way to the same input's timeout once late frames thin the errors in its
+    window (seen 2026-12-18 under the full suite: 0x1003 for 0x2003)."""
     assert rt["fault"] == ls["fault"] and rt["state"] == ls["state"] == "SafeState", (rt, ls)
-    code, expected = rt["diag_code"], ls["diag_code"]
-    starved = (expected >> 8 == E2E and code == (TIMEOUT << 8 | expected & 0xFF)
-               and stall_ms >= HVSC_PERIOD_MS)
-    assert starved or (code >> 8 == expected >> 8 and code in ls["diag_codes"]), (rt, ls, stall_ms)
+    code = rt["diag_code"]
+    assert code in episode_codes or (code >> 8 == ls["diag_code"] >> 8 and code in ls["diag_codes"]), \
+        (rt, ls, episode_codes)
     assert abs(rt["frames_affected"] - ls["frames_affected"]) <= 2, (rt, ls)
+
+
+def _episode(changes: list, start_s: float) -> list:
+    """An outside HVSC's status changes ``(t, state, diag)`` from its first one not Ready at or after
+    ``start_s`` up to (not including) its return to Ready."""
+    first = next(i for i, c in enumerate(changes) if c[0] >= start_s - 1e-9 and c[1] != 1)
+    rest = changes[first:]
+    back = next((i for i, c in enumerate(rest) if c[1] == 1), len(rest))
+    return rest[:back]
 
 
 @realtime
@@ -105,7 +113,7 @@ def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, laun
     assert result["timing"]["processes"] == 6 and "silent_nodes" not in result
     stall = _longest_stall_ms(result)
     for rt, ls in zip(result["faults"], lockstep, strict=True):
-        _same_reaction(rt, ls, stall)
+        _same_reaction(rt, ls)
         assert _within_a_period(rt["detected_ms"], ls["detected_ms"], stall), (rt, ls)  # the HVSC's own view
         assert _within_a_period(rt["reported_ms"], ls["reported_ms"], stall), (rt, ls)  # HVSC_Status on the bus
         assert rt["recovered_s"] is not None
@@ -135,13 +143,14 @@ def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch
     changes = hvsc_report["status_changes"]
     stall = _longest_stall_ms(result)  # the bench's canaries watch the whole machine
     for rt, ls in zip(report["faults"], lockstep, strict=True):
-        _same_reaction(rt, ls, stall)
-        # the gateway sees the device on the bus only: its first HVSC_Status frame not Ready
-        assert _within_a_period(rt["detected_ms"], ls["reported_ms"], stall), (rt, ls)
-        # the outside HVSC's own view, from its report
-        t_det, _, diag = next(c for c in changes if c[0] >= ls["start_s"] - 1e-9 and c[1] != 1)
+        # the outside HVSC's own view, from its report: its first diagnosis is lockstep's kind
+        episode = _episode(changes, ls["start_s"])
+        t_det, _, diag = episode[0]
         assert _within_a_period((t_det - ls["start_s"]) * 1e3, ls["detected_ms"], stall), (changes, ls)
-        assert diag in ls["diag_codes"], (changes, ls)
+        assert diag >> 8 == ls["diag_code"] >> 8 and diag in ls["diag_codes"], (changes, ls)
+        # the gateway sees the device on the bus only: its first HVSC_Status frame not Ready
+        _same_reaction(rt, ls, tuple(d for _, _, d in episode))
+        assert _within_a_period(rt["detected_ms"], ls["reported_ms"], stall), (rt, ls)
 
 
 # bad input: one clear line, exit 2, before any bus is opened
