@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from hil.cli import main
+from hil.faults.observer import READY
 from tests.cli.test_faults import expect_error
 from tests.examples.test_foreign_hvsc import NETNS, netns_available
 
@@ -99,9 +100,9 @@ def _same_reaction(rt: dict, ls: dict, episode_codes: tuple[int, ...] = ()) -> N
 def _episode(changes: list, start_s: float) -> list:
     """An outside HVSC's status changes ``(t, state, diag)`` from its first one not Ready at or after
     ``start_s`` up to (not including) its return to Ready."""
-    first = next(i for i, c in enumerate(changes) if c[0] >= start_s - 1e-9 and c[1] != 1)
+    first = next(i for i, c in enumerate(changes) if c[0] >= start_s - 1e-9 and c[1] != READY)
     rest = changes[first:]
-    back = next((i for i, c in enumerate(rest) if c[1] == 1), len(rest))
+    back = next((i for i, c in enumerate(rest) if c[1] == READY), len(rest))
     return rest[:back]
 
 
