@@ -22,6 +22,9 @@ TOOL = ROOT / "tools" / "vcan-guest"
 #: xdist run of the rest (beside another worker its BCM period and sender counts missed)
 pytestmark = [pytest.mark.slow, pytest.mark.guest, pytest.mark.realtime]
 TIMEOUT_S = 900  # the guest runs the bench in emulation (TCG): several minutes under load
+#: first on the guest's PYTHONPATH: asammdf fails to import there, so ``import can`` skips MF4 (20 s a
+#: Python start under emulation; the socketcan tests write no MF4 log)
+WITHOUT_ASAMMDF = ROOT / "tests" / "socketcan" / "without_asammdf"
 
 
 def _check() -> tuple[bool, str]:
@@ -36,7 +39,9 @@ def test_vcan_guest_runs_the_socketcan_tests():
     # pyproject's addopts already has -q; a second -q would hide the "N passed" line
     cmd = [str(TOOL), sys.executable, "-m", "pytest", "tests/socketcan", "--color=no",
            "-p", "no:cacheprovider", "-s"]
-    env = {**os.environ, "VCAN_GUEST_TIMEOUT": str(TIMEOUT_S - 20)}  # the guest gives up first
+    path = os.pathsep.join(p for p in (str(WITHOUT_ASAMMDF), os.environ.get("PYTHONPATH")) if p)
+    env = {**os.environ, "VCAN_GUEST_TIMEOUT": str(TIMEOUT_S - 20),  # the guest gives up first
+           "PYTHONPATH": path}
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace", start_new_session=True)
     try:
