@@ -80,9 +80,9 @@ class ConventionalHvsc:
         limit), give or take the tolerance. A stale frame is the timeout's business, not this check's."""
         if not self.monitor.fresh("ECM_Status", t_s):
             return True
-        t_max = rx["ECM_Limits"]["EngineTorqueMax"]
-        expected = [min(max(r, 0.0), t_max) for r in self._requests]
-        lo, hi = min(expected), max(expected)
+        t_max, requests = rx["ECM_Limits"]["EngineTorqueMax"], self._requests
+        # the requests clamped to [0, t_max]; clamping is monotone, so the extremes are the extremes clamped
+        lo, hi = min(max(min(requests), 0.0), t_max), min(max(max(requests), 0.0), t_max)
         tol = self.mp.torque_tol_nm + self.mp.torque_tol_fraction * hi
         return lo - tol <= rx["ECM_Status"]["EngineTorque"] <= hi + tol
 

@@ -45,34 +45,35 @@ class DirectTransport:
         for node in self.nodes:
             for name, state in node.rx_state.items():
                 self.receivers.setdefault(name, []).append(state)
-        self.pending: list[tuple[str, dict]] = []
+        self.pending: list[tuple[tuple[dict, ...], dict]] = []  # (receivers' states, values)
         self.messages = 0
 
     def add_listener(self, listener: FrameListener) -> None:
         raise HilError("--no-bus sends no frames: there is nothing to listen to")
 
     def activation(self, node: DirectNode) -> Activate:
-        step, rx_state, due = node.ecu.step, node.rx_state, node.tx.due
+        step, rx_state, due, pending = node.ecu.step, node.rx_state, node.tx.due, self.pending
+        targets = {slot.name: tuple(self.receivers.get(slot.name, ())) for slot in node.tx.slots}
 
         def activate(k: int, t_s: float) -> None:
             slots = due(step(t_s, rx_state), k)
-            if slots:
-                pending = self.pending
-                for slot in slots:
-                    pending.append((slot.name, dict(slot.values)))  # a copy: the ECU may reuse its dict
+            for slot in slots:
+                # the values as they are now: the sender steps again only after the delivery
+                pending.append((targets[slot.name], slot.values))
         return activate
 
     def start(self, t0_ns: int) -> None:
-        self.pending = []
+        self.pending.clear()
 
     def begin_tick(self, k: int) -> None:
         """What was handed over since the last delivery (in tick k-1) reaches its receivers."""
-        pending, self.pending = self.pending, []
-        receivers = self.receivers
-        for name, values in pending:
-            for state in receivers.get(name, ()):
-                state.update(values)
-        self.messages += len(pending)
+        pending = self.pending
+        if pending:
+            for states, values in pending:
+                for state in states:
+                    state.update(values)
+            self.messages += len(pending)
+            pending.clear()
 
     def begin_phase(self, t_ns: int) -> None:
         """What the tick's earlier groups handed over reaches its receivers."""
