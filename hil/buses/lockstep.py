@@ -27,6 +27,8 @@ Listener = Callable[[can.Message], None]
 #: one frame on the channel: ``(frame_id, data, sender, is_extended_id, sent)``; ``sent`` is the
 #: ``can.Message`` it was sent as, or the send time (ns) of a frame sent with ``send_frame``
 Frame = tuple
+#: ``tap(timestamp_s, frame_id, is_extended_id, data)``: a frame without a ``can.Message``
+FrameTap = Callable[[float, int, bool, bytes], None]
 
 
 class LockstepChannel:
@@ -39,6 +41,7 @@ class LockstepChannel:
         self._routes: dict[int, list[tuple[LockstepBus, Callable]]] = {}  # frame id -> (endpoint, queue.append)
         self._promiscuous: list[tuple[LockstepBus, Callable]] = []
         self._taps: list[Listener] = []
+        self._frame_taps: list[FrameTap] = []
         self.frames = 0
         self.timing_model = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
         self.frames_late = 0      # frames the modelled bus finished only after they were delivered
@@ -67,6 +70,11 @@ class LockstepChannel:
         """Call ``listener(msg)`` for every frame, in bus order, when it is delivered."""
         self._taps.append(listener)
 
+    def add_frame_tap(self, tap: FrameTap) -> None:
+        """Call ``tap(timestamp_s, frame_id, is_extended_id, data)`` for every frame, in bus order, when it
+        is delivered: :meth:`add_tap` without a ``can.Message`` (a log writer's fast path)."""
+        self._frame_taps.append(tap)
+
     def message(self, frame: Frame) -> can.Message:
         """The ``can.Message`` of a frame: the one it was sent as, or a new one stamped with its send time."""
         sent = frame[4]
@@ -87,6 +95,7 @@ class LockstepChannel:
         elif not pending:
             return 0
         routes, promiscuous, taps, message = self._routes, self._promiscuous, self._taps, self.message
+        frame_taps = self._frame_taps
         for frame in pending:
             sender = frame[2]
             for receiver, put in routes.get(frame[0], promiscuous):
@@ -96,6 +105,11 @@ class LockstepChannel:
                 msg = message(frame)
                 for tap in taps:
                     tap(msg)
+            if frame_taps:
+                sent = frame[4]
+                stamp = sent / 1e9 if sent.__class__ is int else sent.timestamp
+                for tap in frame_taps:
+                    tap(stamp, frame[0], frame[3], frame[1])
         self.frames += len(pending)
         return len(pending)
 

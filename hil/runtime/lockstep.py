@@ -60,6 +60,11 @@ class LockstepTransport:
         """Every frame, in bus order, when it is delivered."""
         self.channel.add_tap(listener)
 
+    def add_frame_listener(self, listener) -> None:
+        """:meth:`add_listener` for ``listener(timestamp_s, frame_id, is_extended_id, data)``: no
+        ``can.Message`` is made for it."""
+        self.channel.add_frame_tap(listener)
+
     def activation(self, host: EcuHost) -> Activate:
         receive, drain, step = host.receive_frames, host.bus.drain_frames, host.step
 

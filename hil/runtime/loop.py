@@ -132,9 +132,16 @@ class Run:
 
     def add_listener(self, listener: can.Listener | FrameListener, report: str | None = None) -> None:
         """Give every frame the transport carries, in order, to ``listener`` (a log writer, a python-can
-        ``Listener``); with ``report``, its ``report()`` joins the timing block under that key."""
-        call = listener.on_message_received if isinstance(listener, can.Listener) else listener
-        self.transport.add_listener(call)
+        ``Listener``); with ``report``, its ``report()`` joins the timing block under that key. A listener
+        whose ``on_frame`` is not None takes ``on_frame(timestamp_s, frame_id, is_extended_id, data)``
+        instead where the transport offers it (lockstep: no ``can.Message`` is made for it)."""
+        on_frame = getattr(listener, "on_frame", None)  # takes the frame's fields (a log writer)
+        add_frame = getattr(self.transport, "add_frame_listener", None)  # a lockstep channel, no can.Message
+        if on_frame is not None and add_frame is not None:
+            add_frame(on_frame)
+        else:
+            self.transport.add_listener(listener.on_message_received if isinstance(listener, can.Listener)
+                                        else listener)
         if report is not None:
             self._reports.append((report, listener.report))
 

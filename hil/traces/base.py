@@ -105,18 +105,34 @@ class BlockWriter(can.Listener):
     def close(self) -> None:
         raise NotImplementedError
 
+    #: ``on_frame(timestamp_s, frame_id, is_extended_id, data)``, where a writer has it (no
+    #: ``can.Message`` needed; the lockstep channel calls it); None: frames come as messages
+    on_frame = None
+
     def on_message_received(self, msg: can.Message) -> None:
         if msg.timestamp < self._latest_s:  # several senders: stamped a few µs out of order
             self.restamped += 1
             msg = _restamped(msg, self._latest_s)
         self._latest_s = msg.timestamp
         self.write(msg)
+        self._written()
+
+    __call__ = on_message_received
+
+    def _monotone(self, timestamp_s: float) -> float:
+        """The time to write a frame stamped ``timestamp_s`` at (never before the previous frame's)."""
+        if timestamp_s < self._latest_s:
+            self.restamped += 1
+            return self._latest_s
+        self._latest_s = timestamp_s
+        return timestamp_s
+
+    def _written(self) -> None:
+        """Count a frame written; flush the block once it is full (or old)."""
         self.frames += 1
         n = self._since_flush = self._since_flush + 1
         if n % _CHECK_EVERY == 0 and (n >= BLOCK_FRAMES or time.monotonic() - self._flushed_at >= BLOCK_S):
             self.flush()
-
-    __call__ = on_message_received
 
     def flush(self) -> None:
         self.flush_block()

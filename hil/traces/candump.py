@@ -26,12 +26,25 @@ class CandumpWriter(BlockWriter):
     def __init__(self, path: str | Path, header: TraceHeader | None = None, channel: str = "can0") -> None:
         super().__init__(path, header)
         self.channel = channel
+        self._prefix: dict[tuple[int, bool], str] = {}  # (frame id, extended) -> ") can0 ID#"
         self._file = open(self.path, "w", encoding="ascii", buffering=1 << 16)
+        self.on_frame = self._on_frame
 
     def write(self, msg: can.Message) -> None:
-        ident = f"{msg.arbitration_id:08X}" if msg.is_extended_id else f"{msg.arbitration_id:03X}"
-        us = round(msg.timestamp * 1e6)
-        self._file.write(f"({us // 1_000_000}.{us % 1_000_000:06d}) {self.channel} {ident}#{msg.data.hex().upper()}\n")
+        self._line(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data)
+
+    def _on_frame(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+        """:meth:`on_message_received` of a frame's fields: the same line, no ``can.Message``."""
+        self._line(self._monotone(timestamp_s), frame_id, is_extended_id, data)
+        self._written()
+
+    def _line(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+        prefix = self._prefix.get((frame_id, is_extended_id))
+        if prefix is None:
+            ident = f"{frame_id:08X}" if is_extended_id else f"{frame_id:03X}"
+            prefix = self._prefix[frame_id, is_extended_id] = f") {self.channel} {ident}#"
+        us = round(timestamp_s * 1e6)
+        self._file.write(f"({us // 1_000_000}.{us % 1_000_000:06d}{prefix}{data.hex().upper()}\n")
 
     def flush_block(self) -> None:
         self._file.flush()

@@ -35,6 +35,9 @@ class LogSet:
     def __init__(self, writers: Sequence[BlockWriter]) -> None:
         self.writers = list(writers)
         self._calls = [w.on_message_received for w in self.writers]
+        self._frame_calls = [w.on_frame for w in self.writers]
+        #: the frame-fields path (``BlockWriter.on_frame``) where every writer has one, else None
+        self.on_frame = self._on_frame if self.writers and None not in self._frame_calls else None
         self.stop_signal: int | None = None
 
     def __call__(self, msg: can.Message) -> None:
@@ -44,6 +47,12 @@ class LogSet:
             raise RunInterrupted(self.stop_signal)
 
     on_message_received = __call__
+
+    def _on_frame(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+        for call in self._frame_calls:
+            call(timestamp_s, frame_id, is_extended_id, data)
+        if self.stop_signal is not None:
+            raise RunInterrupted(self.stop_signal)
 
     def _on_signal(self, signum, frame) -> None:
         if self.stop_signal is not None:

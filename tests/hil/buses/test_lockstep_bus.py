@@ -320,3 +320,21 @@ def test_send_frame_is_not_received_by_its_sender(channel, connect):
     tx.send_frame(0x100, False, b"\x01")
     channel.deliver()
     assert tx.drain_frames() == [] and len(rx.drain_frames()) == 1
+
+
+def test_frame_taps_see_the_fields_of_every_frame_in_send_order(channel, clock, connect):
+    """``add_frame_tap``: what a message tap sees, as ``(timestamp_s, frame_id, is_extended_id, data)``,
+    for frames sent with ``send_frame`` and with ``send`` alike."""
+    fields, messages = [], []
+    channel.add_frame_tap(lambda *f: fields.append(f))
+    channel.add_tap(messages.append)
+    tx = connect("tx", rx_ids=[])
+    clock.set_ns(20_000_000)
+    tx.send_frame(0x100, False, b"\x01\x02")
+    clock.set_ns(30_000_000)
+    tx.send(frame(0x200, b"\x03"))
+    tx.send_frame(0x1ABCDE, True, b"")
+    assert fields == []
+    channel.deliver()
+    assert fields == [(m.timestamp, m.arbitration_id, m.is_extended_id, m.data) for m in messages]
+    assert [f[:3] for f in fields] == [(0.02, 0x100, False), (0.03, 0x200, False), (0.03, 0x1ABCDE, True)]
