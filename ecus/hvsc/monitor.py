@@ -227,8 +227,10 @@ class InputMonitor:
             for name, s in self.status.items():
                 errors, gaps = self._e2e_counts(s)
                 seen_errors, seen_gaps = self._counts[name]
-                self._counts[name] = errors, gaps
                 window = self._errors_s[name]
+                if errors == seen_errors and gaps == seen_gaps and not window:
+                    continue  # nothing new, nothing in the window: no finding (the common step)
+                self._counts[name] = errors, gaps
                 if errors > seen_errors:
                     window.extend([t_s] * int(errors - seen_errors))
                 if window:  # errors older than the timeout leave the window
