@@ -110,10 +110,9 @@ class BlockWriter(can.Listener):
     on_frame = None
 
     def on_message_received(self, msg: can.Message) -> None:
-        if msg.timestamp < self._latest_s:  # several senders: stamped a few µs out of order
-            self.restamped += 1
-            msg = _restamped(msg, self._latest_s)
-        self._latest_s = msg.timestamp
+        stamp = self._monotone(msg.timestamp)
+        if stamp != msg.timestamp:  # several senders: stamped a few µs out of order
+            msg = _restamped(msg, stamp)
         self.write(msg)
         self._written()
 

@@ -28,12 +28,11 @@ class CandumpWriter(BlockWriter):
         self.channel = channel
         self._prefix: dict[tuple[int, bool], str] = {}  # (frame id, extended) -> ") can0 ID#"
         self._file = open(self.path, "w", encoding="ascii", buffering=1 << 16)
-        self.on_frame = self._on_frame
 
     def write(self, msg: can.Message) -> None:
         self._line(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data)
 
-    def _on_frame(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+    def on_frame(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
         """:meth:`on_message_received` of a frame's fields: the same line, no ``can.Message``."""
         self._line(self._monotone(timestamp_s), frame_id, is_extended_id, data)
         self._written()
