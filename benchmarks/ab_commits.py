@@ -52,6 +52,7 @@ def main() -> int:
     parser.add_argument("--no-bus", action="store_true", help="time the direct path (run_direct)")
     args = parser.parse_args()
     results = {}
+    path = "direct" if args.no_bus else "lockstep"
     with tempfile.TemporaryDirectory(prefix="ab-") as tmp:
         other = Path(tmp) / "tree"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(other), args.rev],
@@ -60,7 +61,6 @@ def main() -> int:
             for vehicle in args.vehicle or ["glider", "conv-100kw"]:
                 this, that = [], []
                 for _ in range(args.pairs):
-                    path = "direct" if args.no_bus else "lockstep"
                     this.append(cpu_s(ROOT, vehicle, path))
                     that.append(cpu_s(other, vehicle, path))
                     print(f"{vehicle}: this {this[-1]:.2f} s, {args.rev} {that[-1]:.2f} s CPU", flush=True)
@@ -68,7 +68,7 @@ def main() -> int:
                 results[vehicle] = {"this_cpu_s": round(a, 3), "rev_cpu_s": round(b, 3), "ratio": round(a / b, 3)}
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(other)], check=True)
-    print(json.dumps({"rev": args.rev, "pairs": args.pairs, "path": "direct" if args.no_bus else "lockstep",
+    print(json.dumps({"rev": args.rev, "pairs": args.pairs, "path": path,
                       "results": results}))
     return 0
 
