@@ -43,14 +43,17 @@ class LogSet:
     def __call__(self, msg: can.Message) -> None:
         for call in self._calls:
             call(msg)
-        if self.stop_signal is not None:
-            raise RunInterrupted(self.stop_signal)
+        self._stop_if_signalled()
 
     on_message_received = __call__
 
     def _on_frame(self, timestamp_s: float, frame_id: int, is_extended_id: bool, data: bytes) -> None:
         for call in self._frame_calls:
             call(timestamp_s, frame_id, is_extended_id, data)
+        self._stop_if_signalled()
+
+    def _stop_if_signalled(self) -> None:
+        """Between two frames: a pending SIGTERM or SIGINT stops the run (the writers' blocks are whole)."""
         if self.stop_signal is not None:
             raise RunInterrupted(self.stop_signal)
 
