@@ -1,5 +1,6 @@
 """Shared helpers: run the CLI in-process and capture what it prints."""
 
+import fcntl
 import json
 from pathlib import Path
 
@@ -72,3 +73,17 @@ def pytest_collection_modifyitems(config, items):
         r = min(rank(item), module_key.get(module, (3,))[0])
         module_key[module] = (r,) if r == 0 or module not in seconds else (1, -seconds[module])
     items.sort(key=lambda item: module_key[item.nodeid.split("::")[0]])  # stable: collection order within
+
+
+@pytest.fixture(autouse=True)
+def one_realtime_test_at_a_time(request, tmp_path_factory):
+    """A test marked ``realtime`` holds a lock that every pytest process of the run shares (xdist's
+    workers' base temps have one parent). Two real-time benches at once put twice the SCHED_FIFO ECUs
+    on the 2 CPUs, and each delays the other's activations: deadline misses no stall explains (one in six
+    such pairs of 16 s runs missed by 5.5 ms). Work at the normal priority does not delay them."""
+    if request.node.get_closest_marker("realtime") is None:
+        yield
+        return
+    with open(tmp_path_factory.getbasetemp().parent / "realtime.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield

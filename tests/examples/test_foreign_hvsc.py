@@ -51,6 +51,15 @@ def test_the_example_crc_is_sae_j1850():
         assert module.crc8_j1850(data) == crc8_j1850(data)
 
 
+def _misses(stdout: str) -> str:
+    """The bench's deadline misses and stalls, for a failure's message."""
+    try:
+        timing = json.loads(stdout)["timing"]
+    except (ValueError, KeyError):
+        return stdout[-2000:]
+    return json.dumps({k: timing.get(k) for k in ("deadline_miss_list", "deadline_misses_explained", "stalls")})
+
+
 @pytest.mark.slow
 @pytest.mark.realtime
 @pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
@@ -65,7 +74,7 @@ def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path, launch_cyc
     proc = subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
                           capture_output=True, text=True, timeout=180)
     hvsc_out = log.read_text()
-    assert proc.returncode == 0 and "hvsc exit 0" in proc.stderr, proc.stderr + hvsc_out
+    assert proc.returncode == 0 and "hvsc exit 0" in proc.stderr, proc.stderr + hvsc_out + _misses(proc.stdout)
     rt = json.loads(proc.stdout)
 
     lockstep = subprocess.run([sys.executable, "-m", "hil.cli", "run", "conv-100kw", "--cycle", str(launch_cycle),
