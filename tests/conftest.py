@@ -79,8 +79,9 @@ def pytest_collection_modifyitems(config, items):
 def one_realtime_test_at_a_time(request, tmp_path_factory):
     """A test marked ``realtime`` holds a lock that every pytest process of the run shares (xdist's
     workers' base temps have one parent). Two real-time benches at once put twice the SCHED_FIFO ECUs
-    on the 2 CPUs, and each delays the other's activations: deadline misses no stall explains (one in six
-    such pairs of 16 s runs missed by 5.5 ms). Work at the normal priority does not delay them."""
+    on the 2 CPUs, and each delays the other's activations: deadline misses no stall explains (of
+    three pairs of 16 s conv-100kw runs, one run missed by 5.5 ms; with two busy SCHED_OTHER processes
+    beside it instead, three runs missed nothing)."""
     if request.node.get_closest_marker("realtime") is None:
         yield
         return
