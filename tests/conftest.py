@@ -77,12 +77,13 @@ def pytest_collection_modifyitems(config, items):
 
 @pytest.fixture(autouse=True)
 def one_realtime_test_at_a_time(request, tmp_path_factory):
-    """A test marked ``realtime`` holds a lock that every pytest process of the run shares (xdist's
-    workers' base temps have one parent). Two real-time benches at once put twice the SCHED_FIFO ECUs
-    on the 2 CPUs, and each delays the other's activations: deadline misses no stall explains (of
-    three pairs of 16 s conv-100kw runs, one run missed by 5.5 ms; with two busy SCHED_OTHER processes
-    beside it instead, three runs missed nothing)."""
-    if request.node.get_closest_marker("realtime") is None:
+    """Under pytest-xdist, a test marked ``realtime`` holds a lock that the run's workers share (their
+    base temps have one parent). Two real-time benches at once put twice the SCHED_FIFO ECUs on the
+    2 CPUs, and each delays the other's activations: deadline misses no stall explains (of three pairs
+    of 16 s conv-100kw runs, one run missed by 5.5 ms; with two busy SCHED_OTHER processes beside it
+    instead, three runs missed nothing). One process runs one test at a time and takes no lock, so a
+    pytest that a test starts cannot wait for its parent's lock."""
+    if request.node.get_closest_marker("realtime") is None or not hasattr(request.config, "workerinput"):
         yield
         return
     with open(tmp_path_factory.getbasetemp().parent / "realtime.lock", "w") as lock:

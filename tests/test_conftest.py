@@ -1,4 +1,5 @@
-"""tests/conftest.py's real-time lock: a test marked ``realtime`` runs while no other such test does."""
+"""tests/conftest.py's real-time lock: under pytest-xdist a test marked ``realtime`` runs while no other
+such test does."""
 
 import subprocess
 import sys
@@ -16,7 +17,9 @@ with open(sys.argv[1], "w") as f:
 
 
 @pytest.mark.realtime
-def test_a_realtime_test_holds_the_lock_every_worker_shares(tmp_path_factory):
+def test_a_realtime_test_holds_the_lock_every_worker_shares(request, tmp_path_factory):
+    if not hasattr(request.config, "workerinput"):
+        pytest.skip("one pytest process without xdist workers takes no lock")
     lock = tmp_path_factory.getbasetemp().parent / "realtime.lock"
     assert lock.exists()
     assert subprocess.run([sys.executable, "-c", TRY_LOCK, str(lock)]).returncode == 1
