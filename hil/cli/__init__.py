@@ -10,6 +10,7 @@ from importlib import import_module
 
 from hil import __version__
 from hil.errors import HilError
+from hil.mf4_import import import_can_without_asammdf
 
 SUBCOMMANDS = ("run", "table", "list", "validate", "plot", "ecu", "decode", "replay", "sweep", "report", "targets",
                "monitor", "gateway")
@@ -27,6 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import_can_without_asammdf()  # asammdf only for MF4 traces (hil.mf4_import)
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s: %(message)s")

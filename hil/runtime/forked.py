@@ -2,9 +2,9 @@
 :mod:`hil.runtime.processes` uses (``stdout.readline()``, ``communicate``, ``poll``, ``kill``, ``returncode``).
 
 The child starts with every module the bench already imported. A fresh Python pays for numpy,
-cantools and python-can (whose ``can.io`` pulls in asammdf and pandas when they are installed)
-again: 0.5-1 s CPU on the host, 20-25 s under QEMU's software emulation, where five ECU
-processes on one vCPU took over 2 minutes just to start (docs/vcan-guest.md).
+cantools and python-can again (and asammdf with pandas, where python-can is not imported through
+:mod:`hil.mf4_import`): 0.5-1 s CPU on the host, 20-25 s under QEMU's software emulation, where
+five ECU processes on one vCPU took over 2 minutes just to start (docs/vcan-guest.md).
 """
 
 from __future__ import annotations

@@ -15,6 +15,8 @@ import os
 import signal
 from concurrent.futures import ProcessPoolExecutor
 
+from hil.mf4_import import import_can_without_asammdf
+
 PR_SET_PDEATHSIG = 1
 
 
@@ -29,6 +31,13 @@ def die_with_parent(parent_pid: int) -> None:
         os._exit(1)
 
 
+def spawned_worker_start(parent_pid: int) -> None:
+    """A spawn pool's initializer: :func:`die_with_parent`, and python-can imported as ``hil`` does
+    (:mod:`hil.mf4_import`), before a task's module imports it with asammdf."""
+    die_with_parent(parent_pid)
+    import_can_without_asammdf()
+
+
 def worker_pool(workers: int) -> ProcessPoolExecutor:
     """A process pool of ``workers`` (at least 1) that dies with this process."""
     return ProcessPoolExecutor(max_workers=max(1, workers), initializer=die_with_parent,
@@ -38,5 +47,5 @@ def worker_pool(workers: int) -> ProcessPoolExecutor:
 def spawn_pool(workers: int) -> multiprocessing.pool.Pool:
     """A ``multiprocessing`` pool of ``workers`` (at least 1), started by spawn, that dies with this
     process; unlike the executor it can ``terminate()`` the tasks in flight."""
-    return multiprocessing.get_context("spawn").Pool(max(1, workers), initializer=die_with_parent,
+    return multiprocessing.get_context("spawn").Pool(max(1, workers), initializer=spawned_worker_start,
                                                      initargs=(os.getpid(),))

@@ -21,6 +21,7 @@ from pathlib import Path
 import can
 
 from hil.errors import HilError
+from hil.mf4_import import load_mf4
 from hil.traces.base import BlockWriter, TraceHeader
 
 
@@ -29,6 +30,7 @@ class Mf4Writer(BlockWriter):
 
     def __init__(self, path: str | Path, header: TraceHeader | None = None) -> None:
         super().__init__(path, header)
+        load_mf4()
         try:
             import numpy as np
             from asammdf import MDF, Signal

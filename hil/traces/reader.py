@@ -20,6 +20,7 @@ from pathlib import Path
 
 import can
 
+from hil.mf4_import import load_mf4
 from hil.traces.base import TraceError, TraceHeader
 from hil.traces.blf import read_app_text
 from hil.traces.candump import parse_line, read_candump
@@ -119,6 +120,8 @@ class TraceReader:
             self._check_asc_end()
         if self.suffix == ".blf":
             self._check_blf_size()
+        if self.suffix == ".mf4":
+            load_mf4()
         reader, detail = _open_quietly(self.path)
         if reader is None:
             raise TraceError(f"{self.name}: not a readable {FORMATS[self.suffix]} trace: {detail}")

@@ -1,4 +1,5 @@
-"""``hil.study.pool``: no worker of either pool outlives its parent, even one killed with SIGKILL."""
+"""``hil.study.pool``: no worker of either pool outlives its parent, even one killed with SIGKILL; a
+spawned worker imports python-can as ``hil`` does (without asammdf)."""
 
 import os
 import signal
@@ -55,3 +56,21 @@ def test_workers_die_with_a_killed_parent(parent_code, tmp_path):
     for pid in survivors:  # a failing run leaves no orphans behind
         os.kill(pid, signal.SIGKILL)
     assert not survivors
+
+
+SPAWN_IMPORTS = """
+from hil.study.pool import spawn_pool
+if __name__ == "__main__":
+    with spawn_pool(1) as pool:
+        print(pool.apply(eval, ("[__import__('can.io.mf4').io.mf4.asammdf is None, "
+                                "'asammdf' in __import__('sys').modules]",)))
+"""
+
+
+def test_a_spawned_worker_imports_python_can_without_asammdf(tmp_path):
+    pytest.importorskip("asammdf")
+    script = tmp_path / "parent.py"
+    script.write_text(SPAWN_IMPORTS)
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[True, False]"
