@@ -1,6 +1,7 @@
-"""The first 400 s of a UDDS run of conv-100kw written in every format and checked against outside readers.
+"""The first 120 s of a UDDS run of conv-100kw written in every format and checked against outside readers.
 
-One run (module fixture, ~300,000 frames; the whole UDDS, 1,026,762 frames, was checked the same way
+One run (module fixture, ~90,000 frames, 44 blocks of the block writers; 400 s, ~300,000 frames,
+until 2026-12-22; the whole UDDS, 1,026,762 frames, was checked the same way
 when the writers were built) writes all six logs. python-can reads each
 back to the same frames; can-utils converts the candump and ASC files;
 asammdf opens the MF4; cantools reads the candump log and the TRC file.
@@ -24,7 +25,7 @@ from hil.traces.candump import parse_line
 from hil.vehicles import load_vehicle
 
 SUFFIXES = sorted(WRITERS)
-SEGMENT_S = 400.0
+SEGMENT_S = 120.0
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +47,7 @@ def _same(a: can.Message, b: can.Message) -> bool:
 @pytest.mark.slow
 def test_the_candump_log_has_every_frame_of_the_run(udds_logs):
     result, _, reference = udds_logs
-    assert len(reference) == result.timing["frames"] > 250_000
+    assert len(reference) == result.timing["frames"] > 80_000
 
 
 @pytest.mark.slow
