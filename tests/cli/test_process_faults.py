@@ -1,9 +1,9 @@
-"""Faults across processes: ``hil run --realtime --processes --fault``, ``hil ecu --fault`` and ``hil gateway``.
+"""Faults in real time: ``hil run --realtime [--processes] --fault``, ``hil ecu --fault`` and ``hil gateway``.
 
-The real-time runs go over udp_multicast in a private network namespace (multicast on its own
-loopback, as in tests/cli/test_outside_nodes.py) and must detect each fault within one HVSC period
-(10 ms) of the lockstep run of the same faults. Bad input is one clear line and exit 2, before any
-bus is opened.
+The runs across processes go over udp_multicast in a private network namespace (multicast on its own
+loopback, as in tests/cli/test_outside_nodes.py), the single-process one over the virtual bus; each
+must detect each fault within one HVSC period (10 ms) of the lockstep run of the same faults. Bad
+input is one clear line and exit 2, before any bus is opened.
 """
 
 from __future__ import annotations
@@ -117,6 +117,24 @@ def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, laun
         _same_reaction(rt, ls)
         assert _within_a_period(rt["detected_ms"], ls["detected_ms"], stall), (rt, ls)  # the HVSC's own view
         assert _within_a_period(rt["reported_ms"], ls["reported_ms"], stall), (rt, ls)  # HVSC_Status on the bus
+        assert rt["recovered_s"] is not None
+
+
+@pytest.mark.slow
+@pytest.mark.realtime
+def test_faults_in_a_single_process_real_time_run_are_detected_as_in_lockstep(lockstep, launch_cycle):
+    """The same faults with every ECU in one process, paced by the wall clock on the virtual bus (the
+    injector between the hosts and the bus, as in lockstep)."""
+    proc = subprocess.run([sys.executable, "-m", "hil.cli", "run", VEHICLE, "--cycle", str(launch_cycle), "--json",
+                           "--realtime", "--bus", "virtual", "--duration", str(DURATION_S), *_fault_args().split()],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = _bench_json(proc)
+    assert result["mode"] == "realtime" and "processes" not in result["timing"]
+    stall = _longest_stall_ms(result)
+    for rt, ls in zip(result["faults"], lockstep, strict=True):
+        _same_reaction(rt, ls)
+        assert _within_a_period(rt["detected_ms"], ls["detected_ms"], stall), (rt, ls)
+        assert _within_a_period(rt["reported_ms"], ls["reported_ms"], stall), (rt, ls)
         assert rt["recovered_s"] is not None
 
 
