@@ -21,7 +21,7 @@ import pytest
 from hil.cli import main
 from hil.faults.observer import READY
 from tests.cli.test_faults import expect_error
-from tests.examples.test_foreign_hvsc import NETNS, netns_available
+from tests.examples.test_foreign_hvsc import NETNS, bench_json, netns_available
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
@@ -65,13 +65,6 @@ def lockstep(launch_cycle) -> list[dict]:
     return faults
 
 
-def _bench_json(proc) -> dict:
-    """The bench's JSON; exit 1 only for deadline misses the shared machine caused (reported, not silent)."""
-    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, proc.stderr
-    assert proc.returncode == 0 or "deadline miss" in proc.stderr, proc.stderr
-    return json.loads(proc.stdout)
-
-
 def _within_a_period(rt_ms, ls_ms, stall_ms: float) -> bool:
     """Within one HVSC period, and more only by the longest machine stall the bench measured (a stall
     makes a frame late on the bus, or a sender's frames fall into a fault's window late)."""
@@ -110,7 +103,7 @@ def _episode(changes: list, start_s: float) -> list:
 def test_faults_in_a_run_in_processes_are_detected_as_in_lockstep(lockstep, launch_cycle):
     proc = _in_netns(f"{PY} -m hil.cli run {VEHICLE} --cycle {shlex.quote(str(launch_cycle))} --json --realtime "
                      f"--processes --bus udp_multicast --duration {DURATION_S} {_fault_args()}")
-    result = _bench_json(proc)
+    result = bench_json(proc)
     assert result["timing"]["processes"] == 6 and "silent_nodes" not in result
     stall = _longest_stall_ms(result)
     for rt, ls in zip(result["faults"], lockstep, strict=True):
@@ -128,7 +121,7 @@ def test_faults_in_a_single_process_real_time_run_are_detected_as_in_lockstep(lo
     proc = subprocess.run([sys.executable, "-m", "hil.cli", "run", VEHICLE, "--cycle", str(launch_cycle), "--json",
                            "--realtime", "--bus", "virtual", "--duration", str(DURATION_S), *_fault_args().split()],
                           cwd=ROOT, capture_output=True, text=True, timeout=120)
-    result = _bench_json(proc)
+    result = bench_json(proc)
     assert result["mode"] == "realtime" and "processes" not in result["timing"]
     stall = _longest_stall_ms(result)
     for rt, ls in zip(result["faults"], lockstep, strict=True):
@@ -151,7 +144,7 @@ def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch
               f"--bus udp_multicast --duration {DURATION_S}; rc=$?; "
               "wait $gw; echo \"gateway exit $?\" >&2; wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
     proc = _in_netns(script)
-    result = _bench_json(proc)
+    result = bench_json(proc)
     assert "gateway exit 0" in proc.stderr and "hvsc exit 0" in proc.stderr, \
         proc.stderr + Path(f"{gateway}.err").read_text() + Path(f"{hvsc}.out").read_text()
     assert "silent_nodes" not in result and result["metrics"]["distance_km"] > 0.05  # HVSC's commands crossed

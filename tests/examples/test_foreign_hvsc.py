@@ -51,6 +51,17 @@ def test_the_example_crc_is_sae_j1850():
         assert module.crc8_j1850(data) == crc8_j1850(data)
 
 
+def bench_json(proc, context: str = "") -> dict:
+    """The bench's JSON; exit 1 only for deadline misses no machine stall explains (reported, not
+    silent): on the shared 2-core VM a run saw one (TCM 6.3 ms late at 0.144 s, in a burst of six
+    stalls, CI 2026-12-22). ``context`` goes into a failure's message."""
+    context += _misses(proc.stdout)
+    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, proc.stderr + context
+    assert proc.returncode == 0 or "deadline miss(es) no machine stall explains" in proc.stderr, \
+        proc.stderr + context
+    return json.loads(proc.stdout)
+
+
 def _misses(stdout: str) -> str:
     """The bench's deadline misses and stalls, for a failure's message."""
     try:
@@ -74,13 +85,9 @@ def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path, launch_cyc
     proc = subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
                           capture_output=True, text=True, timeout=180)
     hvsc_out = log.read_text()
-    # exit 1 only for deadline misses no stall explains, reported: this test is about the foreign HVSC
-    # driving the car. On the shared 2-core VM a run saw one (TCM 6.3 ms late at 0.144 s, in a burst of
-    # six stalls and five late ticks of the foreign HVSC, CI 2026-12-22); more than 1 in 1000 fails it.
-    failed = proc.returncode not in (0, 1) or "hvsc exit 0" not in proc.stderr or (
-        proc.returncode == 1 and "deadline miss(es) no machine stall explains" not in proc.stderr)
-    assert not failed, proc.stderr + hvsc_out + _misses(proc.stdout)
-    rt = json.loads(proc.stdout)
+    assert "hvsc exit 0" in proc.stderr, proc.stderr + hvsc_out
+    rt = bench_json(proc, hvsc_out)
+    # this test is about the foreign HVSC driving the car; misses in more than 1 in 1000 activations fail it
     assert rt["timing"]["deadline_misses"] <= rt["timing"]["activations"] / 1000, _misses(proc.stdout)
 
     lockstep = subprocess.run([sys.executable, "-m", "hil.cli", "run", "conv-100kw", "--cycle", str(launch_cycle),
