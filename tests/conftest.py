@@ -58,48 +58,12 @@ def _recorded_seconds() -> dict[str, float]:
         return {}
 
 
-#: the work unit of pytest-xdist that holds every real-time module (:func:`work_unit`)
-REALTIME_UNIT = "realtime modules"
-
-
-def realtime_modules(root: Path) -> set[str]:
-    """The test modules (paths from ``root``, as in node ids) whose source marks a test ``realtime``.
-    A scan of the text: xdist's controller, which makes the work units, collects no items."""
-    return {p.relative_to(root).as_posix() for p in sorted((root / "tests").rglob("test_*.py"))
-            if "mark.realtime" in p.read_text(encoding="utf-8")}
-
-
-def work_unit(nodeid: str, together: set[str]) -> str:
-    """The ``--dist loadfile`` unit of a test: its module, or one unit for every module in ``together``."""
-    module = nodeid.split("::", 1)[0]
-    return REALTIME_UNIT if module in together else module
-
-
-@pytest.hookimpl(optionalhook=True)
-def pytest_xdist_make_scheduler(config, log):
-    """``--dist loadfile`` with the real-time modules one unit, run on one worker one after another, so
-    no worker waits for :func:`one_realtime_test_at_a_time`'s lock while the other runs a real-time
-    test (which keeps its CPU only partly busy); every other module stays a unit of its own."""
-    if config.getoption("dist") != "loadfile":
-        return None
-    from xdist.scheduler import LoadFileScheduling
-    together = realtime_modules(config.rootpath)
-
-    class RealtimeTogether(LoadFileScheduling):
-        def _split_scope(self, nodeid: str) -> str:
-            return work_unit(nodeid, together)
-    return RealtimeTogether(config, log)
-
-
 def pytest_collection_modifyitems(config, items):
     """Longest first, for ``-n auto`` (README): the QEMU guest's module, then the modules by their
-    recorded time (``durations.json``, longest first; the real-time modules together, at their sum),
-    then the other modules with a slow test, then the rest, each module's tests kept together and in
-    their order (so a module fixture is set up once per worker). Without xdist the order changes
-    nothing but the run's order."""
+    recorded time (``durations.json``, longest first), then the other modules with a slow test, then
+    the rest, each module's tests kept together and in their order (so a module fixture is set up once
+    per worker). Without xdist the order changes nothing but the run's order."""
     seconds = _recorded_seconds()
-    together = realtime_modules(config.rootpath)
-    seconds.update(dict.fromkeys(together, sum(seconds.get(m, 0.0) for m in together)))
 
     def rank(item):
         return 0 if item.get_closest_marker("guest") else 2 if item.get_closest_marker("slow") else 3
