@@ -149,7 +149,7 @@ def test_sigterm_too_restores_the_terminal(screen, trace):
     assert s.exit_code(timeout_s=15.0) == 0 and b"\x1b[?1049l" in s.raw[-200:]
 
 
-#: as in tests/examples/test_foreign_hvsc.py: a private network namespace, multicast on its own loopback
+#: as in tests/realtime_runs.py (without its exec): a private network namespace, multicast on its own loopback
 NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo"
 SENDER = f"""
 import time, can

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.examples.test_foreign_hvsc import NETNS, netns_available
+from tests.realtime_runs import NETNS, bench_json, netns_available
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
@@ -44,8 +44,7 @@ def test_an_outside_ecu_stops_with_the_bench_and_writes_its_report(tmp_path, lau
               "--bus udp_multicast --duration 4; rc=$?; end=$(date +%s.%N); wait $ecm; ecm_rc=$?; "
               "echo \"ecm $ecm_rc after $(echo \"$(date +%s.%N) - $end\" | bc)\" >&2; exit $rc")
     proc = _in_netns(script)
-    assert proc.returncode == 0, proc.stderr
-    result = json.loads(proc.stdout)
+    result = bench_json(proc)
     assert result["metrics"]["distance_km"] > 0 and result["metrics"]["fuel_wh_per_km"] is None
     assert any("ECM ran outside" in n for n in result["notes"]) and "silent_nodes" not in result
     line = next(ln for ln in proc.stderr.splitlines() if ln.startswith("ecm "))

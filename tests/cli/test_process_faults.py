@@ -21,7 +21,7 @@ import pytest
 from hil.cli import main
 from hil.faults.observer import READY
 from tests.cli.test_faults import expect_error
-from tests.examples.test_foreign_hvsc import NETNS, bench_json, netns_available
+from tests.realtime_runs import NETNS, bench_json, netns_available
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)

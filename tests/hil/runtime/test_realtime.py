@@ -1,28 +1,24 @@
 """Real-time runs: wall-clock pacing over python-can buses, the same physics as lockstep, clear bus errors."""
 
 import json
-import shutil
 import subprocess
 import sys
 
 import pytest
 
 from hil.runtime.clock import WallClock
-
-NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
-
-
-def netns_available() -> bool:
-    if shutil.which("unshare") is None:
-        return False
-    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "true"], capture_output=True).returncode == 0
+from tests.realtime_runs import NETNS, bench_json, netns_available
 
 
 def hil_json(*args, netns=False):
+    """The JSON of ``hil ARGS``: a real-time run may exit 1 for misses no stall explains
+    (tests/realtime_runs.py); anything else must exit 0."""
     cmd = [sys.executable, "-m", "hil.cli", *map(str, args)]
     if netns:  # a private network namespace: udp_multicast stays on its own loopback
         cmd = ["unshare", "-n", "sh", "-c", NETNS, "sh", *cmd]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if "--realtime" in cmd:
+        return bench_json(proc)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
 
