@@ -2,6 +2,7 @@
 
 import fcntl
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -73,6 +74,15 @@ def pytest_collection_modifyitems(config, items):
         r = min(rank(item), module_key.get(module, (3,))[0])
         module_key[module] = (r,) if r == 0 or module not in seconds else (1, -seconds[module])
     items.sort(key=lambda item: module_key[item.nodeid.split("::")[0]])  # stable: collection order within
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: one worker more than the CPUs we may run on. A worker in a real-time test (one at a
+    time, below) leaves most of its CPU idle, waiting on the wall clock and its ECU processes; the extra
+    worker fills it. PYTEST_XDIST_AUTO_NUM_WORKERS still decides where it is set."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None
+    return len(os.sched_getaffinity(0)) + 1
 
 
 @pytest.fixture(autouse=True)
