@@ -8,7 +8,6 @@ import os
 import re
 import select
 import shlex
-import shutil
 import signal
 import struct
 import subprocess
@@ -21,6 +20,7 @@ import pytest
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from tests.hil.traces.conftest import record, write
+from tests.realtime_runs import NETNS, netns_available
 
 ROWS, COLS = 50, 120
 RIGHT = re.compile(rb"\x1b\[([0-9]*)C")
@@ -149,8 +149,6 @@ def test_sigterm_too_restores_the_terminal(screen, trace):
     assert s.exit_code(timeout_s=15.0) == 0 and b"\x1b[?1049l" in s.raw[-200:]
 
 
-#: as in tests/realtime_runs.py (without its exec): a private network namespace, multicast on its own loopback
-NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo"
 SENDER = f"""
 import time, can
 from hil.network import Network
@@ -169,19 +167,14 @@ with can.Bus(interface="udp_multicast", channel="{GROUP}") as bus:
 """
 
 
-def _netns_available() -> bool:
-    return shutil.which("unshare") is not None and subprocess.run(
-        ["unshare", "-n", "sh", "-c", NETNS], capture_output=True).returncode == 0
-
-
 @pytest.mark.realtime
-@pytest.mark.skipif(not _netns_available(), reason="needs `unshare -n` (a private network namespace)")
+@pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")
 def test_a_live_bus(screen):
     """Sender and monitor in a network namespace of their own: nothing leaves this machine."""
     py = shlex.quote(sys.executable)
-    script = (f"{NETNS} && ({py} -c {shlex.quote(SENDER)} &) && "
+    script = (f"({py} -c {shlex.quote(SENDER)} &) && "
               f"exec {py} -m hil monitor --bus udp_multicast --channel {GROUP}")
-    s = screen(command=["unshare", "-n", "sh", "-c", script])
+    s = screen(command=["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script])
     s.wait_for(f"hil monitor udp_multicast:{GROUP}", "(no HVSC_Status yet)")   # listening
     s.repainted("DRIVER_Pedals", "AccelPedalPos: 12.5 %", "PedalValid: Valid",
                 "HVSC Degraded   DiagCode 0x5001 lost_frames BENCH_Control (input named from the DBC")
