@@ -31,13 +31,14 @@ def bench_json(proc: subprocess.CompletedProcess, context: str = "") -> dict:
     """The bench's JSON from a finished ``hil run --realtime --json``: exit 0, or exit 1 with the CLI's
     miss line, no Traceback, and at most 1 unexplained miss in 1000 activations. ``context`` goes into a
     failure's message, with the run's misses and stalls."""
-    context += misses_summary(proc.stdout)
-    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, proc.stderr + context
-    assert proc.returncode == 0 or MISS_LINE in proc.stderr, proc.stderr + context
+    def why() -> str:  # an assert's message is built only when it fails
+        return proc.stderr + context + misses_summary(proc.stdout)
+    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, why()
+    assert proc.returncode == 0 or MISS_LINE in proc.stderr, why()
     result = json.loads(proc.stdout)
     timing = result["timing"]
     unexplained = timing.get("deadline_misses_unexplained", timing["deadline_misses"])
-    assert unexplained <= timing["activations"] / 1000, proc.stderr + context
+    assert unexplained <= timing["activations"] / 1000, why()
     return result
 
 
