@@ -26,7 +26,6 @@ def test_a_realtime_test_holds_the_lock_every_worker_shares(request, tmp_path_fa
     assert subprocess.run([sys.executable, "-c", TRY_LOCK, str(lock)]).returncode == 1
 
 
-
 def test_auto_starts_one_worker_more_than_the_cpus(monkeypatch):
     """``-n auto`` (README): the CPUs + 1; where PYTEST_XDIST_AUTO_NUM_WORKERS is set, xdist reads it."""
     from tests.conftest import pytest_xdist_auto_num_workers
