@@ -21,10 +21,20 @@ NETNS = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
 MISS_LINE = "deadline miss(es) no machine stall explains"
 
 
+def in_netns(*argv: str) -> list[str]:
+    """The command line that runs ``argv`` in a private network namespace of its own (:data:`NETNS`)."""
+    return ["unshare", "-n", "sh", "-c", NETNS, "sh", *argv]
+
+
 def netns_available() -> bool:
     if shutil.which("unshare") is None:
         return False
-    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "true"], capture_output=True).returncode == 0
+    return subprocess.run(in_netns("true"), capture_output=True).returncode == 0
+
+
+def run_in_netns(script: str, timeout_s: float, cwd=None) -> subprocess.CompletedProcess:
+    """Run the shell ``script`` in a private network namespace; its exit code and text output."""
+    return subprocess.run(in_netns("sh", "-c", script), cwd=cwd, capture_output=True, text=True, timeout=timeout_s)
 
 
 def bench_json(proc: subprocess.CompletedProcess, context: str = "") -> dict:

@@ -20,7 +20,7 @@ import pytest
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from tests.hil.traces.conftest import record, write
-from tests.realtime_runs import NETNS, netns_available
+from tests.realtime_runs import in_netns, netns_available
 
 ROWS, COLS = 50, 120
 RIGHT = re.compile(rb"\x1b\[([0-9]*)C")
@@ -174,7 +174,7 @@ def test_a_live_bus(screen):
     py = shlex.quote(sys.executable)
     script = (f"({py} -c {shlex.quote(SENDER)} &) && "
               f"exec {py} -m hil monitor --bus udp_multicast --channel {GROUP}")
-    s = screen(command=["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script])
+    s = screen(command=in_netns("sh", "-c", script))
     s.wait_for(f"hil monitor udp_multicast:{GROUP}", "(no HVSC_Status yet)")   # listening
     s.repainted("DRIVER_Pedals", "AccelPedalPos: 12.5 %", "PedalValid: Valid",
                 "HVSC Degraded   DiagCode 0x5001 lost_frames BENCH_Control (input named from the DBC")

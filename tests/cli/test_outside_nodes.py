@@ -4,13 +4,12 @@ Each test runs in a private network namespace, multicast on its own loopback."""
 
 import json
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from tests.realtime_runs import NETNS, bench_json, netns_available
+from tests.realtime_runs import bench_json, netns_available, run_in_netns
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
@@ -20,8 +19,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.realtime,
 
 
 def _in_netns(script: str, timeout_s: float = 120):
-    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
-                          capture_output=True, text=True, timeout=timeout_s)
+    return run_in_netns(script, timeout_s, cwd=ROOT)
 
 
 def test_a_node_that_sends_nothing_is_named_and_the_timing_kept(launch_cycle):

@@ -21,7 +21,7 @@ import pytest
 from hil.cli import main
 from hil.faults.observer import READY
 from tests.cli.test_faults import expect_error
-from tests.realtime_runs import NETNS, bench_json, netns_available
+from tests.realtime_runs import bench_json, netns_available, run_in_netns
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = shlex.quote(sys.executable)
@@ -48,8 +48,7 @@ def _fault_args() -> str:
 
 
 def _in_netns(script: str, timeout_s: float = 150):
-    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
-                          capture_output=True, text=True, timeout=timeout_s)
+    return run_in_netns(script, timeout_s, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")

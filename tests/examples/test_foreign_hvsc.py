@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.realtime_runs import NETNS, bench_json, netns_available
+from tests.realtime_runs import bench_json, netns_available, run_in_netns
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "foreign_hvsc" / "hvsc.py"
@@ -54,8 +54,7 @@ def test_foreign_hvsc_drives_the_conventional_car_like_ours(tmp_path, launch_cyc
               f"sleep 1; {py} -m hil.cli run conv-100kw --cycle {shlex.quote(str(launch_cycle))} --json "
               f"--realtime --processes --without HVSC --bus udp_multicast; rc=$?; "
               f"wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
-    proc = subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", "sh", "-c", script], cwd=ROOT,
-                          capture_output=True, text=True, timeout=180)
+    proc = run_in_netns(script, 180, cwd=ROOT)
     hvsc_out = log.read_text()
     assert "hvsc exit 0" in proc.stderr, proc.stderr + hvsc_out
     rt = bench_json(proc, hvsc_out)  # this test is about the foreign HVSC driving the car, not timing

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.realtime_runs import NETNS, netns_available
+from tests.realtime_runs import in_netns, netns_available
 
 HERE = Path(__file__).resolve().parent
 #: the plugin's verdict, a teardown error of the scenario, when a miss has no stall to explain it
@@ -23,7 +23,7 @@ def test_a_bus_off_scenario_passes_in_real_time_over_udp_multicast():
     test = f"{HERE / 'test_faults_conventional.py'}::test_fault_is_detected_and_reaches_the_safe_state[busoff]"
     cmd = [sys.executable, "-m", "pytest", test, "-p", "no:cacheprovider", "--hil-realtime", "--hil-bus",
            "udp_multicast", "-rA"]
-    proc = subprocess.run(["unshare", "-n", "sh", "-c", NETNS, "sh", *cmd], capture_output=True, text=True,
+    proc = subprocess.run(in_netns(*cmd), capture_output=True, text=True,
                           timeout=120, cwd=HERE.parents[1])
     out = proc.stdout + proc.stderr
     assert "1 passed" in proc.stdout, out

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from hil.runtime.clock import WallClock
-from tests.realtime_runs import NETNS, bench_json, netns_available
+from tests.realtime_runs import bench_json, in_netns, netns_available
 
 
 def hil_json(*args, netns=False):
@@ -15,7 +15,7 @@ def hil_json(*args, netns=False):
     (tests/realtime_runs.py); anything else must exit 0."""
     cmd = [sys.executable, "-m", "hil.cli", *map(str, args)]
     if netns:  # a private network namespace: udp_multicast stays on its own loopback
-        cmd = ["unshare", "-n", "sh", "-c", NETNS, "sh", *cmd]
+        cmd = in_netns(*cmd)
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     if "--realtime" in cmd:
         return bench_json(proc)
