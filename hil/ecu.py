@@ -81,8 +81,8 @@ class TxSlot:
     frame_id: int
     extended: bool
     every: int
-    encode: object
-    values: dict = field(default_factory=dict)
+    encode: Callable[..., bytes]
+    values: Mapping[str, float] = field(default_factory=dict)
     counter: int = 0
 
 
@@ -108,6 +108,7 @@ class TxSchedule:
         self.phase_ticks, self.offset_ns = divmod(phase_ns, tick_ns)
         self.slots: list[TxSlot] = []
         for m in (network.message(n) for n in ecu.tx):
+            assert m.cycle_time_ns is not None
             if m.cycle_time_ns % period_ns:
                 raise DbcError(f"{network.path}: message {m.name} has a cycle time of {m.cycle_time_ns / 1e6:g} ms, "
                                f"not a multiple of node {ecu.node}'s period {ecu.period_s * 1e3:g} ms")
@@ -210,4 +211,4 @@ def common_tick_ns(network: Network, ecus: Sequence[Ecu], extra_periods_ns: Sequ
     for ecu in ecus:
         network.require(ecu.node, ecu.tx, ecu.rx)
     periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
-    return tick_ns(periods + list(extra_periods_ns))
+    return tick_ns(periods + list(extra_periods_ns))  # type: ignore[arg-type]

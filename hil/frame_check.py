@@ -30,6 +30,7 @@ comparisons, one table lookup (:data:`hil.e2e.COUNTER_STEPS`) and one count.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 from hil.codec import CRC_MISMATCH
 from hil.e2e import COUNTER_STEPS, NO_COUNTER, REPEATED
@@ -59,7 +60,7 @@ class MessageCheck:
         self.message = message
         self.decode = message.codec.decode
         self.counter = NO_COUNTER
-        self.status: dict[str, float] = dict.fromkeys(STATUS_FIELDS, 0)
+        self.status: dict[str, Any] = dict.fromkeys(STATUS_FIELDS, 0)  # counts int, times float
         self.status["cycle_s"] = (message.cycle_time_ns or 0) / 1e9
         self.status["last_s"] = 0.0
         self._seen = 0  # accepted, at the last stamp

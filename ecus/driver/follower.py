@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ecus.frames import Frames
 from ecus.params import check_range
 
 from ecus.units import KPH_PER_M_PER_S
@@ -70,7 +71,7 @@ class CycleFollower:
         self.state = PidState()
         self.target_m_per_s = 0.0
         self.pedal_pct = 0.0
-        self._out = {"DRIVER_Pedals": {"PedalValid": 1}, "DRIVER_Status": {}}
+        self._out: Frames = {"DRIVER_Pedals": {"PedalValid": 1}, "DRIVER_Status": {}}
 
     def cycle_speed(self, t_s: float) -> float:
         """Cycle speed (m/s) at ``t_s``, linear between samples; a cursor keeps it O(1)."""

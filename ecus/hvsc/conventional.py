@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ecus.frames import Frames
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.plant.gearbox import GearboxParams, launch_multiplication, overall_ratio
 from ecus.units import RPM_PER_RAD_PER_S
@@ -62,14 +63,14 @@ class ConventionalHvsc:
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
         self.traction = traction
         if traction is not None:
-            self.rx = {**type(self).rx, "ECM_Status": ("EngineTorque", "EngineSpeed"),
+            self.rx = {**self.rx, "ECM_Status": ("EngineTorque", "EngineSpeed"),
                        "TCM_Status": ("GearActual", "InputSpeed")}
         self.mp = monitor or MonitorParams()
         self.monitor = InputMonitor(self.mp, self.rx, PEDAL_RANGES) if self.mp.enabled else None
         self._requests = [0.0] * REQUEST_HISTORY
         self._override = False
-        self._out = {"HVSC_EngineCmd": {"EngineOnReq": 1, "EngineSpeedReq": 0}, "HVSC_BrakeCmd": {},
-                     "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
+        self._out: Frames = {"HVSC_EngineCmd": {"EngineOnReq": 1, "EngineSpeedReq": 0}, "HVSC_BrakeCmd": {},
+                             "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
 
     def attach_rx_status(self, status) -> None:
         if self.monitor is not None:
@@ -78,6 +79,7 @@ class ConventionalHvsc:
     def torque_plausible(self, t_s: float, rx) -> bool:
         """``ECM_Status.EngineTorque`` is what the ECM makes of one of the last requests (within its
         limit), give or take the tolerance. A stale frame is the timeout's business, not this check's."""
+        assert self.monitor is not None
         if not self.monitor.fresh("ECM_Status", t_s):
             return True
         t_max, requests = rx["ECM_Limits"]["EngineTorqueMax"], self._requests

@@ -29,7 +29,9 @@ friction brakes take the whole brake demand.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.hvsc.genset_strategy import STRATEGIES, GensetControlParams
 from ecus.hvsc.monitor import (DEGRADED, PEDAL_RANGE_PCT, PEDAL_RANGES, READY, SAFE_STATE, SOC_RANGES, Echo,
@@ -76,15 +78,15 @@ def regen_share(p: ElectricHvscParams, speed_kph: float) -> float:
 class ElectricHvsc:
     node = "HVSC"
     period_s = 0.01
-    tx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"),
-          "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
-          "HVSC_Status": ("HvscState", "DiagCode")}
-    rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
-          "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen"),
-          "MCU_Status": ("MotorSpeed", "MotorTorque"),
-          "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit"),
-          "BMS_Status": ("SOC", "PackVoltage", "PackCurrent"),
-          "VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"),
+                            "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
+                            "HVSC_Status": ("HvscState", "DiagCode")}
+    rx: ClassVar[Layout] = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
+                            "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen"),
+                            "MCU_Status": ("MotorSpeed", "MotorTorque"),
+                            "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit"),
+                            "BMS_Status": ("SOC", "PackVoltage", "PackCurrent"),
+                            "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: MotorParams,
                  ratio: float, wheel_radius_m: float, accessory_w: float,
@@ -102,8 +104,8 @@ class ElectricHvsc:
         self.n_per_nm = ratio / wheel_radius_m  # wheel force per motor torque
         self.accessory_w = accessory_w
         self.torque_limits_nm = (0.0, 0.0)
-        self._out = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
-                     "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
+        self._out: Frames = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
+                             "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
 
     def attach_rx_status(self, status) -> None:
         if self.monitor is not None:
@@ -115,6 +117,7 @@ class ElectricHvsc:
         requests within the MCU's limits; the SOC does not jump; the pack's draw is within the BMS's
         limits."""
         m, mp, checks = self.monitor, self.mp, {}
+        assert m is not None
         if m.fresh("MCU_Status", t_s):
             lim = rx["MCU_Limits"]
             checks["MCU_Status"] = self.motor_requests.plausible(
@@ -166,6 +169,7 @@ class ElectricHvsc:
         brake["FrictionBrakeReq"] = max(0.0, demand_n - regen_nm * self.n_per_nm)
         status = self._out["HVSC_Status"]
         if state != READY:
+            assert self.monitor is not None
             status["HvscState"], status["DiagCode"] = state, self.monitor.diag_code
         elif self.dc_window_w(rx)[0] <= 0.0:
             status["HvscState"], status["DiagCode"] = DEGRADED, DIAG_NO_PROPULSION_POWER

@@ -185,10 +185,10 @@ class InputMonitor:
     """Evaluate the inputs once per HVSC step; ``state`` and ``diag_code`` say what to do and report."""
 
     def __init__(self, params: MonitorParams, rx_names: Iterable[str],
-                 ranges: Mapping[tuple[str, str], tuple[float, float]] = ()) -> None:
+                 ranges: Mapping[tuple[str, str], tuple[float, float]] | None = None) -> None:
         self.p = params
         self.index = {name: i + 1 for i, name in enumerate(sorted(rx_names))}
-        self.ranges = dict(ranges)
+        self.ranges = dict(ranges or {})
         self.status: Mapping[str, Mapping[str, float]] | None = None
         self.state, self.diag_code = READY, 0
         self._last_fault_s = 0.0

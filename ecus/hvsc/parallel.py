@@ -39,6 +39,10 @@ nothing else can launch it, and 10 kW through a slipping converter would lurch i
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
+from ecus.frames import Layout
 from ecus.hvsc.brakes import BrakeParams, set_brake_command
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams, regen_share
 from ecus.hvsc.monitor import PEDAL_RANGE_PCT, READY, SAFE_STATE, Echo, MonitorParams
@@ -64,16 +68,19 @@ def launch_speed_rad_per_s(engine: eng.EngineParams, floor_w: float, belted: boo
 
 
 class ParallelHvsc(ElectricHvsc):
-    tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
-          "HVSC_DriveCmd": ("GearReq", "HvscMode", "PropulsionTorqueReq")}
-    rx = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque", "EngineSpeed"), "ECM_Limits": ("EngineTorqueMax",)}
+    tx: ClassVar[Layout] = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
+                            "HVSC_DriveCmd": ("GearReq", "HvscMode", "PropulsionTorqueReq")}
+    rx: ClassVar[Layout] = {**ElectricHvsc.rx, "ECM_Status": ("EngineTorque", "EngineSpeed"),
+                            "ECM_Limits": ("EngineTorqueMax",)}
 
     def __init__(self, params: ElectricHvscParams, control: pm.ParallelControlParams, brakes: BrakeParams,
                  mass_kg: float, engine: eng.EngineParams, gearbox: GearboxParams, motor: MotorParams,
                  reducer_ratio: float | None, wheel_radius_m: float, accessory_w: float, cycle_name: str,
                  monitor: MonitorParams | None = None) -> None:
         belted = control.coupling == "engine_belt"
-        super().__init__(params, brakes, mass_kg, motor, control.belt_ratio if belted else reducer_ratio,
+        ratio = control.belt_ratio if belted else reducer_ratio
+        assert ratio is not None, "a through-the-road car has a reducer"
+        super().__init__(params, brakes, mass_kg, motor, ratio,
                          wheel_radius_m, accessory_w, monitor)
         self.c = control
         self.engine = engine
@@ -104,6 +111,7 @@ class ParallelHvsc(ElectricHvsc):
         """The electric HVSC's checks, and the conventional car's of the engine: the torque the ECM
         reports is one of the last requests within its ``EngineTorqueMax`` (0 while it is off)."""
         checks = super().plausibility(t_s, rx)
+        assert self.monitor is not None
         if self.monitor.fresh("ECM_Status", t_s):
             checks["ECM_Status"] = self.engine_requests.plausible(
                 rx["ECM_Status"]["EngineTorque"], self.mp.torque_tol_nm, self.mp.torque_tol_fraction,
@@ -200,7 +208,7 @@ class ParallelHvsc(ElectricHvsc):
                 engine = s.floor_nm  # the propelling mode goes on: the engine at its floor
             share = regen_share(self.p, s.speed_m_per_s * KPH_PER_M_PER_S)
             machine, friction = pm.braking_split(s, brake_n, share, engine)
-            s = pm.Situation(**{**s.__dict__, "demand_n": 0.0})
+            s = dataclasses.replace(s, demand_n=0.0)  # a compiled dataclass has no __dict__
         else:
             self.mode, engine, machine = self._propel(s, app)
         if state == SAFE_STATE:  # no propulsion, no regeneration: the engine off, friction takes the braking
@@ -223,7 +231,11 @@ class ParallelHvsc(ElectricHvsc):
         set_brake_command(brake, bpp, self.brake_max_n)
         brake["FrictionBrakeReq"] = friction
         status = self._out["HVSC_Status"]
-        status["HvscState"], status["DiagCode"] = (state, self.monitor.diag_code) if state != READY else (READY, 0)
+        if state != READY:
+            assert self.monitor is not None  # only the monitor leaves READY
+            status["HvscState"], status["DiagCode"] = state, self.monitor.diag_code
+        else:
+            status["HvscState"], status["DiagCode"] = READY, 0
         drive = self._out["HVSC_DriveCmd"]
         drive["HvscMode"] = self.mode
         drive["GearReq"] = self.gear

@@ -23,6 +23,7 @@ beside the five modes (``--set parallel.strategy=ecms``). The mode on the bus is
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -50,10 +51,10 @@ def engine_torques_nm(s: pm.Situation, n: int) -> list[float]:
 def cheapest(costs: Sequence[float | None]) -> int | None:
     """Index of the least cost (W) among the feasible candidates (None: infeasible), the first of equals;
     None where no candidate is feasible."""
-    best = None
+    best, best_cost = None, 0.0
     for i, cost in enumerate(costs):
-        if cost is not None and (best is None or cost < costs[best]):
-            best = i
+        if cost is not None and (best is None or cost < best_cost):
+            best, best_cost = i, cost
     return best
 
 
@@ -61,8 +62,8 @@ class EcmsParallelHvsc(ParallelHvsc):
     """``reducer_drag_nm``: the rear reducer's drag at the machine (docs/models.md §4), which the machine's
     request includes; the engine's wheel force is priced through the gearbox's loss model."""
 
-    def __init__(self, *args, reducer_drag_nm: float = 0.0, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
+    def __init__(self, *args: Any, reducer_drag_nm: float = 0.0) -> None:
+        super().__init__(*args)
         self.drag_nm = reducer_drag_nm
         self.soc = self.c.soc_low
         self.braking_engine_off_s = 0.0  # engine off as soon as the brake is pressed

@@ -132,7 +132,7 @@ class BsfcLine:
     _table: Table1D = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_table", Table1D(self.speed_rad_per_s, self.torque_nm))
+        object.__setattr__(self, "_table", Table1D(self.speed_rad_per_s, self.torque_nm))  # type: ignore[arg-type]
 
     def torque_at(self, speed_rad_per_s: float) -> float:
         """``np.interp`` of the line at one speed (:class:`ecus.interp.Table1D`, the same value)."""

@@ -24,6 +24,9 @@ against the speeds commanded over the last few steps.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
+from ecus.frames import Layout
 from ecus.hvsc.brakes import BrakeParams
 from ecus.hvsc.electric import ElectricHvsc, ElectricHvscParams
 from ecus.hvsc.genset_strategy import (Shortfall, Switch, load_following_power_w, load_following_wants_on,
@@ -39,9 +42,9 @@ ENERGY_EVERY = 10  # the genset is managed every 100 ms (the BMS's cycle), the t
 
 
 class SeriesHvsc(ElectricHvsc):
-    tx = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
-          "HVSC_GenCmd": ("GenTorqueReq", "GenSpeedReq", "GenControlMode")}
-    rx = {**ElectricHvsc.rx, "GCU_Power": ("GenDcPower",), "GCU_Status": ("GenSpeed",)}
+    tx: ClassVar[Layout] = {**ElectricHvsc.tx, "HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
+                            "HVSC_GenCmd": ("GenTorqueReq", "GenSpeedReq", "GenControlMode")}
+    rx: ClassVar[Layout] = {**ElectricHvsc.rx, "GCU_Power": ("GenDcPower",), "GCU_Status": ("GenSpeed",)}
 
     def __init__(self, params: ElectricHvscParams, brakes: BrakeParams, mass_kg: float, motor: mot.MotorParams,
                  ratio: float, wheel_radius_m: float, accessory_w: float, engine: EngineParams,
@@ -65,6 +68,7 @@ class SeriesHvsc(ElectricHvsc):
         """The electric HVSC's checks, and the genset's: the speed the GCU reports is one of the speeds
         commanded over the last few steps (0 while off)."""
         checks = super().plausibility(t_s, rx)
+        assert self.monitor is not None
         if self.monitor.fresh("GCU_Status", t_s):
             checks["GCU_Status"] = self.speed_requests.plausible(
                 rx["GCU_Status"]["GenSpeed"], self.mp.genset_speed_tol_rpm, self.mp.genset_speed_tol_fraction)

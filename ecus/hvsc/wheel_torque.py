@@ -7,6 +7,9 @@ braking is all friction.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
+from ecus.frames import Frames, Layout
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.hvsc.monitor import READY
 
@@ -14,16 +17,16 @@ from ecus.hvsc.monitor import READY
 class WheelTorqueHvsc:
     node = "HVSC"
     period_s = 0.01
-    tx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"),
-          "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
-          "HVSC_Status": ("HvscState", "DiagCode")}
-    rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
-          "MCU_Limits": ("MotorTorqueMaxPropel",)}
+    tx: ClassVar[Layout] = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"),
+                            "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
+                            "HVSC_Status": ("HvscState", "DiagCode")}
+    rx: ClassVar[Layout] = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
+                            "MCU_Limits": ("MotorTorqueMaxPropel",)}
 
     def __init__(self, brakes: BrakeParams, mass_kg: float) -> None:
         self.brake_max_n = max_brake_force_n(brakes, mass_kg)
-        self._out = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
-                     "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
+        self._out: Frames = {"HVSC_MotorCmd": {"MotorEnable": 1}, "HVSC_BrakeCmd": {},
+                             "HVSC_Status": {"HvscState": READY, "DiagCode": 0}}
 
     def step(self, t_s: float, rx) -> dict:
         pedals = rx["DRIVER_Pedals"]

@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import J_PER_WH
 
@@ -169,22 +171,22 @@ class BmsEcu:
 
     node = "BMS"
     period_s = 0.01
-    tx = {"BMS_Status": ("SOC", "PackVoltage", "PackCurrent"),
-          "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit")}
+    tx: ClassVar[Layout] = {"BMS_Status": ("SOC", "PackVoltage", "PackCurrent"),
+                            "BMS_Limits": ("DischargePowerLimit", "ChargePowerLimit")}
 
     def __init__(self, params: BatteryParams, accessory_w: float,
                  loads: tuple[tuple[str, str], ...] = (("MCU_Status", "MotorDcPower"),)) -> None:
         self.p = params
         self.accessory_w = accessory_w
         self.loads = loads
-        self.rx: dict[str, tuple[str, ...]] = {}
+        self.rx: Layout = {}
         for msg, sig in loads:
             self.rx[msg] = (*self.rx.get(msg, ()), sig)
         soc0 = params.soc_max if params.initial_soc is None else params.initial_soc
         self.state = BatteryState(soc=soc0, voltage_v=params.voc_v)
         self.accessory_j = 0.0
         self.limits_w = power_limits_w(params, soc0)
-        self._out = {"BMS_Status": {}, "BMS_Limits": {}}
+        self._out: Frames = {"BMS_Status": {}, "BMS_Limits": {}}
 
     def step(self, t_s: float, rx) -> dict:
         demand_w = self.accessory_w

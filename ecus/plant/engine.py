@@ -19,7 +19,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.plant.fuels import fuel
 from ecus.units import RPM_PER_RAD_PER_S
@@ -170,6 +172,7 @@ def idle_fuel_w(p: EngineParams) -> float:
         return 1000.0 * p.pl_c0_kw
     e10 = fuel("E10")
     rate_g_per_s = p.idle_fuel_ref_g_per_s * p.displacement_scaled_l / p.idle_fuel_ref_displacement_l
+    assert e10.lhv_wh_per_kg is not None
     return rate_g_per_s * e10.lhv_wh_per_kg * 3.6
 
 
@@ -218,7 +221,9 @@ def fuel_powers_on_w(p: EngineParams, torques_nm: Sequence[float], speed_rad_per
 
 
 def fuel_rate_g_per_s(p: EngineParams, fuel_power: float) -> float:
-    return fuel_power / (fuel(p.fuel).lhv_wh_per_kg * 3.6)
+    lhv = fuel(p.fuel).lhv_wh_per_kg
+    assert lhv is not None
+    return fuel_power / (lhv * 3.6)
 
 
 @dataclass
@@ -245,17 +250,17 @@ class EngineEcu:
 
     node = "ECM"
     period_s = 0.01
-    tx = {"ECM_Status": ("EngineSpeed", "EngineTorque", "EngineState"),
-          "ECM_Limits": ("EngineTorqueMax", "EngineTorqueMin"),
-          "ECM_Fuel": ("FuelRate", "FuelPower")}
-    rx = {"HVSC_EngineCmd": ("EngineTorqueReq", "EngineOnReq"), "TCM_Status": ("InputSpeed",),
-          "VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"ECM_Status": ("EngineSpeed", "EngineTorque", "EngineState"),
+                            "ECM_Limits": ("EngineTorqueMax", "EngineTorqueMin"),
+                            "ECM_Fuel": ("FuelRate", "FuelPower")}
+    rx: ClassVar[Layout] = {"HVSC_EngineCmd": ("EngineTorqueReq", "EngineOnReq"), "TCM_Status": ("InputSpeed",),
+                            "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: EngineParams, accessory_w: float) -> None:
         self.p = params
         self.accessory_w = accessory_w
         self.state = EngineState()
-        self._out = {"ECM_Status": {}, "ECM_Limits": {"EngineTorqueMin": 0.0}, "ECM_Fuel": {}}
+        self._out: Frames = {"ECM_Status": {}, "ECM_Limits": {"EngineTorqueMin": 0.0}, "ECM_Fuel": {}}
 
     def step(self, t_s: float, rx) -> dict:
         p, s, dt = self.p, self.state, self.period_s

@@ -49,6 +49,7 @@ def wtw_ghg_g_per_km(energy_wh_per_km: float, carrier: Energy) -> float:
 def tank_energy_wh(carrier: Energy, tank_us_gal: float = TANK_US_GAL) -> float:
     """Energy of a full tank of the fuel itself (Wh): volume × density × lower heating value (docs/models.md §9
     rev.; E10 323.1 kWh, E85 237.1 kWh, B20 373.8 kWh for 10 US gal)."""
+    assert carrier.density_kg_per_l is not None and carrier.lhv_wh_per_kg is not None
     return tank_us_gal * L_PER_US_GAL * carrier.density_kg_per_l * carrier.lhv_wh_per_kg
 
 

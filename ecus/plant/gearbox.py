@@ -18,7 +18,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.plant.driveline import DrivelineParams, output_torque_nm, output_torques_nm
 from ecus.units import KPH_PER_M_PER_S, M_PER_S_PER_MPH, RPM_PER_RAD_PER_S
@@ -147,9 +149,9 @@ class GearboxEcu:
 
     node = "TCM"
     period_s = 0.01
-    tx = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
-    rx = {"ECM_Status": ("EngineSpeed", "EngineTorque"), "VDS_Status": ("VehicleSpeed",),
-          "DRIVER_Pedals": ("AccelPedalPos",)}
+    tx: ClassVar[Layout] = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
+    rx: ClassVar[Layout] = {"ECM_Status": ("EngineSpeed", "EngineTorque"), "VDS_Status": ("VehicleSpeed",),
+                            "DRIVER_Pedals": ("AccelPedalPos",)}
 
     def __init__(self, params: GearboxParams, wheel_radius_m: float, idle_rad_per_s: float,
                  redline_rad_per_s: float, cycle_name: str, wheel_torque_max_nm: float = math.inf) -> None:
@@ -162,7 +164,7 @@ class GearboxEcu:
         self.redline = redline_rad_per_s
         self.shifts = ShiftLogic(params, wheel_radius_m, redline_rad_per_s, cycle_name)
         self.state = GearboxState()
-        self._out = {"TCM_Status": {"ShiftInProgress": 0}}
+        self._out: Frames = {"TCM_Status": {"ShiftInProgress": 0}}
 
     def input_torque_nm(self, rx, engine_rad_per_s: float) -> float:
         """Torque at the gearbox input (N·m): the engine's. A gearbox with a second input overrides this."""

@@ -26,9 +26,11 @@ from __future__ import annotations
 from bisect import bisect_right
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import ClassVar
 
 import numpy as np
 
+from ecus.frames import Frames, Layout
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
 from ecus.units import RPM_PER_RAD_PER_S
@@ -113,7 +115,7 @@ def operating_line(e: eng.EngineParams, g: mot.MotorParams, n_power: int = 80,
         best = None
         for w, tm in zip(speeds, t_max):
             t = torque_for_power_nm(g, float(p), float(w))
-            if t <= tm:
+            if t <= float(tm):  # tm may be a numpy float (a numpy bool, which mypyc rejects as bool; float() is exact)
                 f = eng.fuel_power_w(e, t, float(w), near_zero=False)
                 if best is None or f < best[2]:
                     best = (float(w), t, f)
@@ -163,14 +165,15 @@ class GcuEcu:
 
     node = "GCU"
     period_s = 0.01
-    tx = {"GCU_Status": ("GenSpeed", "GenTorque", "GenTorqueMax"), "GCU_Power": ("GenDcPower",),
-          "GCU_Fuel": ("GensetFuelRate", "GensetState")}
-    rx = {"HVSC_EngineCmd": ("EngineOnReq", "EngineSpeedReq"), "HVSC_GenCmd": ("GenTorqueReq", "GenControlMode")}
+    tx: ClassVar[Layout] = {"GCU_Status": ("GenSpeed", "GenTorque", "GenTorqueMax"), "GCU_Power": ("GenDcPower",),
+                            "GCU_Fuel": ("GensetFuelRate", "GensetState")}
+    rx: ClassVar[Layout] = {"HVSC_EngineCmd": ("EngineOnReq", "EngineSpeedReq"),
+                            "HVSC_GenCmd": ("GenTorqueReq", "GenControlMode")}
 
     def __init__(self, engine: eng.EngineParams, generator: mot.MotorParams) -> None:
         self.e, self.g = engine, generator
         self.state = GensetState()
-        self._out = {"GCU_Status": {}, "GCU_Power": {}, "GCU_Fuel": {}}
+        self._out: Frames = {"GCU_Status": {}, "GCU_Power": {}, "GCU_Fuel": {}}
 
     def step(self, t_s: float, rx) -> dict:
         cmd, gen = rx["HVSC_EngineCmd"], rx["HVSC_GenCmd"]

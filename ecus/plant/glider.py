@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import AIR_DENSITY_KG_PER_M3, G_M_PER_S2, J_PER_WH, KPH_PER_M_PER_S
 from ecus.interp import Table1D
@@ -161,19 +163,19 @@ class GliderEcu:
 
     node = "VDS"
     period_s = 0.01
-    tx = {"VDS_Status": ("VehicleSpeed", "WheelForce", "BrakeForce"),
-          "VDS_Motion": ("Odometer", "VehicleAccel")}
+    tx: ClassVar[Layout] = {"VDS_Status": ("VehicleSpeed", "WheelForce", "BrakeForce"),
+                            "VDS_Motion": ("Odometer", "VehicleAccel")}
 
     def __init__(self, params: GliderParams, cycle, torque_sources: tuple[tuple[str, str, float], ...]) -> None:
         self.p = params
         self.sources = torque_sources
-        self.rx = {"HVSC_BrakeCmd": ("FrictionBrakeReq",)}
+        self.rx: Layout = {"HVSC_BrakeCmd": ("FrictionBrakeReq",)}
         for msg, sig, _ in torque_sources:
             self.rx[msg] = (*self.rx.get(msg, ()), sig)
         self._grade = Table1D(cycle.time_s, cycle.grade)
         self._flat = not any(self._grade.ys)
         self.state = GliderState()
-        self._out = {"VDS_Status": {}, "VDS_Motion": {}}
+        self._out: Frames = {"VDS_Status": {}, "VDS_Motion": {}}
 
     def _grade_at(self, t_s: float) -> float:
         return 0.0 if self._flat else self._grade(t_s)

@@ -7,7 +7,9 @@ Used by the glider to prove the bench: tractive force as requested up to
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
@@ -23,16 +25,16 @@ class IdealDriveParams:
 class IdealDriveEcu:
     node = "MCU"
     period_s = 0.01
-    tx = {"MCU_Status": ("MotorSpeed", "MotorTorque", "MotorDcPower"),
-          "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen")}
-    rx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"MCU_Status": ("MotorSpeed", "MotorTorque", "MotorDcPower"),
+                            "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen")}
+    rx: ClassVar[Layout] = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: IdealDriveParams, wheel_radius_m: float) -> None:
         self.r = wheel_radius_m
         self.torque_max_nm = params.max_force_n * wheel_radius_m
         self.torque_nm = 0.0
-        self._out = {"MCU_Status": {}, "MCU_Limits": {"MotorTorqueMaxPropel": self.torque_max_nm,
-                                                      "MotorTorqueMaxRegen": self.torque_max_nm}}
+        self._out: Frames = {"MCU_Status": {}, "MCU_Limits": {"MotorTorqueMaxPropel": self.torque_max_nm,
+                             "MotorTorqueMaxRegen": self.torque_max_nm}}
 
     def step(self, t_s: float, rx) -> dict:
         cmd = rx["HVSC_MotorCmd"]

@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
@@ -209,9 +211,9 @@ class McuEcu:
 
     node = "MCU"
     period_s = 0.01
-    tx = {"MCU_Status": ("MotorSpeed", "MotorTorque", "MotorDcPower"),
-          "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen")}
-    rx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"MCU_Status": ("MotorSpeed", "MotorTorque", "MotorDcPower"),
+                            "MCU_Limits": ("MotorTorqueMaxPropel", "MotorTorqueMaxRegen")}
+    rx: ClassVar[Layout] = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: MotorParams, ratio: float, wheel_radius_m: float,
                  acting_lag_ticks: int | None = None) -> None:
@@ -221,7 +223,7 @@ class McuEcu:
         self.torque_nm = 0.0
         self._pending = [0.0] * (0 if acting_lag_ticks is None else acting_lag_ticks + 1)
         self._omega_prev = 0.0
-        self._out = {"MCU_Status": {}, "MCU_Limits": {}}
+        self._out: Frames = {"MCU_Status": {}, "MCU_Limits": {}}
 
     def step(self, t_s: float, rx) -> dict:
         cmd = rx["HVSC_MotorCmd"]

@@ -12,7 +12,9 @@ the gear coasts without loss (as the gearbox's driveline does).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
@@ -66,8 +68,8 @@ class ReducerEcu:
 
     node = "TCM"
     period_s = 0.01
-    tx = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
-    rx = {"MCU_Status": ("MotorTorque",), "VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
+    rx: ClassVar[Layout] = {"MCU_Status": ("MotorTorque",), "VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: ReducerParams, machine_torque_max_nm: float, wheel_radius_m: float,
                  book_where_acting: bool = True) -> None:
@@ -77,7 +79,7 @@ class ReducerEcu:
         self.state = ReducerState()
         self._pending = [(0.0, 0.0)] if book_where_acting else []
         self._wheel_prev = 0.0
-        self._out = {"TCM_Status": {"GearActual": 1, "ShiftInProgress": 0}}
+        self._out: Frames = {"TCM_Status": {"GearActual": 1, "ShiftInProgress": 0}}
 
     def step(self, t_s: float, rx) -> dict:
         s, dt, ratio = self.state, self.period_s, self.p.ratio

@@ -14,6 +14,9 @@ Two layouts (docs/vehicles.md, Parallel):
 
 from __future__ import annotations
 
+from typing import ClassVar
+
+from ecus.frames import Frames, Layout
 from ecus.plant.gearbox import GearboxEcu, GearboxParams
 from ecus.plant.motor import McuEcu, MotorParams, delivered_torque_nm, step, torque_max_nm
 from ecus.plant.reducer import ReducerEcu, ReducerParams
@@ -24,17 +27,17 @@ class TwoAxleTcm:
 
     node = "TCM"
     period_s = 0.01
-    tx = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
+    tx: ClassVar[Layout] = {"TCM_Status": ("GearActual", "ShiftInProgress", "OutputTorque", "InputSpeed")}
 
     def __init__(self, gearbox: GearboxParams, reducer: ReducerParams, machine_torque_max_nm: float,
                  wheel_radius_m: float, idle_rad_per_s: float, redline_rad_per_s: float, cycle_name: str) -> None:
         self.front = GearboxEcu(gearbox, wheel_radius_m, idle_rad_per_s, redline_rad_per_s, cycle_name)
         self.rear = ReducerEcu(reducer, machine_torque_max_nm, wheel_radius_m)
-        self.rx: dict[str, tuple[str, ...]] = {}
+        self.rx: Layout = {}
         for part in (self.front, self.rear):
             for msg, sigs in part.rx.items():
                 self.rx[msg] = tuple(dict.fromkeys((*self.rx.get(msg, ()), *sigs)))
-        self._out = {"TCM_Status": {"ShiftInProgress": 0}}
+        self._out: Frames = {"TCM_Status": {"ShiftInProgress": 0}}
 
     def step(self, t_s: float, rx) -> dict:
         front = self.front.step(t_s, rx)["TCM_Status"]
@@ -54,7 +57,7 @@ class TwoAxleTcm:
 class BeltedGearboxEcu(GearboxEcu):
     """The six-speed with the belted machine's torque (× ``belt_ratio``) added to the engine's at its input."""
 
-    rx = {**GearboxEcu.rx, "MCU_Status": ("MotorTorque",)}
+    rx: ClassVar[Layout] = {**GearboxEcu.rx, "MCU_Status": ("MotorTorque",)}
 
     def __init__(self, params: GearboxParams, wheel_radius_m: float, idle_rad_per_s: float,
                  redline_rad_per_s: float, cycle_name: str, belt_ratio: float) -> None:
@@ -71,7 +74,7 @@ class BeltMcuEcu(McuEcu):
     """MCU of a machine belted to the engine: it turns at ``belt_ratio`` × the engine speed the ECM
     reports, and can give or take torque only while the engine turns (its limits are 0 otherwise)."""
 
-    rx = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "ECM_Status": ("EngineSpeed",)}
+    rx: ClassVar[Layout] = {"HVSC_MotorCmd": ("MotorTorqueReq", "MotorEnable"), "ECM_Status": ("EngineSpeed",)}
 
     def __init__(self, params: MotorParams, belt_ratio: float) -> None:
         super().__init__(params, 1.0, 1.0, acting_lag_ticks=None)

@@ -8,9 +8,13 @@ YAML before validation and must name a key of the schema.
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import functools
+import sys
 import types
 import typing
+from importlib.machinery import EXTENSION_SUFFIXES
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -40,6 +44,22 @@ def _type_name(tp: Any) -> str:
     return "a mapping" if _is_dataclass_type(tp) else getattr(tp, "__name__", str(tp))
 
 
+@functools.cache
+def field_types(cls: type) -> dict[str, Any]:
+    """The annotated types of a parameter dataclass, as ``typing.get_type_hints``. A class compiled by mypyc
+    (``tools/compile``) keeps only bare classes in its annotations (``tuple`` for ``tuple[float, ...]``), so
+    its annotations are read from the module's source beside the extension, in the module's namespace."""
+    module = sys.modules[cls.__module__]
+    compiled = getattr(module, "__file__", None)
+    if compiled is None or not compiled.endswith(tuple(EXTENSION_SUFFIXES)):
+        return typing.get_type_hints(cls)
+    package = Path(sys.modules[cls.__module__.partition(".")[0]].__file__ or "").parent  # never compiled
+    source = package.parent.joinpath(*cls.__module__.split(".")).with_suffix(".py")
+    node = next(n for n in ast.parse(source.read_text()).body if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
+    return {st.target.id: eval(ast.unparse(st.annotation), vars(module))  # noqa: S307 (our own source)
+            for st in node.body if isinstance(st, ast.AnnAssign) and isinstance(st.target, ast.Name)}
+
+
 def _convert(tp: Any, value: Any, key: str) -> Any:
     tp, optional = _unwrap_optional(tp)
     if value is None and optional:
@@ -61,7 +81,7 @@ def _convert(tp: Any, value: Any, key: str) -> Any:
 
 def build(cls: type, data: Mapping[str, Any], prefix: str = "") -> Any:
     """Instantiate dataclass ``cls`` from ``data``, checking keys, types and ranges."""
-    hints = typing.get_type_hints(cls)
+    hints = field_types(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     dot = f"{prefix}." if prefix else ""
     unknown = sorted(set(data) - set(fields))
@@ -82,7 +102,7 @@ def build(cls: type, data: Mapping[str, Any], prefix: str = "") -> Any:
 
 
 def _check_path(cls: type, path: list[str], full: str) -> None:
-    hints = typing.get_type_hints(cls)
+    hints = field_types(cls)
     head, rest = path[0], path[1:]
     if head not in hints:
         raise VehicleFileError(f"--set {full}: unknown key {head!r} (expected one of: {', '.join(hints)})")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Iterable
+from typing import Any
 
 import can
 
@@ -43,7 +44,7 @@ class LockstepChannel:
         self._taps: list[Listener] = []
         self._frame_taps: list[FrameTap] = []
         self.frames = 0
-        self.timing_model = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
+        self.timing_model: Any = None  # a hil.buses.wire_timing.BusTimingModel, when the run models the wire
         self.frames_late = 0      # frames the modelled bus finished only after they were delivered
         self._delivered_at: dict[int, int] = {}  # modelled frame seq -> the instant it was delivered (ns)
 
@@ -88,7 +89,7 @@ class LockstepChannel:
         """Hand the frames sent since the last call to their receivers (first moving the clock to
         ``at_ns``, if given); returns their number."""
         if at_ns is not None:
-            self.clock.set_ns(at_ns)
+            self.clock.set_ns(at_ns)  # type: ignore[attr-defined]
         pending, self._pending = self._pending, []
         if self.timing_model is not None:
             self._model_wire(pending, self.clock.now_ns())
@@ -108,8 +109,8 @@ class LockstepChannel:
             if frame_taps:
                 sent = frame[4]
                 stamp = sent / 1e9 if sent.__class__ is int else sent.timestamp
-                for tap in frame_taps:
-                    tap(stamp, frame[0], frame[3], frame[1])
+                for ftap in frame_taps:
+                    ftap(stamp, frame[0], frame[3], frame[1])
         self.frames += len(pending)
         return len(pending)
 
@@ -127,7 +128,7 @@ class LockstepChannel:
         messages = map(self.message, pending)
         seqs = model.offer((round(m.timestamp * 1e9), m.arbitration_id, m.dlc, m.is_extended_id) for m in messages)
         for seq in seqs:
-            delivered_at[seq] = until_ns
+            delivered_at[seq] = until_ns  # type: ignore[assignment]
         self.frames_late += sum(tx.end_ns > delivered_at.pop(tx.seq) for tx in model.advance(until_ns))
 
     def finish_model(self) -> None:

@@ -10,7 +10,7 @@ path within 0.5 %.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from hil.runtime.clock import WallClock
 from hil.ecu import Ecu, TxSchedule, common_tick_ns
@@ -45,7 +45,7 @@ class DirectTransport:
         for node in self.nodes:
             for name, state in node.rx_state.items():
                 self.receivers.setdefault(name, []).append(state)
-        self.pending: list[tuple[tuple[dict, ...], dict]] = []  # (receivers' states, values)
+        self.pending: list[tuple[tuple[dict, ...], Mapping[str, float]]] = []  # (receivers' states, values)
         self.messages = 0
 
     def add_listener(self, listener: FrameListener) -> None:
@@ -99,4 +99,4 @@ class DirectRun(Run):
     """ECUs on the direct transport, ready to run for a duration."""
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], save_interval: int = 1) -> None:
-        super().__init__(DirectTransport(network, ecus), save_interval)
+        super().__init__(DirectTransport(network, ecus), save_interval)  # type: ignore[arg-type]

@@ -13,7 +13,7 @@ byte for byte.
 from __future__ import annotations
 
 import gc
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from hil.buses.wire_timing import BusTimingModel
 from hil.buses.lockstep import LockstepChannel
@@ -51,7 +51,7 @@ class LockstepTransport:
         self.nodes = self.hosts
         #: ``begin_phase(t_ns)``: the clock moves to the group's instant and what the tick's earlier
         #: groups sent reaches its receivers (the channel's own method: the loop calls it per group)
-        self.begin_phase = self.channel.deliver
+        self.begin_phase: Callable[[int], object] = self.channel.deliver
         self.bus_model = BusTimingModel(bitrate_bps) if bitrate_bps else None
         if self.bus_model is not None:
             self.channel.model_wire(self.bus_model)
@@ -66,7 +66,7 @@ class LockstepTransport:
         self.channel.add_frame_tap(listener)
 
     def activation(self, host: EcuHost) -> Activate:
-        receive, drain, step = host.receive_frames, host.bus.drain_frames, host.step
+        receive, drain, step = host.receive_frames, host.bus.drain_frames, host.step  # type: ignore[attr-defined]
 
         def activate(k: int, t_s: float) -> None:
             frames = drain()
@@ -103,6 +103,7 @@ class LockstepTransport:
 
     def _bus_report(self, duration_s: float) -> dict:
         model = self.bus_model
+        assert model is not None
         names = {m.frame_id: m.name for m in self.network.by_name.values()}
         latency = {names.get(fid, hex(fid)): {"mean_ms": round(st.mean_ns / 1e6, 4), "max_ms": round(st.max_ns / 1e6, 4)}
                    for (fid, _), st in sorted(model.latencies.items())}
@@ -167,7 +168,7 @@ class LockstepRun(Run):
                  bitrate_bps: int | None = None, faults: FaultInjector | None = None) -> None:
         """See :class:`LockstepTransport`."""
         self.lockstep = LockstepTransport(network, ecus, bitrate_bps, faults)
-        super().__init__(self.lockstep, save_interval)
+        super().__init__(self.lockstep, save_interval)  # type: ignore[arg-type]
 
     @property
     def hosts(self) -> list[EcuHost]:

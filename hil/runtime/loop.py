@@ -143,7 +143,7 @@ class Run:
             self.transport.add_listener(listener.on_message_received if isinstance(listener, can.Listener)
                                         else listener)
         if report is not None:
-            self._reports.append((report, listener.report))
+            self._reports.append((report, listener.report))  # type: ignore[union-attr]
 
     def run(self, duration_s: float, progress: Progress | None = None, t0_ns: int | None = None,
             until: Callable[[], bool] | None = None) -> History:
@@ -180,7 +180,7 @@ class Run:
         for k in range(n_ticks):
             begin(k)
             base = k * tick
-            groups = phases[k % n_phases] if phases is not None else due_groups(nodes, activations, k)
+            groups: Sequence[Group] = phases[k % n_phases] if phases is not None else due_groups(nodes, activations, k)
             if groups and base + groups[-1][0] > end_ns:  # the last tick: only up to the run's end
                 groups = [g for g in groups if base + g[0] <= end_ns]
             for offset, due in groups:

@@ -58,3 +58,31 @@ def test_unknown_architecture():
 def test_apply_overrides_creates_optional_sections():
     out = apply_overrides(VehicleParams, {"name": "x"}, {"ideal_drive.max_force_n": 5})
     assert out["ideal_drive"] == {"max_force_n": 5}
+
+
+def test_field_types_of_a_compiled_class_come_from_its_source(tmp_path, monkeypatch):
+    """mypyc leaves bare classes in a compiled dataclass's annotations (``tuple`` for ``tuple[float, ...]``):
+    the loader reads the types from the module's source beside the extension instead."""
+    import dataclasses
+    import importlib
+    import sys
+
+    from ecus.vehicles.loader import field_types
+
+    package = tmp_path / "fakepkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "params.py").write_text(
+        "from __future__ import annotations\nfrom dataclasses import dataclass\n\n\n"
+        "@dataclass(frozen=True)\nclass P:\n    ratios: tuple[float, ...] = (1.0,)\n    limit: float | None = None\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("fakepkg.params")
+    try:
+        assert field_types(module.P) == {"ratios": tuple[float, ...], "limit": float | None}
+        compiled = dataclasses.make_dataclass("P", [("ratios", tuple), ("limit", type)])  # as mypyc leaves them
+        compiled.__module__ = "fakepkg.params"
+        monkeypatch.setattr(module, "__file__", str(package / "params.cpython-311-x86_64-linux-gnu.so"))
+        assert field_types(compiled) == {"ratios": tuple[float, ...], "limit": float | None}
+    finally:
+        for name in ("fakepkg.params", "fakepkg"):
+            sys.modules.pop(name, None)
