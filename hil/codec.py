@@ -10,6 +10,7 @@ back to cantools' own codec with the same contract.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -21,7 +22,7 @@ CRC_MISMATCH = -1
 BAD_LENGTH = -2
 
 Encode = Callable[[Mapping[str, float], int], bytes]
-Decode = Callable[[bytes, dict], int]
+Decode = Callable[[bytes | bytearray, dict], int]
 
 
 @dataclass(frozen=True)
@@ -65,17 +66,18 @@ def _crc_table(n: int, offset: int, width: int) -> tuple[int, ...]:
     return tuple(lo[w & 255] ^ hi[w >> 8] for w in range(65536))
 
 
-def _crc_expr(length: int, crc_byte: int, namespace: dict) -> str:
+def _crc_expr(length: int, crc_byte: int, tables: dict[str, tuple[int, int, int]], suffix: str) -> str:
     """An expression of ``r`` (the payload as a little-endian int, its CRC byte ignored) whose value is
-    the CRC-8 of every byte but ``crc_byte``: one table lookup per two bytes (:func:`_crc_table`)."""
+    the CRC-8 of every byte but ``crc_byte``: one table lookup per two bytes (:func:`_crc_table`, whose
+    arguments go into ``tables`` under the name the expression uses)."""
     positions = [i for i in range(length) if i != crc_byte]
     n = len(positions)
     terms = [str(crc8_j1850(bytes(n)))]
     i = 0
     while i < n:
         width = 2 if i + 1 < n and positions[i + 1] == positions[i] + 1 else 1
-        name = f"T{len(terms)}"
-        namespace[name] = _crc_table(n, i, width)
+        name = f"T{suffix}_{len(terms)}"
+        tables[name] = (n, i, width)
         shift = f"(r >> {8 * positions[i]})" if positions[i] else "r"
         top = positions[i] + width == length  # nothing above the chunk in r
         terms.append(f"{name}[{shift}]" if top else f"{name}[{shift} & {(1 << 8 * width) - 1}]")
@@ -135,15 +137,18 @@ def _decode_value(s) -> str:
     return _scaled(raw, s.scale, s.offset)
 
 
-def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
+def codec_source(message, layout: E2ELayout, suffix: str = "") -> tuple[str, dict[str, tuple[int, int, int]]]:
+    """The source of a fast-path message's ``encode{suffix}`` and ``decode{suffix}``, typed for mypyc, and
+    the CRC tables it names (name → :func:`_crc_table` arguments)."""
     length, crc_byte = message.length, layout.crc_byte
-    namespace: dict = {}
+    tables: dict[str, tuple[int, int, int]] = {}
     data_signals = [s for s in message.signals if s.name not in (layout.counter_signal, layout.crc_signal)]
-    enc = ["def encode(v, counter):", "    r = 0"]
-    dec = ["def decode(b, out):", f"    if len(b) != {length}: return {BAD_LENGTH}",
+    enc = [f"def encode{suffix}(v: Mapping[str, float], counter: int) -> bytes:", "    x: int", "    r = 0"]
+    dec = [f"def decode{suffix}(b, out: dict[str, Any]) -> int:",  # b: bytes or bytearray (python-can)
+           f"    if len(b) != {length}: return {BAD_LENGTH}",
            "    r = int.from_bytes(b, 'little')"]
     if crc_byte is not None:
-        crc = _crc_expr(length, crc_byte, namespace)
+        crc = _crc_expr(length, crc_byte, tables, suffix)
         dec.append(f"    if {crc} != (r >> {8 * crc_byte}) & 255: return {CRC_MISMATCH}")
     for s in data_signals:
         enc += _encode_lines(s)
@@ -155,12 +160,58 @@ def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
     else:
         dec.append(f"    return {NO_COUNTER}")
     if crc_byte is not None:
-        enc += [f"    c = {_crc_expr(length, crc_byte, namespace)}",
+        enc += [f"    c = {_crc_expr(length, crc_byte, tables, suffix)}",
                 f"    return (r | (c << {8 * crc_byte})).to_bytes({length}, 'little')"]
     else:
         enc.append(f"    return r.to_bytes({length}, 'little')")
-    exec(compile("\n".join(enc + dec), f"<codec {message.name}>", "exec"), namespace)  # noqa: S102
+    return "\n".join(enc + dec) + "\n", tables
+
+
+def codec_key(source: str) -> str:
+    """The name under which a compiled build (``tools/compile``) keeps the codec of this source."""
+    return hashlib.sha256(source.encode()).hexdigest()[:16]
+
+
+def _compiled_codecs():
+    """``hil.dbc_codecs`` (the shipped DBC's codecs, written and compiled by ``tools/compile``), or None."""
+    try:
+        from hil import dbc_codecs
+    except ImportError:
+        return None
+    return dbc_codecs
+
+
+def _compile_fast(message, layout: E2ELayout) -> tuple[Encode, Decode]:
+    """The message's generated codec: its compiled twin where a build has one (the same source, renamed:
+    ``encode_KEY``), else this source ``exec``'d."""
+    source, tables = codec_source(message, layout)
+    built, key = _compiled_codecs(), codec_key(source)
+    if built is not None and hasattr(built, f"decode_{key}"):
+        return getattr(built, f"encode_{key}"), getattr(built, f"decode_{key}")
+    namespace: dict = {name: _crc_table(*args) for name, args in tables.items()}
+    exec(compile("from __future__ import annotations\n" + source, f"<codec {message.name}>", "exec"),  # noqa: S102
+         namespace)
     return namespace["encode"], namespace["decode"]
+
+
+def codecs_module(messages) -> str:
+    """The source of ``hil.dbc_codecs``: the fast-path codecs of ``messages`` (cantools ``Message``), each
+    as ``encode_KEY`` and ``decode_KEY`` (``codec_key`` of its source), for ``tools/compile``."""
+    out = ['"""The shipped DBC\'s frame codecs, written by tools/compile from hil.codec (do not edit)."""', "",
+           "from __future__ import annotations", "", "from collections.abc import Mapping", "from typing import Any, Final",
+           "", "from hil.codec import _crc_table", ""]
+    done = set()
+    for message in messages:
+        layout = e2e_layout(message)
+        if not _fast_path_ok(message):
+            continue
+        key = codec_key(codec_source(message, layout)[0])
+        if key in done:
+            continue
+        done.add(key)
+        source, tables = codec_source(message, layout, f"_{key}")
+        out += ["", f"# {message.name}", *(f"{name}: Final = _crc_table{args}" for name, args in tables.items()), "", source]
+    return "\n".join(out)
 
 
 def _compile_fallback(message, layout: E2ELayout) -> tuple[Encode, Decode]:

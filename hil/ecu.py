@@ -198,7 +198,7 @@ class EcuHost:
                 slot.counter = NEXT_COUNTER[slot.counter]
                 send(slot.frame_id, slot.extended, data)
 
-    def _send_message(self, frame_id: int, extended: bool, data: bytes) -> None:
+    def _send_message(self, frame_id: int, extended: bool, data: bytes | bytearray) -> None:
         """Send one frame as a ``can.Message`` (any bus but a lockstep endpoint)."""
         # positional (a third faster than keywords): timestamp, arbitration_id, is_extended_id,
         # is_remote_frame, is_error_frame, channel, dlc (None: from data), data

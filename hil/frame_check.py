@@ -65,7 +65,7 @@ class MessageCheck:
         self.status["last_s"] = 0.0
         self._seen = 0  # accepted, at the last stamp
 
-    def check(self, data: bytes, out: dict) -> int:
+    def check(self, data: bytes | bytearray, out: dict) -> int:
         """Decode ``data`` into ``out``, check and count it; the verdict (see the module docstring)."""
         counter = self.decode(data, out)
         status = self.status

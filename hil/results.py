@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -9,14 +10,16 @@ import numpy as np
 
 
 class History:
-    """Columns ``"NODE.key"`` of ECU snapshots, appended every ``save_interval`` ticks."""
+    """Columns ``"NODE.key"`` of ECU snapshots, appended every ``save_interval`` ticks. A column is an
+    ``array('d')``: each value is stored as the double ``np.asarray(..., dtype=float)`` would make of it,
+    without keeping a float object per sample."""
 
     def __init__(self, save_interval: int = 1) -> None:
         if save_interval < 1:
             raise ValueError("save_interval must be >= 1")
         self.save_interval = save_interval
-        self._columns: dict[str, list[float]] = {"t_s": []}
-        self._by_node: dict[str, dict[str, list[float]]] = {}  # node → key → its column (no name built a tick)
+        self._columns: dict[str, array[float]] = {"t_s": array("d")}
+        self._by_node: dict[str, dict[str, array[float]]] = {}  # node → key → its column (no name built a tick)
 
     def record(self, t_s: float, snapshots: dict[str, dict[str, float]]) -> None:
         cols, by_node = self._columns, self._by_node
@@ -28,12 +31,12 @@ class History:
             for key, value in snap.items():
                 col = node_cols.get(key)
                 if col is None:
-                    col = node_cols[key] = cols.setdefault(f"{node}.{key}", [])
+                    col = node_cols[key] = cols.setdefault(f"{node}.{key}", array("d"))
                 col.append(value)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The columns as arrays, built once at the end."""
-        return {k: np.asarray(v, dtype=float) for k, v in self._columns.items()}
+        """The columns as float arrays (copies), built once at the end."""
+        return {k: np.array(v, dtype=float) for k, v in self._columns.items()}
 
 
 @dataclass

@@ -39,7 +39,6 @@ nothing else can launch it, and 10 kW through a slipping converter would lurch i
 
 from __future__ import annotations
 
-import dataclasses
 from typing import ClassVar
 
 from ecus.frames import Layout
@@ -208,7 +207,7 @@ class ParallelHvsc(ElectricHvsc):
                 engine = s.floor_nm  # the propelling mode goes on: the engine at its floor
             share = regen_share(self.p, s.speed_m_per_s * KPH_PER_M_PER_S)
             machine, friction = pm.braking_split(s, brake_n, share, engine)
-            s = dataclasses.replace(s, demand_n=0.0)  # a compiled dataclass has no __dict__
+            s = s._replace(demand_n=0.0)
         else:
             self.mode, engine, machine = self._propel(s, app)
         if state == SAFE_STATE:  # no propulsion, no regeneration: the engine off, friction takes the braking

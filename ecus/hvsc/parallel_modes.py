@@ -38,6 +38,7 @@ force per N·m of engine and of machine torque in the present gear.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -163,9 +164,9 @@ def launch_speed_rad_per_s(p: eng.EngineParams, floor_w: float, step_rad_per_s: 
     return w
 
 
-@dataclass(frozen=True)
-class Situation:
-    """What the HVSC knows this tick (forces at the wheels, N; torques at the shafts, N·m)."""
+class Situation(NamedTuple):
+    """What the HVSC knows this tick (forces at the wheels, N; torques at the shafts, N·m). A named tuple,
+    not a dataclass: one is made every step, and a tuple is made without a Python-level ``__init__``."""
 
     demand_n: float            # driver's propelling demand (>= 0)
     speed_m_per_s: float

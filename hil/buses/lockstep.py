@@ -161,7 +161,7 @@ class LockstepBus(can.BusABC):
         msg.channel = self._channel_name
         self._lockstep._pending.append((msg.arbitration_id, msg.data, self, msg.is_extended_id, msg))
 
-    def send_frame(self, frame_id: int, is_extended_id: bool, data: bytes) -> None:
+    def send_frame(self, frame_id: int, is_extended_id: bool, data: bytes | bytearray) -> None:
         """:meth:`send` without a ``can.Message`` (one is made only if a tap or a receiver asks for it)."""
         if self._is_shutdown:
             raise can.CanOperationError(f"{self.channel_info} is shut down")

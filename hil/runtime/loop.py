@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 import can
+from mypy_extensions import mypyc_attr
 
 from hil.runtime.clock import WallClock
 from hil.ecu import Ecu
@@ -113,6 +114,7 @@ def due_groups(nodes: Sequence[Node], activations: Sequence[Activate], k: int) -
     return tuple((o, tuple(d for d in due if d[0].offset_ns == o)) for o in sorted({n.offset_ns for n, _ in due}))
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)  # RealtimeRun, and runs a test instruments
 class Run:
     """A transport's ECUs stepped tick by tick for a duration; the history and timing of the last run."""
 

@@ -93,9 +93,8 @@ def test_energy_balance_of_a_forward_launch_and_stop():
 
 @pytest.mark.parametrize("field,value", [("mass_kg", -1.0), ("cda_m2", 0.0), ("f_rot", 0.5), ("crr", -0.1)])
 def test_params_reject_out_of_range(field, value):
-    kwargs = {**BASE.__dict__, field: value}
     with pytest.raises(ValueError, match=field):
-        GliderParams(**kwargs)
+        dataclasses.replace(BASE, **{field: value})
 
 
 def test_traction_limit_is_mu_times_the_driven_axles_weight():
