@@ -5,7 +5,10 @@ counter and CRC set, and back, with the E2E checks done on the way in. For the
 common layout (little-endian integer signals, no multiplexing) the encoder and
 decoder are generated as straight-line Python when the network is built, so
 the per-frame path is a handful of integer operations; any other layout falls
-back to cantools' own codec with the same contract.
+back to cantools' own codec with the same contract. A compiled build
+(``tools/compile``) writes the shipped DBC's generated codecs out as
+``hil.dbc_codecs`` and compiles them: a message whose generated source is the
+same (:func:`codec_key`) takes its compiled twin.
 """
 
 from __future__ import annotations

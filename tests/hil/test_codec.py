@@ -291,3 +291,43 @@ def test_a_crc_in_the_first_byte_of_an_odd_length_frame():
         assert codec.decode(data, out) == counter
         assert out["Speed"] == pytest.approx(values["Speed"], abs=0.25)
         assert out == {k: v for k, v in message.decode(data).items() if k in values}
+
+
+# --- the codecs of a compiled build (tools/compile writes hil/dbc_codecs.py from codecs_module) -------------
+
+@pytest.fixture(scope="module")
+def codecs_as_module(db):
+    """``codecs_module`` of the DBC, run as a module (pure Python: what mypyc compiles)."""
+    import types
+
+    from hil.codec import codecs_module
+    module = types.ModuleType("dbc_codecs_under_test")
+    exec(compile(codecs_module(db.messages), "dbc_codecs_under_test", "exec"), module.__dict__)  # noqa: S102
+    return module
+
+
+def test_the_written_codecs_are_the_generated_ones_renamed(codecs_as_module, message, codec):
+    """Each message's pair in the module encodes and decodes as its exec'd codec does, value and type."""
+    from hil.codec import codec_key, codec_source
+    key = codec_key(codec_source(message, e2e_layout(message))[0])
+    encode, decode = getattr(codecs_as_module, f"encode_{key}"), getattr(codecs_as_module, f"decode_{key}")
+    rng = random.Random(message.frame_id)
+    for counter in range(16):
+        values = _random_values(message, codec.layout, rng)
+        data = codec.encode(values, counter)
+        assert encode(values, counter) == data
+        ours, theirs = {}, {}
+        assert decode(bytearray(data), theirs) == codec.decode(data, ours) == counter
+        assert [(k, v, type(v)) for k, v in theirs.items()] == [(k, v, type(v)) for k, v in ours.items()]
+    broken = bytes([data[0] ^ 1]) + data[1:]
+    assert decode(broken, {}) == codec.decode(broken, {}) == CRC_MISMATCH
+
+
+def test_a_build_with_the_codec_uses_it_and_any_other_source_is_execd(monkeypatch, codecs_as_module, db):
+    import hil.codec as codec_module
+    monkeypatch.setattr(codec_module, "_compiled_codecs", lambda: codecs_as_module)
+    built = compile_codec(db.get_message_by_name("VDS_Status"))
+    assert built.encode.__globals__ is built.decode.__globals__ is codecs_as_module.__dict__
+    monkeypatch.setattr(codec_module, "codec_key", lambda source: "not-in-the-build")
+    execd = compile_codec(db.get_message_by_name("VDS_Status"))
+    assert execd.encode.__code__.co_filename == "<codec VDS_Status>"

@@ -45,9 +45,10 @@ def test_a_stale_build_refuses_to_import_and_says_what_to_run(tmp_path):
 
 
 def test_the_compiled_modules_exist_and_stay_inside_their_package():
-    modules = runpy.run_path(str(ROOT / "tools" / "compile"))["MODULES"]
-    assert set(modules) == {"hil", "ecus"}
+    tool = runpy.run_path(str(ROOT / "tools" / "compile"))
+    modules, written = tool["MODULES"], tool["CODECS"].relative_to(ROOT).as_posix()
+    assert set(modules) == {"hil", "ecus"} and written in modules["hil"]  # the build writes the codecs
     for package, files in modules.items():
         for f in files:
-            assert f.startswith(f"{package}/") and (ROOT / f).is_file(), f
+            assert f.startswith(f"{package}/") and (f == written or (ROOT / f).is_file()), f
         assert "hil/compiled.py" not in files  # the guard is never compiled
