@@ -201,8 +201,8 @@ def codecs_module(messages) -> str:
     """The source of ``hil.dbc_codecs``: the fast-path codecs of ``messages`` (cantools ``Message``), each
     as ``encode_KEY`` and ``decode_KEY`` (``codec_key`` of its source), for ``tools/compile``."""
     out = ['"""The shipped DBC\'s frame codecs, written by tools/compile from hil.codec (do not edit)."""', "",
-           "from __future__ import annotations", "", "from collections.abc import Mapping", "from typing import Any, Final",
-           "", "from hil.codec import _crc_table", ""]
+           "from __future__ import annotations", "", "from collections.abc import Mapping",
+           "from typing import Any, Final", "", "from hil.codec import _crc_table", ""]
     done = set()
     for message in messages:
         layout = e2e_layout(message)
@@ -213,7 +213,8 @@ def codecs_module(messages) -> str:
             continue
         done.add(key)
         source, tables = codec_source(message, layout, f"_{key}")
-        out += ["", f"# {message.name}", *(f"{name}: Final = _crc_table{args}" for name, args in tables.items()), "", source]
+        out += ["", f"# {message.name}", *(f"{name}: Final = _crc_table{args}" for name, args in tables.items()),
+                "", source]
     return "\n".join(out)
 
 

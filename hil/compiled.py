@@ -19,6 +19,7 @@ MANIFEST = Path(__file__).resolve().parent / "compiled.json"
 
 
 def source_digest(path: Path) -> str:
+    """The SHA-256 of a file's bytes, as hex."""
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 

@@ -12,8 +12,9 @@ While the cycle stands still the driver holds the brake at
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
-from ecus.frames import Frames
+from ecus.frames import Frames, Layout
 from ecus.params import check_range
 
 from ecus.units import KPH_PER_M_PER_S
@@ -59,9 +60,9 @@ class CycleFollower:
 
     node = "DRIVER"
     period_s = 0.01
-    tx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos", "PedalValid"),
-          "DRIVER_Status": ("TargetSpeed", "SpeedError")}
-    rx = {"VDS_Status": ("VehicleSpeed",)}
+    tx: ClassVar[Layout] = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos", "PedalValid"),
+                            "DRIVER_Status": ("TargetSpeed", "SpeedError")}
+    rx: ClassVar[Layout] = {"VDS_Status": ("VehicleSpeed",)}
 
     def __init__(self, params: DriverParams, cycle) -> None:
         self.p = params

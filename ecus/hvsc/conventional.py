@@ -22,8 +22,9 @@ brake and accelerator pressed together → no torque request (Degraded,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
-from ecus.frames import Frames
+from ecus.frames import Frames, Layout
 from ecus.hvsc.brakes import BrakeParams, max_brake_force_n, set_brake_command
 from ecus.plant.gearbox import GearboxParams, launch_multiplication, overall_ratio
 from ecus.units import RPM_PER_RAD_PER_S
@@ -51,9 +52,9 @@ class TractionLimit:
 class ConventionalHvsc:
     node = "HVSC"
     period_s = 0.01
-    tx = {"HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
-          "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
-          "HVSC_Status": ("HvscState", "DiagCode")}
+    tx: ClassVar[Layout] = {"HVSC_EngineCmd": ("EngineTorqueReq", "EngineSpeedReq", "EngineOnReq"),
+                            "HVSC_BrakeCmd": ("FrictionBrakeReq", "BrakeLightReq"),
+                            "HVSC_Status": ("HvscState", "DiagCode")}
     rx = {"DRIVER_Pedals": ("AccelPedalPos", "BrakePedalPos"),
           "ECM_Limits": ("EngineTorqueMax",),
           "ECM_Status": ("EngineTorque",)}

@@ -14,8 +14,8 @@ import functools
 import sys
 import types
 import typing
-from importlib.machinery import EXTENSION_SUFFIXES
 from collections.abc import Mapping
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +55,8 @@ def field_types(cls: type) -> dict[str, Any]:
         return typing.get_type_hints(cls)
     package = Path(sys.modules[cls.__module__.partition(".")[0]].__file__ or "").parent  # never compiled
     source = package.parent.joinpath(*cls.__module__.split(".")).with_suffix(".py")
-    node = next(n for n in ast.parse(source.read_text()).body if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
+    node = next(n for n in ast.parse(source.read_text()).body
+                if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
     return {st.target.id: eval(ast.unparse(st.annotation), vars(module))  # noqa: S307 (our own source)
             for st in node.body if isinstance(st, ast.AnnAssign) and isinstance(st.target, ast.Name)}
 

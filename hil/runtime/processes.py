@@ -17,6 +17,7 @@ it sees the bus through the parent's recorder, and the DUT's status changes
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import tempfile
@@ -149,7 +150,7 @@ def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
     return {"nodes": [h.node for h in run.hosts], "history": history, "timing": run.timing(),
             "faults_affected": [f.frames_affected for f in injector.faults] if injector else [],
             "status_changes": observer.changes if observer else [],
-            "stats": {h.node: vars(h.stats) for h in run.hosts},
+            "stats": {h.node: dataclasses.asdict(h.stats) for h in run.hosts},
             "misses": [[m.due_ns, m.node, m.late_ns, m.cpu] for m in transport.timing_recorder.misses],
             "stalls": None if stalls is None else [[s.cpu, s.start_ns, s.end_ns] for s in stalls],
             "stall_monitor": transport.monitor_description(),
