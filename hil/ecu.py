@@ -22,6 +22,11 @@ So the ECU knows each input's age (``t_s - last_s``) and its E2E errors while
 still seeing only plain numbers. ECUs without the method cost nothing extra.
 Runtimes without frames (``--no-bus``) never call it: the ECU must then
 treat its inputs as fresh.
+
+Optional, for a plant ECU that acts on commands: ``command_reactions``, a mapping
+``{message: ecus.supervision.Reaction}``. The host then supervises those messages
+(:mod:`hil.supervision`): while one is not fresh and valid, the ECU reads its
+reaction's values instead, and the host notes the episode (``reactions``).
 """
 
 from __future__ import annotations
@@ -35,9 +40,10 @@ import can
 
 from hil.e2e import NEXT_COUNTER
 from hil.errors import DbcError
-from hil.frame_check import STATUS_FIELDS, FrameChecker
+from hil.frame_check import REJECTIONS, STATUS_FIELDS, FrameChecker
 from hil.network import Network
 from hil.runtime.schedule import every_ticks, tick_ns, to_ns
+from hil.supervision import CommandSupervisor, PlantReaction
 
 Signals = Mapping[str, float]
 Connect = Callable[[str, "frozenset[int] | None"], can.BusABC]  # rx_ids None: every frame
@@ -63,10 +69,11 @@ class RxStats:
     length_errors: int = 0
     stale_counter: int = 0
     counter_gaps: int = 0  # frames missing between two accepted counters
+    out_of_range: int = 0  # a value outside its DBC range (a plant ECU's commands)
 
     @property
     def rejected(self) -> int:
-        return self.crc_errors + self.length_errors + self.stale_counter
+        return self.crc_errors + self.length_errors + self.stale_counter + self.out_of_range
 
 
 #: the per-message fields of ``attach_rx_status`` (see the module docstring)
@@ -147,11 +154,17 @@ class EcuHost:
         self.ecu = ecu
         self.node = ecu.node
         self.rx_state: dict[str, dict[str, float]] = {}
-        self.checker = FrameChecker(network, ecu.rx)
-        self._rx: dict[int, tuple] = {}  # frame id -> (check, scratch, rx_state of the message)
+        reactions = getattr(ecu, "command_reactions", None) or {}
+        self.checker = FrameChecker(network, ecu.rx, ranged=reactions)
         for name, check in self.checker.by_name.items():
             self.rx_state[name] = dict(check.message.start_values)
-            self._rx[check.message.frame_id] = (check.check, {}, self.rx_state[name])
+        self.supervisor = CommandSupervisor(ecu.node, network, self.checker, reactions, self.rx_state) \
+            if reactions else None
+        self._rx: dict[int, tuple] = {}  # frame id -> (check, scratch, values the frames update)
+        for name, check in self.checker.by_name.items():
+            command = self.supervisor.command(name) if self.supervisor and name in reactions else None
+            self._rx[check.message.frame_id] = (check.check, {}, self.rx_state[name]) if command is None else \
+                (command.receive, {}, command.latest)
         attach = getattr(ecu, "attach_rx_status", None)
         self.rx_status: dict[str, dict[str, float]] | None = None
         if attach is not None:
@@ -170,7 +183,27 @@ class EcuHost:
         """The receive counts over every message this host receives."""
         total = self.checker.total
         return RxStats(*(total(f) for f in ("accepted", "crc_errors", "length_errors", "stale_counter",
-                                            "counter_gaps")))
+                                            "counter_gaps", "out_of_range")))
+
+    @property
+    def reactions(self) -> list[PlantReaction]:
+        """The episodes of this ECU reacting to a lost command (:mod:`hil.supervision`)."""
+        return self.supervisor.episodes if self.supervisor is not None else []
+
+    def rx_report(self, end_s: float) -> dict[str, dict[str, float]]:
+        """Per received message: the frames that reached this host (``frames``), the count of each
+        rejection reason and, for a supervised command, its longest silence (``longest_silence_s``,
+        from ``silence_from_s``) by ``end_s``."""
+        silences = self.supervisor.silences(end_s) if self.supervisor is not None else {}
+        out = {}
+        for name, check in self.checker.by_name.items():
+            status = check.status
+            entry = {reason: status[reason] for reason in REJECTIONS.values()}
+            entry["frames"] = status["accepted"] + sum(entry.values())
+            if name in silences:
+                entry["longest_silence_s"], entry["silence_from_s"] = (round(v, 6) for v in silences[name])
+            out[name] = entry
+        return out
 
     def receive(self, frames: Iterable[can.Message]) -> None:
         """Check and decode frames (:mod:`hil.frame_check`); accepted values update ``rx_state``."""
@@ -190,6 +223,8 @@ class EcuHost:
         """Run the ECU's task and send what is due at this tick."""
         if self.rx_status is not None:  # only for an ECU that reads it
             self.checker.stamp(t_s)
+        if self.supervisor is not None:
+            self.supervisor.update(t_s)
         due = self.tx.due(self.ecu.step(t_s, self.rx_state), tick)
         if due:
             send = self._send_frame

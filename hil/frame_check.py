@@ -7,6 +7,9 @@ A :class:`MessageCheck` follows one message at one receiver. Its
 - a wrong length is rejected (``LENGTH_ERROR``), then a CRC that does not match
   (``CRC_ERROR``); neither touches the counter it follows, so the frame
   after a corrupted one shows a gap of 1;
+- a value outside its signal's DBC minimum and maximum is rejected (``OUT_OF_RANGE``), only where the
+  receiver asks for it (``ranged``: a plant ECU's commands) and only for the signals whose DBC range
+  is narrower than their bit field; like a bad CRC it leaves the counter alone;
 - a counter equal to the last accepted one is rejected (``STALE``);
 - anything else is accepted, and the verdict is the number of frames missing
   between the last accepted counter and this one (0 for the next counter, the
@@ -15,7 +18,7 @@ A :class:`MessageCheck` follows one message at one receiver. Its
 The counts since the start are in ``status``, one dict per message with the
 fields ``STATUS_FIELDS`` (the ECU contract's ``attach_rx_status`` mapping, see
 :mod:`hil.ecu`): ``accepted``, ``crc_errors``, ``length_errors``,
-``stale_counter``, ``counter_gaps``, and for freshness ``cycle_s`` (the DBC
+``stale_counter``, ``counter_gaps``, ``out_of_range``, and for freshness ``cycle_s`` (the DBC
 cycle time, 0.0 without one) and ``last_s`` (when a new frame was last
 accepted, as :meth:`FrameChecker.stamp` notes it in the receiver's own time).
 :func:`silent` is the freshness rule over such times.
@@ -36,14 +39,19 @@ from hil.codec import CRC_MISMATCH
 from hil.e2e import COUNTER_STEPS, NO_COUNTER, REPEATED
 from hil.network import CompiledMessage, Network
 
-#: verdicts of a rejected frame: its alive counter repeats the last accepted one; its CRC, its length is wrong
-STALE, CRC_ERROR, LENGTH_ERROR = -1, -2, -3
+#: verdicts of a rejected frame: its alive counter repeats the last accepted one; its CRC, its length is wrong;
+#: a value is outside its DBC range
+STALE, CRC_ERROR, LENGTH_ERROR, OUT_OF_RANGE = -1, -2, -3, -4
 #: a verdict ``>= READABLE`` is a frame whose length and CRC check (accepted or stale)
 READABLE = STALE
 #: the fields of :attr:`MessageCheck.status`
-STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps")
+STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps",
+                 "out_of_range")
+#: the status count of each rejecting verdict
+REJECTIONS = {STALE: "stale_counter", CRC_ERROR: "crc_errors", LENGTH_ERROR: "length_errors",
+              OUT_OF_RANGE: "out_of_range"}
 
-__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "READABLE", "STATUS_FIELDS", "MessageCheck", "FrameChecker",
+__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "OUT_OF_RANGE", "READABLE", "STATUS_FIELDS", "REJECTIONS", "MessageCheck", "FrameChecker",
            "silent"]
 
 
@@ -54,10 +62,12 @@ class MessageCheck:
     meaningful when it is ``>= READABLE``). ``counter`` is the last accepted alive counter
     (``NO_COUNTER`` before the first and for a message without one)."""
 
-    __slots__ = ("message", "decode", "counter", "status", "_seen")
+    __slots__ = ("message", "decode", "counter", "status", "ranges", "_seen")
 
-    def __init__(self, message: CompiledMessage) -> None:
+    def __init__(self, message: CompiledMessage, ranged: bool = False) -> None:
+        """``ranged``: values outside the DBC's range are rejected (``OUT_OF_RANGE``)."""
         self.message = message
+        self.ranges = message.ranged_signals() if ranged else ()
         self.decode = message.codec.decode
         self.counter = NO_COUNTER
         self.status: dict[str, Any] = dict.fromkeys(STATUS_FIELDS, 0)  # counts int, times float
@@ -75,6 +85,11 @@ class MessageCheck:
                 return CRC_ERROR
             status["length_errors"] += 1
             return LENGTH_ERROR
+        if self.ranges:
+            for name, lo, hi in self.ranges:
+                if not lo <= out[name] <= hi:
+                    status["out_of_range"] += 1
+                    return OUT_OF_RANGE
         gap = COUNTER_STEPS[self.counter][counter]
         if gap:
             if gap == REPEATED:
@@ -89,10 +104,12 @@ class MessageCheck:
 class FrameChecker:
     """One :class:`MessageCheck` per message of a receiver, by frame id (``checks``), and their totals."""
 
-    def __init__(self, network: Network, names: Iterable[str] | None = None) -> None:
-        """``names``: the messages received (default: every message of the DBC)."""
+    def __init__(self, network: Network, names: Iterable[str] | None = None, ranged: Iterable[str] = ()) -> None:
+        """``names``: the messages received (default: every message of the DBC); ``ranged``: those
+        whose values are checked against the DBC's range."""
         messages = network.messages if names is None else [network.message(n) for n in names]
-        self.checks: dict[int, MessageCheck] = {m.frame_id: MessageCheck(m) for m in messages}
+        ranged = set(ranged)
+        self.checks: dict[int, MessageCheck] = {m.frame_id: MessageCheck(m, m.name in ranged) for m in messages}
         self.by_name: dict[str, MessageCheck] = {c.message.name: c for c in self.checks.values()}
 
     def total(self, field: str) -> int:

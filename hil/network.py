@@ -19,6 +19,11 @@ from hil.errors import DbcError
 from hil.phases import node_phases
 from hil.runtime.schedule import to_ns
 
+#: the Vector signal attribute (ms) that gives a receiver's timeout of a message
+TIMEOUT_ATTRIBUTE = "GenSigTimeoutTime"
+#: a message's timeout without the attribute, in cycle times
+TIMEOUT_CYCLES = 3
+
 
 @dataclass(frozen=True)
 class SignalInfo:
@@ -75,6 +80,30 @@ class CompiledMessage:
     signal_info: Mapping[str, SignalInfo]  # every signal, counter and CRC included, in DBC order
     attributes: Mapping[str, Any]  # the message's DBC attributes (BA_ BO_), e.g. GenMsgCycleTime
     _db_message: Any = field(repr=False, compare=False)
+
+    @property
+    def timeout_ns(self) -> int | None:
+        """How long a receiver acts on this message's last valid frame (ns): the smallest
+        ``GenSigTimeoutTime`` (ms) its data signals give, else :data:`TIMEOUT_CYCLES` cycle times
+        (None: a message without a cycle time and no attribute)."""
+        given = [info.attributes.get(TIMEOUT_ATTRIBUTE) for name, info in self.signal_info.items()
+                 if name in self.signals]
+        given_ms = [int(v) for v in given if v]
+        if given_ms:
+            return min(given_ms) * 1_000_000
+        return None if self.cycle_time_ns is None else TIMEOUT_CYCLES * self.cycle_time_ns
+
+    def ranged_signals(self) -> tuple[tuple[str, float, float], ...]:
+        """``(signal, minimum, maximum)`` of every data signal whose DBC range is narrower than its bit
+        field's: the values a receiver can tell are out of range."""
+        out = []
+        for name in self.signals:
+            info = self.signal_info[name]
+            lo, hi = info.physical_range
+            field_lo, field_hi = sorted(r * info.scale + info.offset for r in info.field_raw)
+            if lo > field_lo or hi < field_hi:
+                out.append((name, lo, hi))
+        return tuple(out)
 
     @property
     def has_e2e(self) -> bool:

@@ -55,6 +55,8 @@ class RunResult:
     notes: list[str] = field(default_factory=list)
     #: expected nodes none of whose frames reached the bench (real time, several processes)
     silent_nodes: list[str] = field(default_factory=list)
+    #: the verdict on the device under test (runs over a bus): hil.dut
+    dut: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         out = {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,
@@ -63,6 +65,8 @@ class RunResult:
             out["faults"] = self.faults
         if self.silent_nodes:
             out["silent_nodes"] = self.silent_nodes
+        if self.dut is not None:
+            out["dut"] = self.dut
         if self.notes:
             out["notes"] = self.notes
         return out

@@ -24,6 +24,7 @@ from typing import ClassVar
 from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.plant.fuels import fuel
+from ecus.supervision import RampTo, Reaction
 from ecus.units import RPM_PER_RAD_PER_S
 
 MODELS = ("power_loss", "torque_speed")
@@ -259,6 +260,9 @@ class EngineEcu:
     def __init__(self, params: EngineParams, accessory_w: float) -> None:
         self.p = params
         self.accessory_w = accessory_w
+        #: a lost command (``ecus.supervision``): no torque asked, so the engine idles; on/off holds
+        self.command_reactions: dict[str, Reaction] = {
+            "HVSC_EngineCmd": Reaction("engine to idle torque", {"EngineTorqueReq": RampTo(0.0, math.inf)})}
         self.state = EngineState()
         self._out: Frames = {"ECM_Status": {}, "ECM_Limits": {"EngineTorqueMin": 0.0}, "ECM_Fuel": {}}
 

@@ -33,6 +33,7 @@ import numpy as np
 from ecus.frames import Frames, Layout
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
+from ecus.supervision import RampTo, Reaction, torque_ramp
 from ecus.units import RPM_PER_RAD_PER_S
 
 OFF, RUNNING = 0, 2          # GCU_Fuel.GensetState
@@ -172,6 +173,12 @@ class GcuEcu:
 
     def __init__(self, engine: eng.EngineParams, generator: mot.MotorParams) -> None:
         self.e, self.g = engine, generator
+        #: lost commands (``ecus.supervision``): the generator's torque ramps to zero; the engine, still
+        #: on or off as it was, falls to its lowest speed
+        self.command_reactions: dict[str, Reaction] = {
+            "HVSC_GenCmd": torque_ramp("GenTorqueReq", generator.torque_max_nm, "generator torque ramps to zero"),
+            "HVSC_EngineCmd": Reaction("genset engine to its lowest speed",
+                                       {"EngineSpeedReq": RampTo(0.0, float("inf"))})}
         self.state = GensetState()
         self._out: Frames = {"GCU_Status": {}, "GCU_Power": {}, "GCU_Fuel": {}}
 

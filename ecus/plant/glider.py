@@ -16,6 +16,7 @@ from ecus.frames import Frames, Layout
 from ecus.params import check_range
 from ecus.units import AIR_DENSITY_KG_PER_M3, G_M_PER_S2, J_PER_WH, KPH_PER_M_PER_S
 from ecus.interp import Table1D
+from ecus.supervision import Follow, Reaction
 
 
 @dataclass(frozen=True)
@@ -158,7 +159,8 @@ class GliderEcu:
 
     Wheel torque sources are ``(message, signal, ratio)``: torque × ratio / r is
     the force at the wheels (the glider's ideal drive is a wheel-hub actuator,
-    ratio 1).
+    ratio 1). ``pedal_brake_n``: the friction brake force at full brake pedal when the brake command
+    is lost (the hydraulic fallback: the brakes follow the driver's pedal; None: no fallback).
     """
 
     node = "VDS"
@@ -166,10 +168,17 @@ class GliderEcu:
     tx: ClassVar[Layout] = {"VDS_Status": ("VehicleSpeed", "WheelForce", "BrakeForce"),
                             "VDS_Motion": ("Odometer", "VehicleAccel")}
 
-    def __init__(self, params: GliderParams, cycle, torque_sources: tuple[tuple[str, str, float], ...]) -> None:
+    def __init__(self, params: GliderParams, cycle, torque_sources: tuple[tuple[str, str, float], ...],
+                 pedal_brake_n: float | None = None) -> None:
         self.p = params
         self.sources = torque_sources
         self.rx: Layout = {"HVSC_BrakeCmd": ("FrictionBrakeReq",)}
+        self.command_reactions: dict[str, Reaction] = {}
+        if pedal_brake_n is not None:
+            self.rx["DRIVER_Pedals"] = ("BrakePedalPos",)
+            self.command_reactions["HVSC_BrakeCmd"] = Reaction(
+                "friction brakes follow the brake pedal (hydraulic fallback)",
+                {"FrictionBrakeReq": Follow("DRIVER_Pedals", "BrakePedalPos", pedal_brake_n / 100.0)})
         for msg, sig, _ in torque_sources:
             self.rx[msg] = (*self.rx.get(msg, ()), sig)
         self._grade = Table1D(cycle.time_s, cycle.grade)

@@ -11,6 +11,7 @@ from typing import ClassVar
 
 from ecus.frames import Frames, Layout
 from ecus.params import check_range
+from ecus.supervision import Reaction, torque_ramp
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
 @dataclass(frozen=True)
@@ -32,6 +33,9 @@ class IdealDriveEcu:
     def __init__(self, params: IdealDriveParams, wheel_radius_m: float) -> None:
         self.r = wheel_radius_m
         self.torque_max_nm = params.max_force_n * wheel_radius_m
+        #: a lost torque command (``ecus.supervision``): the torque ramps to zero, the enable holds
+        self.command_reactions: dict[str, Reaction] = {
+            "HVSC_MotorCmd": torque_ramp("MotorTorqueReq", self.torque_max_nm)}
         self.torque_nm = 0.0
         self._out: Frames = {"MCU_Status": {}, "MCU_Limits": {"MotorTorqueMaxPropel": self.torque_max_nm,
                              "MotorTorqueMaxRegen": self.torque_max_nm}}

@@ -29,6 +29,7 @@ import numpy as np
 
 from ecus.frames import Frames, Layout
 from ecus.params import check_range
+from ecus.supervision import Reaction, torque_ramp
 from ecus.units import KPH_PER_M_PER_S, RPM_PER_RAD_PER_S
 
 
@@ -219,6 +220,9 @@ class McuEcu:
                  acting_lag_ticks: int | None = None) -> None:
         self.p = params
         self.rad_per_s_per_kph = ratio / wheel_radius_m / KPH_PER_M_PER_S
+        #: a lost torque command (``ecus.supervision``): the torque ramps to zero, the enable holds
+        self.command_reactions: dict[str, Reaction] = {
+            "HVSC_MotorCmd": torque_ramp("MotorTorqueReq", params.torque_max_nm)}
         self.state = MotorState()
         self.torque_nm = 0.0
         self._pending = [0.0] * (0 if acting_lag_ticks is None else acting_lag_ticks + 1)

@@ -25,7 +25,7 @@ from ecus.plant.reducer import ReducerEcu
 from ecus.units import J_PER_WH
 from ecus.vehicles.metrics import (combine, cycle_rows, cycle_table, electric_side, final, trace_misses,
                                   wheel_metrics)
-from ecus.vehicles.params import VehicleParams
+from ecus.vehicles.params import VehicleParams, pedal_brake_n
 from ecus.vehicles.performance import hold_power_w, machine_wheel_force_n, performance
 
 COMBINED_KEYS = ("battery_dc_wh_per_km", "net_battery_wh_per_km", "grid_ac_wh_per_km", "wtw_ghg_g_per_km",
@@ -45,7 +45,7 @@ class ElectricVehicle:
                 mot.McuEcu(p.motor, ratio, r, acting_lag_ticks=0),  # MCU → TCM → VDS in one period (DBC phases)
                 bat.BmsEcu(p.battery, p.accessory_w),
                 ReducerEcu(p.reducer, p.motor.torque_max_nm, r),
-                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),), pedal_brake_n(p))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)

@@ -15,7 +15,7 @@ from ecus.plant.gearbox import GearboxEcu
 from ecus.plant.glider import GliderEcu, traction_limit_n
 from ecus.units import J_PER_WH
 from ecus.vehicles.metrics import combine, cycle_rows, cycle_table, final, trace_misses, wheel_metrics
-from ecus.vehicles.params import VehicleParams
+from ecus.vehicles.params import VehicleParams, pedal_brake_n
 from ecus.vehicles.performance import engine_wot_wheel_force_n, performance
 
 
@@ -36,7 +36,7 @@ class ConventionalVehicle:
                 eng.EngineEcu(e, p.accessory_w),
                 GearboxEcu(p.gearbox, r, e.idle_rad_per_s, e.redline_rad_per_s, cycle.name,
                            traction_limit_n(p.glider) * r),
-                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),), pedal_brake_n(p))]
 
     def traction_limit(self) -> TractionLimit | None:
         """The tyres' limit for the HVSC, where the vehicle file states their adhesion."""

@@ -14,7 +14,7 @@ from ecus.plant.glider import GliderEcu, launch_power_kw, steady_power_kw, wheel
 from ecus.plant.ideal_drive import IdealDriveEcu
 from ecus.units import mph_to_m_per_s
 from ecus.vehicles.metrics import combine, cycle_rows, cycle_table, final, trace_misses, wheel_metrics
-from ecus.vehicles.params import VehicleParams
+from ecus.vehicles.params import VehicleParams, pedal_brake_n
 
 PER_KM = ("positive_wh_per_km", "braking_wh_per_km", "net_tractive_wh_per_km")
 
@@ -30,7 +30,7 @@ class GliderVehicle:
         return [CycleFollower(p.driver, cycle),
                 WheelTorqueHvsc(p.brakes, p.glider.mass_kg),
                 IdealDriveEcu(p.ideal_drive, r),
-                GliderEcu(p.glider, cycle, (("MCU_Status", "MotorTorque", 1.0),))]
+                GliderEcu(p.glider, cycle, (("MCU_Status", "MotorTorque", 1.0),), pedal_brake_n(p))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)

@@ -30,6 +30,7 @@ from ecus.hvsc.parallel_modes import BRAKING, ELECTRIC
 from ecus.plant import battery as bat
 from ecus.plant import engine as eng
 from ecus.plant import motor as mot
+from ecus.vehicles.params import pedal_brake_n
 from ecus.plant.glider import GliderEcu
 from ecus.plant.two_axle import BeltedGearboxEcu, BeltMcuEcu, TwoAxleTcm
 from ecus.vehicles import charge
@@ -74,7 +75,7 @@ class ParallelVehicle(BatteryHybrid):
                 if c.strategy == "ecms" else ParallelHvsc(*args))
         return [CycleFollower(p.driver, cycle), hvsc,
                 eng.EngineEcu(e, 0.0), mcu, bat.BmsEcu(battery, p.accessory_w), tcm,
-                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),), pedal_brake_n(p))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)

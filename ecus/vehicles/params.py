@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from ecus.driver.follower import DriverParams
-from ecus.hvsc.brakes import BrakeParams
+from ecus.hvsc.brakes import BrakeParams, max_brake_force_n
 from ecus.hvsc.electric import ElectricHvscParams
 from ecus.hvsc.genset_strategy import CYCLE_BAND_NAMES
 from ecus.hvsc.monitor import MonitorParams, soc_rate_bound_pct_per_s
@@ -88,3 +88,9 @@ class VehicleParams:
                 if not b.soc_min <= value <= b.soc_max:
                     raise ValueError(f"hvsc.genset.bands.{name}.{key}: expected a value within the battery's "
                                      f"window {b.soc_min:g}–{b.soc_max:g}, got {value:g}")
+
+
+def pedal_brake_n(p: VehicleParams) -> float:
+    """The friction brake force at full brake pedal (N), as the HVSC asks for it: the force the brakes
+    give when they follow the pedal directly (the VDS's fallback when the brake command is lost)."""
+    return max_brake_force_n(p.brakes, p.glider.mass_kg)

@@ -26,6 +26,7 @@ from ecus.hvsc.series import SeriesHvsc
 from ecus.plant import battery as bat
 from ecus.plant import motor as mot
 from ecus.plant.genset import GcuEcu, operating_line
+from ecus.vehicles.params import pedal_brake_n
 from ecus.plant.glider import GliderEcu
 from ecus.plant.reducer import ReducerEcu
 from ecus.vehicles.hybrid import BatteryHybrid
@@ -48,7 +49,7 @@ class SeriesVehicle(BatteryHybrid):
                 GcuEcu(p.engine, p.generator),
                 bat.BmsEcu(battery, p.accessory_w, loads=(("MCU_Status", "MotorDcPower"), ("GCU_Power", "GenDcPower"))),
                 ReducerEcu(p.reducer, p.motor.torque_max_nm, r),
-                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),))]
+                GliderEcu(p.glider, cycle, (("TCM_Status", "OutputTorque", 1.0),), pedal_brake_n(p))]
 
     def metrics(self, history: Mapping[str, np.ndarray], cycle) -> tuple[dict, int]:
         misses, max_error = trace_misses(history)

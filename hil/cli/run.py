@@ -9,6 +9,7 @@ from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
+from hil.dut import DUT_FAILURE, summary_lines
 from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
@@ -97,6 +98,9 @@ def _do_run(args) -> int:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
         for note in result.notes:
             print(f"note: {note}")
+    status = dut_status(result.dut, quiet=args.json)
+    if status:
+        return status
     if result.silent_nodes:
         print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "
               "(not started, or on another bus or channel); the results above lack them", file=sys.stderr)
@@ -104,3 +108,16 @@ def _do_run(args) -> int:
     if result.mode == "realtime":
         return unexplained_misses_status(result.timing)
     return 0
+
+
+def dut_status(dut: dict | None, quiet: bool = False) -> int:
+    """``DUT_FAILURE`` (after one ``hil: error:`` line per failure) when the device under test failed,
+    else 0; the verdict's summary on stderr first unless ``quiet`` (``--json`` has it all)."""
+    if dut is None:
+        return 0
+    if not quiet:
+        for line in summary_lines(dut):
+            print(line, file=sys.stderr)
+    for failure in dut["failures"]:
+        print(f"hil: error: the device under test failed: {failure}", file=sys.stderr)
+    return DUT_FAILURE if dut["failed"] else 0

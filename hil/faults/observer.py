@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from hil.diag import diag_name
+from hil.dut import FAULT_EFFECT_S
 from hil.faults import FaultInjector
 from hil.frame_check import READABLE, FrameChecker
 from hil.network import Network
@@ -99,6 +100,16 @@ class FaultObserver:
         else:
             self.speed_error.append((msg.timestamp, values[SPEED_ERROR[1]]))
 
+    @staticmethod
+    def _plant_reactions(spec, reactions: Sequence[Mapping]) -> list[dict]:
+        """What the plant did about the fault: each reaction that started in its window, with
+        ``after_ms`` from the fault's start."""
+        end = spec.end_s if spec.end_s is not None else float("inf")
+        return [{"node": r["node"], "message": r["message"], "reaction": r["reaction"], "cause": r["cause"],
+                 "after_ms": round((r["start_s"] - spec.start_s) * 1e3, 3), "start_s": r["start_s"],
+                 "end_s": r["end_s"]}
+                for r in reactions if spec.start_s - 1e-9 <= r["start_s"] <= end + FAULT_EFFECT_S]
+
     def _name(self, state: int) -> str:
         return self.state_names.get(state, str(state))
 
@@ -117,7 +128,9 @@ class FaultObserver:
                 break
         return back
 
-    def report(self) -> list[dict]:
+    def report(self, reactions: Sequence[Mapping] = ()) -> list[dict]:
+        """One entry per fault; ``reactions``: the plant's reactions to lost commands (``hil.dut``), of
+        which each entry lists those starting in the fault's window (``plant_reactions``)."""
         out = []
         for active in self.injector.faults:
             spec = active.spec
@@ -147,5 +160,6 @@ class FaultObserver:
             end = (spec.end_s if spec.end_s is not None else spec.start_s) + EFFECT_AFTER_S
             errors = [abs(e) for t, e in self.speed_error if spec.start_s <= t <= end]
             entry["max_speed_error_kph"] = round(max(errors), 3) if errors else None
+            entry["plant_reactions"] = self._plant_reactions(spec, reactions)
             out.append(entry)
         return out

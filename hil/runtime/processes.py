@@ -126,7 +126,7 @@ class ProcessFaults:
         stopped (the bench ends its children: ``--duration``, or killed)."""
         return ["--bench-silent=0", *(f"--fault={self.specs[i]}" for i in self.routes[node])]
 
-    def report(self, parent: dict, reports: Sequence[dict]) -> list[dict]:
+    def report(self, parent: dict, reports: Sequence[dict], reactions: Sequence[dict] = ()) -> list[dict]:
         """The ``faults`` block: frames affected summed over the processes, the DUT's changes from its child."""
         counts = [0] * len(self.specs)
         for r in [parent, *reports]:
@@ -137,7 +137,7 @@ class ProcessFaults:
                 self.observer.changes += [tuple(c) for c in r.get("status_changes", ())]
         for fault, n in zip(self.injector.faults, counts):
             fault.frames_affected = n
-        return self.observer.report()
+        return self.observer.report(reactions)
 
 
 def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
@@ -151,6 +151,8 @@ def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
             "faults_affected": [f.frames_affected for f in injector.faults] if injector else [],
             "status_changes": observer.changes if observer else [],
             "stats": {h.node: dataclasses.asdict(h.stats) for h in run.hosts},
+            "rx_report": {h.node: h.rx_report(run.duration_s) for h in run.hosts},
+            "reactions": [e.to_json() for h in run.hosts for e in h.reactions],
             "misses": [[m.due_ns, m.node, m.late_ns, m.cpu] for m in transport.timing_recorder.misses],
             "stalls": None if stalls is None else [[s.cpu, s.start_ns, s.end_ns] for s in stalls],
             "stall_monitor": transport.monitor_description(),

@@ -15,6 +15,7 @@ from hil.runtime import processes
 from hil.runtime.bench_control import BenchEcu
 from hil.runtime.clock import WallClock
 from hil.cycles import Cycle, load_cycle
+from hil.dut import above_trace_kph, default_dut, verdict
 from hil.ecu import Ecu
 from hil.faults.observer import FaultObserver
 from hil.faults import FaultInjector, FaultSpec, check_fault_times
@@ -55,7 +56,8 @@ def run_lockstep(vehicle: Vehicle, cycle: Cycle, network: Network, logs: Sequenc
         for extra in ([listener] if listener is not None else []) + ([observer] if observer else []) + list(listeners):
             run.add_listener(extra)
         history = run.run(cycle.duration_s, progress)
-    return _result(vehicle, cycle, "lockstep", history.arrays(), run.timing(), metrics, observer)
+    dut = _dut(network, run.hosts, run.duration_s, injector)
+    return _result(vehicle, cycle, "lockstep", history.arrays(), run.timing(), metrics, observer, dut)
 
 
 def run_direct(vehicle: Vehicle, cycle: Cycle, network: Network,
@@ -68,10 +70,24 @@ def run_direct(vehicle: Vehicle, cycle: Cycle, network: Network,
 
 
 def _result(vehicle: Vehicle, cycle: Cycle, mode: str, arrays, timing: dict, metrics: bool = True,
-            observer: FaultObserver | None = None) -> RunResult:
+            observer: FaultObserver | None = None, dut: dict | None = None) -> RunResult:
     metrics_, misses, notes = _metrics(vehicle, arrays, cycle) if metrics else ({}, 0, [])
+    reactions = [r for node in (dut or {}).get("nodes", {}).values() for r in node["reactions"]]
+    if dut is not None:
+        dut["max_above_trace_kph"] = above_trace_kph(arrays)
     return RunResult(vehicle.name, cycle.name, mode, metrics_, misses, timing, arrays,
-                     faults=observer.report() if observer else None, notes=notes)
+                     faults=observer.report(reactions) if observer else None, notes=notes, dut=dut)
+
+
+def _dut(network: Network, hosts: Sequence, end_s: float, injector: FaultInjector | None,
+         nodes: Sequence[str] | None = None, foreign: Sequence[dict] = (),
+         stalls_s: Sequence[tuple[float, float]] | None = None) -> dict:
+    """The run's ``dut`` block (:mod:`hil.dut`) from the hosts' receivers and reactions."""
+    reports = [h.rx_report(end_s) for h in hosts]
+    reactions = [e.to_json() for h in hosts for e in h.reactions]
+    specs = [a.spec for a in injector.faults] if injector is not None else []
+    return verdict(network, default_dut(network) if nodes is None else nodes, reports, reactions, specs,
+                   foreign, stalls_s)
 
 
 def _ecus(vehicle: Vehicle, cycle: Cycle, network: Network, substitute: Sequence[Ecu] = ()) -> list[Ecu]:
@@ -175,9 +191,16 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
         if injector is not None:
             injector.t0_ns = t0
         history = run.run(duration, progress, t0_ns=t0)
+        stalls = run.transport.stalls()
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
-    return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer)
+    dut = _dut(network, run.hosts, run.duration_s, injector, stalls_s=_run_seconds(stalls))
+    return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer, dut)
+
+
+def _run_seconds(stalls) -> list[tuple[float, float]] | None:
+    """Machine stalls in run time (``RealtimeTransport.stalls``) as ``(start, end)`` in seconds."""
+    return None if stalls is None else [(s.start_ns / 1e9, s.end_ns / 1e9) for s in stalls]
 
 
 #: real time: tick 0 this far after the hosts are up, so the faults and listeners share its origin
@@ -235,6 +258,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                     session.bench.t0_ns = t0
                 run.run(duration_s, progress, t0_ns=t0)
                 parent = processes.child_report(run, session.bench if session else None)
+                stalls = _run_seconds(run.transport.stalls())
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
         finally:
             processes.stop(children)
@@ -248,8 +272,13 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     silent = [node for node, ecu in ecus.items()
               if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
+    dut = verdict(network, default_dut(network, without), [e for r in reports for e in r["rx_report"].values()],
+                  [e for r in reports for e in r["reactions"]], list(faults), stalls_s=stalls)
+    reactions = [r for node in dut["nodes"].values() for r in node["reactions"]]
+    dut["max_above_trace_kph"] = above_trace_kph(arrays)
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,
-                     silent_nodes=silent, faults=session.report(parent, reports) if session else None)
+                     silent_nodes=silent, faults=session.report(parent, reports, reactions) if session else None,
+                     dut=dut)
 
 
 class _WithOutside(dict):

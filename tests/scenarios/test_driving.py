@@ -73,6 +73,7 @@ def test_a_spoofed_frame_with_the_right_counter_wins_its_tick(bench, can_bus):
     assert t == pytest.approx(1.0, abs=0.005)
     _, cmd = can_bus.expect("HVSC_EngineCmd", after_s=t, within_ms=10, EngineTorqueReq=lambda v: v > 50.0)
     can_bus.expect("HVSC_EngineCmd", after_s=t + 0.015, within_ms=10, EngineTorqueReq=0.0)
-    assert bench.result.timing["frames_rejected"] == 2  # the genuine frame, at the HVSC and at the TCM
-    with pytest.raises(AssertionError, match=r"2 frame\(s\) rejected"):
+    # the genuine frame, at the HVSC, the TCM and the VDS (which reads the pedal for its brake fallback)
+    assert bench.result.timing["frames_rejected"] == 3
+    with pytest.raises(AssertionError, match=r"3 frame\(s\) rejected"):
         can_bus.assert_no_frame_rejected()

@@ -1,0 +1,56 @@
+"""examples/foreign_hvsc made to misbehave, for the DUT tests: ``--misbehave MODE`` breaks every
+HVSC_EngineCmd and HVSC_BrakeCmd frame it sends (HVSC_Status stays right).
+
+Modes: ``crc`` (a wrong CRC), ``counter`` (the alive counter stuck), ``dlc`` (7 bytes, not 8),
+``range`` (EngineTorqueReq 3200 N·m, outside the DBC's ±3000, CRC valid); ``die=S``: right frames until
+the bench's run time S (its tick S / 10 ms), then SIGKILL: no word to anybody.
+"""
+
+import importlib.util
+import os
+import signal
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+spec = importlib.util.spec_from_file_location("foreign_hvsc", ROOT / "examples" / "foreign_hvsc" / "hvsc.py")
+hvsc = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(hvsc)
+COMMANDS = {"HVSC_EngineCmd", "HVSC_BrakeCmd"}
+
+
+def broken_frame(mode: str):
+    good = hvsc.Tx.frame
+    sent = {"HVSC_EngineCmd": 0}
+
+    def frame(self):
+        if mode.startswith("die="):
+            if self.msg.name == "HVSC_EngineCmd":
+                sent["HVSC_EngineCmd"] += 1  # one a tick, from the bench's tick 0
+                if sent["HVSC_EngineCmd"] > round(float(mode[4:]) / 0.01):
+                    os.kill(os.getpid(), signal.SIGKILL)
+            return good(self)
+        if self.msg.name not in COMMANDS:
+            return good(self)
+        if mode == "counter":
+            self.counter = 5  # every frame the same counter
+        msg = good(self)
+        data = msg.data
+        if mode == "crc":
+            data[7] ^= 0x5A
+        elif mode == "dlc":
+            msg.data, msg.dlc = data[:7], 7
+        elif mode == "range" and self.msg.name == "HVSC_EngineCmd":
+            data[0:2] = (32000).to_bytes(2, "little", signed=True)  # 3200.0 N·m at 0.1 N·m/bit
+            data[7] = hvsc.crc8_j1850(data[:7])
+        return msg
+    return frame
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    i = args.index("--misbehave")
+    mode = args[i + 1]
+    del args[i:i + 2]
+    hvsc.Tx.frame = broken_frame(mode)
+    sys.exit(hvsc.main(args))

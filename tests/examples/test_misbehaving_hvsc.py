@@ -1,0 +1,68 @@
+"""An outside HVSC that misbehaves (tests/examples/misbehaving_hvsc.py) drives conv-100kw in real time,
+every ECU its own process, over udp_multicast in a private network namespace: the plant reacts, the
+verdict says why, and the run exits with the DUT-failure code."""
+
+import json
+import shlex
+import sys
+from pathlib import Path
+
+import pytest
+
+from hil.dut import DUT_FAILURE
+from tests.realtime_runs import netns_available, run_in_netns
+
+ROOT = Path(__file__).resolve().parents[2]
+HVSC = ROOT / "tests" / "examples" / "misbehaving_hvsc.py"
+
+pytestmark = [pytest.mark.slow, pytest.mark.realtime,
+              pytest.mark.skipif(not netns_available(), reason="needs `unshare -n` (a private network namespace)")]
+
+
+def bench_with(hvsc_cmd: str, cycle: Path, tmp_path: Path, duration_s: float):
+    """Run the outside HVSC, then the bench (``--without HVSC``); the bench's JSON, stderr and exit code."""
+    py = shlex.quote(sys.executable)
+    log = shlex.quote(str(tmp_path / "hvsc.err"))
+    script = (f"{hvsc_cmd} --bus udp_multicast --channel 239.74.163.2 --duration {duration_s + 5} >{log} 2>&1 & "
+              f"hvsc=$!; sleep 1; {py} -m hil.cli run conv-100kw --cycle {shlex.quote(str(cycle))} --json "
+              f"--duration {duration_s} --realtime --processes --without HVSC --bus udp_multicast; rc=$?; "
+              f"kill $hvsc 2>/dev/null; wait $hvsc; exit $rc")
+    proc = run_in_netns(script, 180, cwd=ROOT)
+    return json.loads(proc.stdout), proc.stderr, proc.returncode
+
+
+def test_a_broken_crc_fails_the_dut_and_the_plant_never_runs_away(tmp_path, launch_cycle):
+    result, err, rc = bench_with(f"{shlex.quote(sys.executable)} {HVSC} --misbehave crc", launch_cycle, tmp_path, 8)
+    assert rc == DUT_FAILURE, err
+    dut = result["dut"]
+    hvsc = dut["nodes"]["HVSC"]
+    assert hvsc["rejected"]["crc_errors"] == hvsc["frames_received"] > 1000, hvsc
+    causes = {(r["node"], r["cause"]) for r in hvsc["reactions"]}
+    assert {("ECM", "crc_errors"), ("VDS", "crc_errors")} <= causes
+    assert dut["max_above_trace_kph"] < 5.0
+    assert "hil: error: the device under test failed: HVSC: " in err
+
+
+@pytest.mark.parametrize("mode, cause", [("counter", "stale_counter"), ("dlc", "length_errors"),
+                                         ("range", "out_of_range")])
+def test_each_broken_frame_is_rejected_by_its_reason(tmp_path, launch_cycle, mode, cause):
+    result, err, rc = bench_with(f"{shlex.quote(sys.executable)} {HVSC} --misbehave {mode}", launch_cycle, tmp_path, 4)
+    assert rc == DUT_FAILURE, err
+    hvsc = result["dut"]["nodes"]["HVSC"]
+    assert hvsc["rejected"].get(cause, 0) > 300, hvsc["rejected"]
+    assert any(r["node"] == "ECM" and r["cause"] == cause for r in hvsc["reactions"]), hvsc["reactions"]
+
+
+def test_an_outside_hvsc_killed_at_10_s_is_a_silence_at_10_s(tmp_path, launch_cycle):
+    result, err, rc = bench_with(f"{shlex.quote(sys.executable)} {HVSC} --misbehave die=10", launch_cycle, tmp_path, 14)
+    assert rc == DUT_FAILURE, err
+    hvsc = result["dut"]["nodes"]["HVSC"]
+    silent = [r for r in hvsc["reactions"] if r["cause"] == "silent" and not r["stall"]]
+    assert silent, hvsc["reactions"]
+    assert {r["node"] for r in silent} == {"ECM", "VDS"}
+    for r in silent:  # the last frame at 10 s, the reaction one timeout (3 cycle times) later
+        assert r["last_valid_s"] == pytest.approx(10.0, abs=0.03) and r["end_s"] is None, r
+        assert r["start_s"] - r["last_valid_s"] == pytest.approx(0.03, abs=0.011), r
+    silence = hvsc["longest_silence"]
+    assert silence["from_s"] == pytest.approx(10.0, abs=0.03) and silence["s"] == pytest.approx(4.0, abs=0.05)
+    assert result["dut"]["max_above_trace_kph"] < 5.0
