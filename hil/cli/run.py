@@ -98,13 +98,13 @@ def _do_run(args) -> int:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
         for note in result.notes:
             print(f"note: {note}")
-    status = dut_status(result.dut, quiet=args.json)
-    if status:
-        return status
+    status = dut_status(result.dut, quiet=args.json)  # a failed DUT's code comes first
     if result.silent_nodes:
         print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "
               "(not started, or on another bus or channel); the results above lack them", file=sys.stderr)
-        return 1
+        return status or 1
+    if status:
+        return status
     if result.mode == "realtime":
         return unexplained_misses_status(result.timing)
     return 0

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from hil.dut import DUT_FAILURE
+
 from tests.realtime_runs import bench_json, netns_available, run_in_netns
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -25,10 +27,12 @@ def _in_netns(script: str, timeout_s: float = 120):
 def test_a_node_that_sends_nothing_is_named_and_the_timing_kept(launch_cycle):
     proc = _in_netns(f"{PY} -m hil.cli run conv-100kw --cycle {shlex.quote(str(launch_cycle))} --json "
                      "--realtime --processes --without HVSC --bus udp_multicast --duration 3")
-    assert proc.returncode == 1, proc.stderr
+    assert proc.returncode == DUT_FAILURE, proc.stderr  # a silent DUT: the plant reacted
     assert "no frames from HVSC reached the bench" in proc.stderr and "Traceback" not in proc.stderr
     result = json.loads(proc.stdout)
     assert result["silent_nodes"] == ["HVSC"]
+    reactions = result["dut"]["nodes"]["HVSC"]["reactions"]
+    assert {r["node"] for r in reactions} == {"ECM", "VDS"} and {r["cause"] for r in reactions} == {"silent"}
     assert result["timing"]["processes"] == 5 and result["timing"]["frames_received"] > 0
     assert any("HVSC ran outside" in n for n in result["notes"])
 
