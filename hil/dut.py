@@ -23,6 +23,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from hil.frame_check import REJECTIONS
 from hil.network import Network
 
@@ -118,8 +120,9 @@ def above_trace_kph(history: Mapping[str, Any]) -> float | None:
         v, target = history["VDS.speed_m_per_s"], history["DRIVER.cycle_speed_m_per_s"]
     except KeyError:
         return None
-    above = [a - b for a, b in zip(v, target) if a == a and b == b]  # NaN: a node that ran outside
-    return round(max(above) * 3.6, 3) if above else None
+    above = np.asarray(v, dtype=float) - np.asarray(target, dtype=float)
+    above = above[~np.isnan(above)]  # NaN: a node that ran outside
+    return round(float(above.max()) * 3.6, 3) if above.size else None
 
 
 def summary_lines(dut: Mapping[str, Any]) -> list[str]:

@@ -51,8 +51,8 @@ STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors",
 REJECTIONS = {STALE: "stale_counter", CRC_ERROR: "crc_errors", LENGTH_ERROR: "length_errors",
               OUT_OF_RANGE: "out_of_range"}
 
-__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "OUT_OF_RANGE", "READABLE", "STATUS_FIELDS", "REJECTIONS", "MessageCheck", "FrameChecker",
-           "silent"]
+__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "OUT_OF_RANGE", "READABLE", "STATUS_FIELDS", "REJECTIONS",
+           "MessageCheck", "FrameChecker", "silent"]
 
 
 class MessageCheck:

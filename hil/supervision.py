@@ -57,7 +57,7 @@ class _Command:
     """One supervised message at one receiver."""
 
     __slots__ = ("name", "check", "status", "latest", "view", "signals", "timeout_s", "valid", "last_ok_s",
-                 "t_prev", "streak", "fresh", "marks", "episode", "longest_s", "longest_from_s")
+                 "t_prev", "streak", "fresh", "marks", "rejected_since", "episode", "longest_s", "longest_from_s")
 
     def __init__(self, name: str, checker: FrameChecker, view: dict[str, float], reaction, timeout_s: float) -> None:
         check = checker.by_name[name]
@@ -66,7 +66,8 @@ class _Command:
         self.view, self.signals, self.timeout_s = view, reaction.signals, timeout_s
         self.valid, self.last_ok_s, self.t_prev = True, 0.0, 0.0
         self.streak, self.fresh = 0, False
-        self.marks = self._rejections()
+        self.marks = self._rejections()  # the rejection counts at the last valid step
+        self.rejected_since = False  # a frame rejected since ``marks`` was taken (else it is still right)
         self.episode: PlantReaction | None = None
         self.longest_s, self.longest_from_s = 0.0, 0.0  # the longest time without a valid frame, and its start
 
@@ -86,6 +87,7 @@ class _Command:
             self.fresh = True
         else:
             self.streak = 0
+            self.rejected_since = True
         return verdict
 
 
@@ -127,7 +129,8 @@ class CommandSupervisor:
                     if t_s - c.last_ok_s > c.longest_s:
                         c.longest_s, c.longest_from_s = t_s - c.last_ok_s, c.last_ok_s
                     c.last_ok_s = t_s
-                    c.marks = c._rejections()
+                    if c.rejected_since:
+                        c.marks, c.rejected_since = c._rejections(), False
             if t_s - c.last_ok_s < c.timeout_s - EPS_S:
                 if not c.valid:
                     c.valid = True
