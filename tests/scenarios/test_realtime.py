@@ -12,6 +12,8 @@ import pytest
 from tests.realtime_runs import in_netns, netns_available
 
 HERE = Path(__file__).resolve().parent
+#: pytest's last line: bare under -q (pyproject's addopts), between ='s without it
+SUMMARY = re.compile(r"^=* ?1 passed, 1 error in ", re.M)
 #: the plugin's verdict, a teardown error of the scenario, when a miss has no stall to explain it
 VERDICT = re.compile(r"ERROR at teardown of .*\n\d+ deadline miss\(es\), \d+ unexplained \(stall monitor: ")
 
@@ -28,4 +30,4 @@ def test_a_bus_off_scenario_passes_in_real_time_over_udp_multicast():
     out = proc.stdout + proc.stderr
     assert "1 passed" in proc.stdout, out
     # timing is for benchmarks/ (tests/realtime_runs.py): the plugin's miss verdict alone may fail it here
-    assert proc.returncode == 0 or (" 1 passed, 1 error in " in proc.stdout and VERDICT.search(proc.stdout)), out
+    assert proc.returncode == 0 or (SUMMARY.search(proc.stdout) and VERDICT.search(proc.stdout)), out
