@@ -11,7 +11,8 @@ outside process), from what the plant's receivers saw (:meth:`hil.ecu.EcuHost.rx
   ``expected`` when an injected fault explains it, ``stall`` when a machine stall covers its silence
   (real time);
 
-and ``foreign_senders``: frames on the bus from senders that should not be there (another bench).
+and ``foreign_senders``: frames of the bench's own messages from another sender (another bench on the
+channel; :mod:`hil.own_frames`), one entry per message: ``frames``, ``first_s``, ``last_s``.
 
 The DUT *fails* on rejected frames, a plant reaction or a foreign sender that no injected fault and no
 machine stall explains; ``failures`` says which, one line each, and the CLI then exits with
@@ -107,10 +108,20 @@ def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping
             if not r["expected"] and not r["stall"]:
                 failures.append(f"{node}: {r['node']} {r['reaction']} at {r['start_s']:.3f} s ({r['message']} "
                                 f"{r['cause']}, last valid at {r['last_valid_s']:.3f} s)")
-    for f in foreign:
-        failures.append(f"foreign sender: {f['detail']}")
+    if foreign:
+        failures.append(foreign_line(foreign))
     out["failed"] = bool(failures)
     return out
+
+
+def foreign_line(foreign: Sequence[Mapping[str, Any]], named: int = 3) -> str:
+    """One failure line for every foreign-sender entry (:mod:`hil.own_frames`): frames, messages
+    (the first ``named`` by their first frame), since when."""
+    by_first = sorted(foreign, key=lambda f: f["first_s"])
+    names = ", ".join(f["message"] for f in by_first[:named]) + (", ..." if len(by_first) > named else "")
+    return (f"foreign sender: {sum(f['frames'] for f in foreign)} frame(s) of {len(foreign)} message(s) this bench "
+            f"sends came from another sender, from {by_first[0]['first_s']:.3f} s ({names}): another bench, or a "
+            "second copy of one of its nodes, is on the channel")
 
 
 def above_trace_kph(history: Mapping[str, Any]) -> float | None:

@@ -27,6 +27,9 @@ Optional, for a plant ECU that acts on commands: ``command_reactions``, a mappin
 ``{message: ecus.supervision.Reaction}``. The host then supervises those messages
 (:mod:`hil.supervision`): while one is not fresh and valid, the ECU reads its
 reaction's values instead, and the host notes the episode (``reactions``).
+
+In real time the host also watches its own messages on the bus (``sent``, :mod:`hil.own_frames`):
+frames of them that this process did not send are another sender's (``own.report()``).
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from hil.e2e import NEXT_COUNTER
 from hil.errors import DbcError
 from hil.frame_check import REJECTIONS, STATUS_FIELDS, FrameChecker
 from hil.network import Network
+from hil.own_frames import OwnWatch, SentLog
 from hil.runtime.schedule import every_ticks, tick_ns, to_ns
 from hil.supervision import CommandSupervisor, PlantReaction
 
@@ -148,8 +152,11 @@ class TxSchedule:
 class EcuHost:
     """One ECU on one bus endpoint, stepped by a runtime on a tick grid."""
 
-    def __init__(self, ecu: Ecu, network: Network, connect: Connect, tick_ns: int) -> None:
-        """``connect(node, rx_ids)`` opens the node's bus with its acceptance filter."""
+    def __init__(self, ecu: Ecu, network: Network, connect: Connect, tick_ns: int,
+                 sent: SentLog | None = None) -> None:
+        """``connect(node, rx_ids)`` opens the node's bus with its acceptance filter. ``sent``: the log
+        of every frame this process sends; the host then also takes the frames of its own messages, and
+        notes another sender's (``own``, :mod:`hil.own_frames`)."""
         network.require(ecu.node, ecu.tx, ecu.rx)
         self.ecu = ecu
         self.node = ecu.node
@@ -171,6 +178,10 @@ class EcuHost:
             self.rx_status = {name: check.status for name, check in self.checker.by_name.items()}
         self.tx = TxSchedule(ecu, network, tick_ns)
         self.every, self.phase_ticks, self.offset_ns = self.tx.every, self.tx.phase_ticks, self.tx.offset_ns
+        self.own = None if sent is None else OwnWatch(self.node, sent)
+        if self.own is not None:
+            for slot in self.tx.slots:
+                self._rx[slot.frame_id] = (self.own.check(slot.name, slot.frame_id), {}, {})
         self.rx_ids = frozenset(self._rx)
         self.bus = connect(self.node, self.rx_ids)
         # a lockstep endpoint takes frames without a can.Message
@@ -225,6 +236,8 @@ class EcuHost:
             self.checker.stamp(t_s)
         if self.supervisor is not None:
             self.supervisor.update(t_s)
+        if self.own is not None:
+            self.own.t_s = t_s
         due = self.tx.due(self.ecu.step(t_s, self.rx_state), tick)
         if due:
             send = self._send_frame

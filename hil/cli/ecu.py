@@ -25,6 +25,7 @@ from hil.faults import FaultInjector, check_fault_times, fault_specs
 from hil.faults.observer import FaultObserver
 from hil.network import Network
 from hil.overrides import parse_overrides
+from hil.own_frames import SentLog
 from hil.paths import DBC_DEFAULT
 from hil.runtime.clock import WallClock
 from hil.runtime.processes import child_report, faults_at, wait_for_start
@@ -90,11 +91,11 @@ def _do_ecu(args) -> int:
     injector = FaultInjector(network, specs)
     observer = FaultObserver(network, injector)
     ecu = observer.wrap([ecus[args.node]])[0]  # the DUT's status changes go into the report
-    clock = WallClock()
-    connect = python_can_connect(args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
+    clock, sent = WallClock(), SentLog()
+    connect = python_can_connect(args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"), sent)
     start_bus = connect("START", frozenset({network.message("BENCH_Control").frame_id}))
     with RealtimeRun(network, [ecu], injector.wrap(connect, clock) if specs else connect, clock=clock,
-                     stall_monitor=not args.no_stall_monitor) as run:
+                     stall_monitor=not args.no_stall_monitor, sent=sent) as run:
         print("READY", flush=True)
         realtime_priority()  # wait at the run's priority: on one CPU the started ECUs would starve this one
         watch = BenchWatch(run, lambda: bool(specs) and injector.offline(args.node), args.bench_silent)

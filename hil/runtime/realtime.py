@@ -18,7 +18,7 @@ from __future__ import annotations
 import gc
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import can
 
@@ -27,6 +27,7 @@ from hil.runtime.clock import WallClock
 from hil.ecu import Connect, Ecu, EcuHost, common_tick_ns
 from hil.errors import HilError
 from hil.network import Network
+from hil.own_frames import SentLog, listen_for_bench
 from hil.runtime.loop import Activate, FrameListener, Run
 from hil.runtime.schedule import deadline_ns
 from hil.runtime.realtime_timing import TimingRecorder
@@ -75,9 +76,11 @@ class RealtimeTransport:
     bus_errors: tuple[type[BaseException], ...] = (can.CanError,)
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
-                 record: bool = False, stall_monitor: bool = False) -> None:
+                 record: bool = False, stall_monitor: bool = False, sent: SentLog | None = None) -> None:
         """``record=True`` opens one more endpoint that takes every frame, for the frame listeners;
-        ``stall_monitor=True`` starts the canaries (:mod:`hil.runtime.stall_monitor`) now, before tick 0."""
+        ``stall_monitor=True`` starts the canaries (:mod:`hil.runtime.stall_monitor`) now, before tick 0;
+        ``sent``: the log ``connect``'s buses keep of what they send, so each host tells its own
+        messages' frames from another sender's (:mod:`hil.own_frames`)."""
         self.monitor: StallMonitor | None = None
         self._monitor_off = MONITOR_OFF
         self.tick_ns = common_tick_ns(network, ecus, [RECORD_PERIOD_NS] if record else [])
@@ -87,7 +90,7 @@ class RealtimeTransport:
         self.recorder_bus: can.BusABC | None = None
         try:
             for ecu in ecus:
-                self.hosts.append(EcuHost(ecu, network, connect, self.tick_ns))
+                self.hosts.append(EcuHost(ecu, network, connect, self.tick_ns, sent))
         except can.CanError as exc:
             self.close()
             raise HilError(f"cannot open the bus: {exc}") from None
@@ -214,8 +217,8 @@ class RealtimeRun(Run):
     """ECU hosts stepped in real time over any python-can bus (see :class:`RealtimeTransport`)."""
 
     def __init__(self, network: Network, ecus: Sequence[Ecu], connect: Connect, clock: WallClock | None = None,
-                 record: bool = False, stall_monitor: bool = False) -> None:
-        self.realtime = RealtimeTransport(network, ecus, connect, clock, record, stall_monitor)
+                 record: bool = False, stall_monitor: bool = False, sent: SentLog | None = None) -> None:
+        self.realtime = RealtimeTransport(network, ecus, connect, clock, record, stall_monitor, sent)
         super().__init__(self.realtime)
 
     @property
@@ -225,3 +228,16 @@ class RealtimeRun(Run):
     @property
     def clock(self) -> WallClock:
         return self.realtime.clock
+
+    def listen_for_bench(self, where: str, also: Iterable[int] = ()) -> None:
+        """Before tick 0, on the recorder endpoint: stop with an error if another bench is on the bus
+        (:func:`hil.own_frames.listen_for_bench`); ``also``: more frame ids this bench sends (its
+        ECU processes')."""
+        own = {slot.frame_id for h in self.hosts for slot in h.tx.slots} | set(also)
+        assert self.realtime.recorder_bus is not None, "listening needs the recorder endpoint (record=True)"
+        listen_for_bench(self.realtime.recorder_bus, self.realtime.network, own, where,
+                         lambda: self.clock.now_ns() / 1e9)
+
+    def foreign_senders(self) -> list[dict]:
+        """The frames of the hosts' own messages from another sender (the DUT verdict's entries)."""
+        return [e for h in self.hosts if h.own is not None for e in h.own.report()]

@@ -21,6 +21,7 @@ from hil.faults.observer import FaultObserver
 from hil.faults import FaultInjector, FaultSpec, check_fault_times
 from hil.runtime.reaction_latency import ReactionMeter
 from hil.network import Network
+from hil.own_frames import SentLog, log_sends
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
 from hil.errors import HilError
@@ -144,8 +145,9 @@ def _metrics(vehicle: Vehicle, arrays, cycle: Cycle) -> tuple[dict, int, list[st
 KERNEL_FILTERS = {"socketcan"}
 
 
-def python_can_connect(interface: str, channel: str):
-    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel)``, filtered where the kernel filters."""
+def python_can_connect(interface: str, channel: str, sent: SentLog | None = None):
+    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel)``, filtered where the kernel filters;
+    with ``sent``, each bus notes there every frame it sends (:func:`hil.own_frames.log_sends`)."""
     if interface not in can.interfaces.VALID_INTERFACES:
         raise HilError(f"unknown bus {interface!r}: expected a python-can interface "
                        f"({', '.join(sorted(can.interfaces.VALID_INTERFACES))})")
@@ -156,9 +158,10 @@ def python_can_connect(interface: str, channel: str):
         filters = None if rx_ids is None or interface not in KERNEL_FILTERS else [
             {"can_id": i, "can_mask": 0x1FFFFFFF if i > 0x7FF else 0x7FF, "extended": i > 0x7FF} for i in sorted(rx_ids)]
         try:
-            return can.Bus(interface=interface, can_filters=filters, **kwargs)
+            bus = can.Bus(interface=interface, can_filters=filters, **kwargs)
         except (can.CanError, OSError, ValueError, ImportError) as exc:
             raise HilError(f"cannot open bus {interface}:{channel} for {node}: {exc}") from None
+        return bus if sent is None else log_sends(bus, sent)
     return connect
 
 
@@ -175,12 +178,13 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     ecus = _ecus(vehicle, cycle, network, substitute)
     duration = cycle.duration_s if duration_s is None else min(duration_s, cycle.duration_s)
     injector, observer, ecus = _fault_session(network, faults, ecus, duration)
-    clock = WallClock()
-    connect = python_can_connect(interface, channel)
+    clock, sent = WallClock(), SentLog()
+    connect = python_can_connect(interface, channel, sent)
     if injector is not None:
         connect = injector.wrap(connect, clock)
-    with RealtimeRun(network, ecus, connect, clock=clock, record=True, stall_monitor=stall_monitor) as run, \
-            _logs(logs, vehicle, cycle, network, "wall") as listener:
+    with RealtimeRun(network, ecus, connect, clock=clock, record=True, stall_monitor=stall_monitor,
+                     sent=sent) as run, _logs(logs, vehicle, cycle, network, "wall") as listener:
+        run.listen_for_bench(f"{interface}:{channel}")
         run.add_listener(ReactionMeter(network), report="reaction_latency")
         if listener is not None:
             run.add_listener(listener)
@@ -194,7 +198,8 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
         stalls = run.transport.stalls()
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
-    dut = _dut(network, run.hosts, run.duration_s, injector, stalls_s=_run_seconds(stalls))
+    dut = _dut(network, run.hosts, run.duration_s, injector, foreign=run.foreign_senders(),
+               stalls_s=_run_seconds(stalls))
     return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer, dut)
 
 
@@ -236,8 +241,8 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s),
               "--no-stall-monitor"]
     session = processes.ProcessFaults(network, faults, list(ecus.values()), without, duration_s) if faults else None
-    clock = WallClock()
-    connect = python_can_connect(interface, channel)
+    clock, sent = WallClock(), SentLog()
+    connect = python_can_connect(interface, channel, sent)
     if session is not None:
         connect = session.bench.wrap(connect, clock)
     heard: Counter = Counter()
@@ -246,8 +251,10 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                                    session.child_args if session else lambda node: ())
         try:
             with RealtimeRun(network, [BenchEcu(cycle.name)], connect, clock=clock, record=True,
-                             stall_monitor=stall_monitor) as run, \
+                             stall_monitor=stall_monitor, sent=sent) as run, \
                     _logs(logs, vehicle, cycle, network, "wall") as listener:
+                run.listen_for_bench(f"{interface}:{channel}", also=[
+                    network.message(name).frame_id for node, e in ecus.items() if node not in without for name in e.tx])
                 run.add_listener(ReactionMeter(network), report="reaction_latency")
                 run.add_listener(lambda msg: heard.update((msg.arbitration_id,)))
                 if listener is not None:
@@ -258,6 +265,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                     session.bench.t0_ns = t0
                 run.run(duration_s, progress, t0_ns=t0)
                 parent = processes.child_report(run, session.bench if session else None)
+                foreign = run.foreign_senders()
                 stalls = _run_seconds(run.transport.stalls())
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
         finally:
@@ -273,7 +281,8 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
               if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     dut = verdict(network, default_dut(network, without), [e for r in reports for e in r["rx_report"].values()],
-                  [e for r in reports for e in r["reactions"]], list(faults), stalls_s=stalls)
+                  [e for r in reports for e in r["reactions"]], list(faults),
+                  foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls)
     reactions = [r for node in dut["nodes"].values() for r in node["reactions"]]
     dut["max_above_trace_kph"] = above_trace_kph(arrays)
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,

@@ -46,10 +46,15 @@ def test_a_machine_stall_over_the_silence_explains_a_reaction():
 
 
 def test_foreign_senders_fail_it_and_the_dut_is_what_runs_outside():
-    v = verdict(NET, ["HVSC"], [], [], foreign=[{"detail": "BENCH_Control from another bench"}])
-    assert v["failed"] and v["failures"] == ["foreign sender: BENCH_Control from another bench"]
+    foreign = [{"message": "VDS_Status", "frames": 599, "first_s": 0.006},
+               {"message": "BENCH_Control", "frames": 60, "first_s": 0.0}]
+    v = verdict(NET, ["HVSC"], [], [], foreign=foreign)
+    assert v["failed"] and v["failures"] == [
+        "foreign sender: 659 frame(s) of 2 message(s) this bench sends came from another sender, from 0.000 s "
+        "(BENCH_Control, VDS_Status): another bench, or a second copy of one of its nodes, is on the channel"]
+    assert v["foreign_senders"] == foreign
     assert default_dut(NET) == ["HVSC"] and default_dut(NET, ["MCU"]) == ["MCU"]
-    assert summary_lines(v)[-1] == "foreign senders: 1"
+    assert summary_lines(v)[-1] == "foreign senders: 2"
 
 
 def test_above_trace():
