@@ -36,6 +36,7 @@ import can
 import numpy as np
 import pytest
 
+from hil.dut import DUT_FAILURE
 from hil.e2e import NEXT_COUNTER
 from hil.faults import FaultSpec, load_scenario, parse_fault
 from hil.network import Network
@@ -203,9 +204,11 @@ def hil_network() -> Network:
 def bench(request, hil_network) -> HilBench:
     """A bench for one run: ``bench.load(vehicle, cycle=... | pedals=[(t, accel %, brake %), ...])``;
     then ``bench.run_until(cond, timeout_s)``, ``bench.signal("MCU_Status.MotorSpeed")``,
-    ``bench.series(...)``, ``bench.result`` (metrics, timing, faults). Lockstep unless ``--hil-realtime``;
-    in real time a run with deadline misses no machine stall explains fails the test at teardown (the
-    explained ones are reported in its "hil timing" section)."""
+    ``bench.series(...)``, ``bench.result`` (metrics, timing, faults, dut). Lockstep unless ``--hil-realtime``.
+    A run whose DUT verdict failed (:mod:`hil.dut`: rejected frames, a plant reaction or a foreign sender no
+    injected fault explains) fails the test at teardown, unless it is marked ``hil_dut_fails``; the
+    session then exits 3 (:data:`hil.dut.DUT_FAILURE`) instead of 1. In real time deadline misses no
+    machine stall explains fail it too (the explained ones are reported in its "hil timing" section)."""
     config = request.config
     realtime = None
     if config.getoption("--hil-realtime"):
@@ -213,12 +216,43 @@ def bench(request, hil_network) -> HilBench:
         realtime = (interface, config.getoption("--hil-channel") or REALTIME_CHANNELS[interface])
     hil_bench = HilBench(hil_network, realtime)
     yield hil_bench
-    if realtime is not None and hil_bench._result is not None:
-        verdict = realtime_verdict(hil_bench._result.timing)
+    result = hil_bench._result
+    if result is None:
+        return
+    lines = dut_verdict(result.dut, request.node.get_closest_marker("hil_dut_fails") is not None)
+    if lines:
+        request.config.stash[DUT_FAILED] = True
+    if realtime is not None:
+        verdict = realtime_verdict(result.timing)
         if verdict:
             request.node.add_report_section("teardown", "hil timing", verdict[1])
             if verdict[0]:
-                pytest.fail(verdict[1], pytrace=False)
+                lines.append(verdict[1])
+    if lines:
+        pytest.fail("\n".join(lines), pytrace=False)
+
+
+#: set in the session's stash once a test's DUT failed: the session then exits with DUT_FAILURE
+DUT_FAILED = pytest.StashKey[bool]()
+
+
+def pytest_configure(config) -> None:
+    config.addinivalue_line("markers", "hil_dut_fails: the test expects the bench's DUT verdict to fail "
+                                       "(a misbehaving DUT on purpose): the bench fixture then does not fail it")
+
+
+def pytest_sessionfinish(session, exitstatus) -> None:
+    """A session whose failures include a failed DUT verdict exits with :data:`hil.dut.DUT_FAILURE`."""
+    if session.config.stash.get(DUT_FAILED, False) and exitstatus == pytest.ExitCode.TESTS_FAILED:
+        session.exitstatus = DUT_FAILURE
+
+
+def dut_verdict(dut: Mapping | None, expected: bool) -> list[str]:
+    """The teardown failure's lines for a run whose DUT failed (:mod:`hil.dut`), none when it passed
+    or the test is marked ``hil_dut_fails``."""
+    if dut is None or not dut["failed"] or expected:
+        return []
+    return [f"the device under test failed: {f}" for f in dut["failures"]]
 
 
 def realtime_verdict(timing: Mapping) -> tuple[bool, str] | None:

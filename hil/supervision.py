@@ -164,3 +164,30 @@ class CommandSupervisor:
                 view[signal] = target if abs(target - v) <= room else v + math.copysign(room, target - v)
             else:  # Follow
                 view[signal] = self.rx_state[rule.message][rule.signal] * rule.scale
+
+
+@dataclass
+class CommandJudge:
+    """A plant ECU's command supervision without its model, for a run without the plant (``hil
+    replay``): it receives what the ECU receives and reacts as it would (``command_reactions``), but
+    steps no physics and sends nothing. Its host's ``rx_report`` and ``reactions`` judge the DUT."""
+
+    node: str
+    period_s: float
+    rx: Mapping[str, tuple[str, ...]]
+    command_reactions: Mapping[str, Any]
+    tx: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def step(self, t_s: float, rx: Mapping[str, Any]) -> dict:
+        return {}
+
+
+def command_judges(plant: Any, dut: str, network: Network) -> list[CommandJudge]:
+    """A :class:`CommandJudge` for each ECU of ``plant`` that supervises a message ``dut`` sends."""
+    out = []
+    for ecu in plant:
+        reactions = {name: r for name, r in (getattr(ecu, "command_reactions", None) or {}).items()
+                     if dut in network.message(name).senders}
+        if reactions:
+            out.append(CommandJudge(ecu.node, ecu.period_s, dict(ecu.rx), reactions))
+    return out

@@ -3,18 +3,24 @@
 The vehicle (``--vehicle``, else the trace's header) gives the HVSC, built as
 in a run, with ``--set`` overrides; the recorded frames of every other node
 are played into it and what it sends is compared, frame by frame, with what
-the HVSC sent in the recording. Exit 0 when every signal is within
-``--tolerance`` and no frame is missing or extra, 1 otherwise, 2 for bad input.
+the HVSC sent in the recording. What it sends is also taken as the plant
+would take it (:func:`hil.supervision.command_judges`: the plant ECUs' command
+supervision without their models), for the DUT verdict (``verdict``, :mod:`hil.dut`).
+Exit 0 when every signal is within ``--tolerance`` and no frame is missing or
+extra, 1 otherwise, 3 when the DUT failed (before 1), 2 for bad input.
 """
 
 from __future__ import annotations
 
 from hil.cli.common import print_json, real_time_factor, warn_backsteps
+from hil.cli.run import dut_status
 from hil.cycles import load_cycle
+from hil.dut import summary_lines, verdict
 from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
+from hil.supervision import command_judges
 from hil.traces import open_reader
 from hil.traces.compare import compare, first_divergence, percentiles_ms
 from hil.traces.replay import replay, split_trace
@@ -62,7 +68,8 @@ def _do_replay(args) -> int:
     split = split_trace(frames, network, node)
     if not split.reference:
         raise HilError(f"{args.trace}: no {node} frames in the trace, nothing to compare with")
-    run = replay(ecu, network, split, speed)
+    plant = [e for e in vehicle.build_ecus(cycle) if e.node != node]
+    run = replay(ecu, network, split, speed, command_judges(plant, node, network))
     report = compare(network, split.reference, run.outputs, args.tolerance)
     first = first_divergence(report)
     bad_counts = [m for m in report if m.missing or m.extra]
@@ -79,6 +86,7 @@ def _do_replay(args) -> int:
             "signal": first.name, "t_s": first.first_divergence_s, "recorded": first.recorded,
             "replayed": first.replayed},
         "differences": sum(s.first_divergence_s is not None for m in report for s in m.signals) + len(bad_counts),
+        "verdict": verdict(network, [node], run.rx_reports, run.reactions),
     }
     if speed is not None:
         result["timing"] = {"wall_s": round(run.wall_s, 3), "frame_error": percentiles_ms(run.frame_errors_ns),
@@ -87,7 +95,7 @@ def _do_replay(args) -> int:
         print_json(result)
     else:
         _print(result, report)
-    return EXIT_DIFFERENT if result["differences"] else 0
+    return dut_status(result["verdict"], quiet=True) or (EXIT_DIFFERENT if result["differences"] else 0)
 
 
 def _print(result: dict, report) -> None:
@@ -110,6 +118,8 @@ def _print(result: dict, report) -> None:
         e = t["frame_error"]
         print(f"  timing: wall {t['wall_s']:g} s; frame error p50 {e.get('p50_ms', 0):g} ms, "
               f"p99 {e.get('p99_ms', 0):g} ms, max {e.get('max_ms', 0):g} ms ({t['scheduler']})")
+    for line in summary_lines(result["verdict"]):
+        print(f"  {line}")
     first = result["first_divergence"]
     if first is None and not result["differences"]:
         print("no differences")

@@ -16,7 +16,7 @@ records, for every played frame, how late it went out against its recorded time.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import can
@@ -66,6 +66,8 @@ class ReplayRun:
     wall_s: float | None = None
     frame_errors_ns: list[int] = field(default_factory=list)
     scheduler: str | None = None
+    rx_reports: list[dict] = field(default_factory=list)  # the judges' (see :func:`replay`)
+    reactions: list[dict] = field(default_factory=list)
 
 
 class _Player:
@@ -98,9 +100,13 @@ class _Player:
         self.next = i
 
 
-def replay(ecu: Ecu, network: Network, split: Split, speed: float | None = None) -> ReplayRun:
-    """Run ``ecu`` against the split trace's stimulus; returns what it sent (time since start, payload)."""
-    transport = LockstepTransport(network, [ecu]) if speed is None else PacedLockstepTransport(network, [ecu], speed)
+def replay(ecu: Ecu, network: Network, split: Split, speed: float | None = None,
+           judges: Sequence[Ecu] = ()) -> ReplayRun:
+    """Run ``ecu`` against the split trace's stimulus; returns what it sent (time since start, payload).
+    ``judges`` (:func:`hil.supervision.command_judges`) take what it sends as the plant would: the
+    result's ``rx_reports`` and ``reactions`` are theirs, for the DUT verdict (:mod:`hil.dut`)."""
+    ecus = [ecu, *judges]
+    transport = LockstepTransport(network, ecus) if speed is None else PacedLockstepTransport(network, ecus, speed)
     tick = transport.tick_ns
     names = {network.message(n).frame_id: n for n in ecu.tx}
     outputs: dict[str, list[tuple[float, bytes]]] = {n: [] for n in ecu.tx}
@@ -120,6 +126,8 @@ def replay(ecu: Ecu, network: Network, split: Split, speed: float | None = None)
         finally:
             player.bus.shutdown()
     result.frame_errors_ns = player.errors_ns
+    result.rx_reports = [h.rx_report(result.duration_s) for h in transport.hosts[1:]]
+    result.reactions = [e.to_json() for h in transport.hosts[1:] for e in h.reactions]
     if speed is not None:
         result.wall_s, result.scheduler = run.wall_s, transport.scheduler
     return result

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from hil.dut import DUT_FAILURE
 from tests.hil.traces.conftest import write, record
 
 
@@ -55,3 +56,37 @@ def test_real_time_replay_reports_frame_timing(hil, tmp_path):
 def test_bad_speed(hil, trace, speed):
     r = hil("replay", trace, "--speed", speed)
     assert r.code == 2 and "--speed" in r.err
+
+
+def test_a_replayed_dut_the_plant_rejects_exits_3(hil, trace, monkeypatch):
+    """The replayed HVSC never sends HVSC_EngineCmd: the ECM's command supervision reacts, and the
+    DUT verdict's code comes before the divergence's 1."""
+    import hil.cli.replay as cli_replay
+    from types import SimpleNamespace
+
+    real = cli_replay.load_vehicle
+
+    def load_vehicle(name, overrides=None):
+        vehicle = real(name, overrides)
+
+        def build_ecus(cycle):
+            ecus = list(vehicle.build_ecus(cycle))
+            hvsc = next(e for e in ecus if e.node == "HVSC")
+            mute = SimpleNamespace(node="HVSC", period_s=hvsc.period_s, rx=hvsc.rx, step=hvsc.step,
+                                   tx={k: v for k, v in hvsc.tx.items() if k != "HVSC_EngineCmd"})
+            return [mute if e is hvsc else e for e in ecus]
+        return SimpleNamespace(name=vehicle.name, build_ecus=build_ecus)
+    monkeypatch.setattr(cli_replay, "load_vehicle", load_vehicle)
+    r = hil("replay", trace, "--json")
+    assert r.code == DUT_FAILURE, r.err
+    v = r.json()["verdict"]
+    assert v["failed"] and [x["node"] for x in v["nodes"]["HVSC"]["reactions"]] == ["ECM"]
+    assert "hil: error: the device under test failed: HVSC: ECM engine to idle torque at 0.032 s" in r.err
+    assert r.json()["messages"]["HVSC_EngineCmd"]["missing"] == 3001
+
+
+def test_a_clean_replay_has_a_passing_verdict_on_the_terminal(hil, trace):
+    r = hil("replay", trace)
+    assert r.code == 0, r.err
+    # 3001 recorded frames each of HVSC_EngineCmd and HVSC_BrakeCmd; those of the last tick reach no receiver
+    assert "  DUT HVSC: 6000 frames received, rejected: none;" in r.out

@@ -3,13 +3,15 @@ HVSC_EngineCmd and HVSC_BrakeCmd frame it sends (HVSC_Status stays right).
 
 Modes: ``crc`` (a wrong CRC), ``counter`` (the alive counter stuck), ``dlc`` (7 bytes, not 8),
 ``range`` (EngineTorqueReq 3200 N·m, outside the DBC's ±3000, CRC valid); ``die=S``: right frames until
-the bench's run time S (its tick S / 10 ms), then SIGKILL: no word to anybody.
+the bench's run time S (its tick S / 10 ms), then SIGKILL: no word to anybody; ``late=S``: from run time
+S on, every tenth tick stalls :data:`STALL_S` before it sends, so its frames come late, in bursts.
 """
 
 import importlib.util
 import os
 import signal
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -17,6 +19,8 @@ spec = importlib.util.spec_from_file_location("foreign_hvsc", ROOT / "examples" 
 hvsc = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(hvsc)
 COMMANDS = {"HVSC_EngineCmd", "HVSC_BrakeCmd"}
+#: ``late=S``: how long every tenth tick stalls (s), more than the commands' 30 ms timeout
+STALL_S = 0.08
 
 
 def broken_frame(mode: str):
@@ -24,11 +28,14 @@ def broken_frame(mode: str):
     sent = {"HVSC_EngineCmd": 0}
 
     def frame(self):
-        if mode.startswith("die="):
+        if mode.startswith(("die=", "late=")):
             if self.msg.name == "HVSC_EngineCmd":
                 sent["HVSC_EngineCmd"] += 1  # one a tick, from the bench's tick 0
-                if sent["HVSC_EngineCmd"] > round(float(mode[4:]) / 0.01):
+                n, from_tick = sent["HVSC_EngineCmd"], round(float(mode.partition("=")[2]) / 0.01)
+                if n > from_tick and mode.startswith("die="):
                     os.kill(os.getpid(), signal.SIGKILL)
+                if n > from_tick and n % 10 == 0:
+                    time.sleep(STALL_S)  # the schedule then catches up: the next frames go out at once
             return good(self)
         if self.msg.name not in COMMANDS:
             return good(self)

@@ -66,3 +66,17 @@ def test_an_outside_hvsc_killed_at_10_s_is_a_silence_at_10_s(tmp_path, launch_cy
     silence = hvsc["longest_silence"]
     assert silence["from_s"] == pytest.approx(10.0, abs=0.03) and silence["s"] == pytest.approx(4.0, abs=0.05)
     assert result["dut"]["max_above_trace_kph"] < 5.0
+
+
+def test_an_outside_hvsc_whose_frames_come_late_trips_the_plant_each_time(tmp_path, launch_cycle):
+    """From 3 s on, every tenth tick of the outside HVSC stalls 80 ms: each gap is a silence longer than
+    the 30 ms timeout, so the ECM drops to idle torque until two frames in sequence return."""
+    result, err, rc = bench_with(f"{shlex.quote(sys.executable)} {HVSC} --misbehave late=3", launch_cycle, tmp_path, 6)
+    assert rc == DUT_FAILURE, err
+    hvsc = result["dut"]["nodes"]["HVSC"]
+    late = [r for r in hvsc["reactions"] if r["node"] == "ECM" and r["cause"] == "silent" and not r["stall"]]
+    assert len(late) >= 20, hvsc["reactions"]  # 30 stalls in 3 s; a machine stall may cover a few
+    assert min(r["start_s"] for r in late) >= 3.0 and all(r["end_s"] is not None for r in late[:-1])
+    assert all(r["start_s"] - r["last_valid_s"] >= 0.03 - 0.011 for r in late)
+    assert hvsc["longest_silence"]["s"] >= 0.08 and hvsc["rejected"] == {}
+    assert result["dut"]["max_above_trace_kph"] < 5.0
