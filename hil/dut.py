@@ -7,6 +7,7 @@ outside process), from what the plant's receivers saw (:meth:`hil.ecu.EcuHost.rx
   of a message saw), and ``rejected``, by reason (:data:`hil.frame_check.REJECTIONS`);
 - ``longest_silence``: the longest time a command of it went without a valid frame;
 - ``max_above_trace_kph`` (beside the nodes): how far the car went above the cycle's speed;
+- ``left``: when and why it said it left (``NODE_Leave``, :mod:`hil.node_leave`; null: it did not);
 - ``reactions``: every plant reaction it caused (:class:`hil.supervision.PlantReaction`), each
   ``expected`` when an injected fault explains it, ``stall`` when a machine stall covers its silence
   (real time);
@@ -69,10 +70,12 @@ def _stalled(reaction: Mapping[str, Any], stalls_s: Sequence[tuple[float, float]
 
 def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping[str, Mapping[str, float]]],
             reactions: Sequence[Mapping[str, Any]], faults: Sequence[Any] = (),
-            foreign: Sequence[Mapping[str, Any]] = (), stalls_s: Sequence[tuple[float, float]] | None = None) -> dict:
+            foreign: Sequence[Mapping[str, Any]] = (), stalls_s: Sequence[tuple[float, float]] | None = None,
+            left: Mapping[str, Mapping[str, Any]] | None = None) -> dict:
     """The ``dut`` block (see the module docstring). ``rx_reports``: each plant host's
     ``rx_report``; ``reactions``: every host's episodes as dicts; ``faults``: the injected specs;
-    ``stalls_s``: machine stalls in run seconds (real time)."""
+    ``stalls_s``: machine stalls in run seconds (real time); ``left``: the nodes that announced they
+    left (:class:`hil.node_leave.LeaveWatch`)."""
     explained = _fault_messages(network, faults)
     out: dict[str, Any] = {"nodes": {}, "foreign_senders": list(foreign), "failures": []}
     failures: list[str] = out["failures"]
@@ -99,6 +102,7 @@ def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping
             "longest_silence": None if longest is None else
             {"s": longest[0], "from_s": longest[1], "message": longest[2]},
             "reactions": caused,
+            "left": (left or {}).get(node),
         }
         bad = {r: n for r, n in unexplained.items() if n}
         if bad:
@@ -144,8 +148,9 @@ def summary_lines(dut: Mapping[str, Any]) -> list[str]:
         silence = v["longest_silence"]
         quiet = "" if silence is None else \
             f"; longest silence {silence['s'] * 1e3:.0f} ms from {silence['from_s']:.3f} s ({silence['message']})"
+        gone = "" if not v.get("left") else f"; left at {v['left']['t_s']:.3f} s ({v['left']['reason']})"
         lines.append(f"DUT {node}: {v['frames_received']} frames received, rejected: {rejected}{quiet}; "
-                     f"{len(v['reactions'])} plant reaction(s)")
+                     f"{len(v['reactions'])} plant reaction(s){gone}")
     if dut["foreign_senders"]:
         lines.append(f"foreign senders: {len(dut['foreign_senders'])}")
     return lines

@@ -4,6 +4,8 @@ It opens its bus, prints ``READY``, waits for the BENCH node's start frame
 (BENCH_Control, RunState = Run) and then runs for ``--duration`` seconds, or
 until the bus goes silent for it (none of the frames it receives for
 ``BENCH_SILENT_S``: the bench and its ECUs have stopped), or SIGTERM/SIGINT.
+As it stops it sends one ``NODE_Leave`` frame (:mod:`hil.node_leave`): the reason (SIGTERM, SIGINT,
+the end of its run) and its run time, which the bench's DUT verdict shows beside its silence.
 ``--report FILE`` then writes its history, receive statistics and timing as JSON.
 ``--fault``/``--scenario`` give the faults acting at its node (a message it sends, a
 node fault naming it, babble); it wraps its endpoint with them, their times counted
@@ -18,12 +20,15 @@ import signal
 import sys
 from contextlib import contextmanager
 
+import can
+
 from hil.cli.common import print_json
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.faults import FaultInjector, check_fault_times, fault_specs
 from hil.faults.observer import FaultObserver
 from hil.network import Network
+from hil.node_leave import END_OF_RUN, SIGINT, SIGTERM, leave_frame
 from hil.overrides import parse_overrides
 from hil.own_frames import SentLog
 from hil.paths import DBC_DEFAULT
@@ -110,6 +115,7 @@ def _do_ecu(args) -> int:
                 watch.heard()
                 run.run(duration, t0_ns=t0, until=watch.stopped)
             injector.finish()
+            announce_leave(run, network, args.node, watch.signal, (run.clock.now_ns() - t0) / 1e9)
         report = child_report(run, injector, observer)
     if args.report:
         with open(args.report, "w") as f:
@@ -119,6 +125,17 @@ def _do_ecu(args) -> int:
     print_json(report["timing"])
     sys.stdout.flush()
     return unexplained_misses_status(report["timing"]) if t0 is not None else 0
+
+
+def announce_leave(run: RealtimeRun, network: Network, node: str, signum: int | None, t_s: float) -> None:
+    """Send the node's ``NODE_Leave`` frame (:mod:`hil.node_leave`): why it stops, at which run time."""
+    reason = {signal.SIGTERM: SIGTERM, signal.SIGINT: SIGINT}.get(signum, END_OF_RUN)  # type: ignore[call-overload]
+    frame = leave_frame(network, node, reason, t_s)
+    if frame is not None and run.hosts:
+        try:
+            run.hosts[0].bus.send(frame)
+        except can.CanError:  # a bus already gone: the silence says it
+            pass
 
 
 def unexplained_misses_status(timing: dict) -> int:

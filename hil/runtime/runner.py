@@ -21,6 +21,7 @@ from hil.faults.observer import FaultObserver
 from hil.faults import FaultInjector, FaultSpec, check_fault_times
 from hil.runtime.reaction_latency import ReactionMeter
 from hil.network import Network
+from hil.node_leave import LeaveWatch
 from hil.own_frames import SentLog, log_sends
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
@@ -246,6 +247,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     if session is not None:
         connect = session.bench.wrap(connect, clock)
     heard: Counter = Counter()
+    leaves = LeaveWatch(network)
     with processes.workdir() as tmp:
         children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp),
                                    session.child_args if session else lambda node: ())
@@ -257,6 +259,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                     network.message(name).frame_id for node, e in ecus.items() if node not in without for name in e.tx])
                 run.add_listener(ReactionMeter(network), report="reaction_latency")
                 run.add_listener(lambda msg: heard.update((msg.arbitration_id,)))
+                run.add_listener(leaves)
                 if listener is not None:
                     run.add_listener(listener)
                 t0 = clock.now_ns() + START_MARGIN_NS
@@ -282,7 +285,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     dut = verdict(network, default_dut(network, without), [e for r in reports for e in r["rx_report"].values()],
                   [e for r in reports for e in r["reactions"]], list(faults),
-                  foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls)
+                  foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls, left=leaves.left)
     reactions = [r for node in dut["nodes"].values() for r in node["reactions"]]
     dut["max_above_trace_kph"] = above_trace_kph(arrays)
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,

@@ -85,3 +85,26 @@ print(max(seen))
     proc = _in_netns(script)
     assert proc.returncode == 0, proc.stderr
     assert float(proc.stdout.split()[-1]) > 2.5  # seconds of the run reached, not stuck at 0
+
+
+def test_an_outside_hvsc_stopped_by_sigterm_says_it_left(tmp_path, launch_cycle):
+    """SIGTERM 3 s into the bench's run: the outside HVSC sends NODE_Leave as it stops, and the verdict
+    shows it left then, beside the plant's reactions to its silence from that time."""
+    out = tmp_path / "hvsc.out"
+    cycle = shlex.quote(str(launch_cycle))
+    script = (f"{PY} -m hil.cli ecu HVSC --vehicle conv-100kw --cycle {cycle} --bus udp_multicast "
+              f">{shlex.quote(str(out))} & hvsc=$!; until grep -q READY {shlex.quote(str(out))}; do sleep 0.1; done; "
+              f"({PY} -m hil.cli run conv-100kw --cycle {cycle} --json --realtime --processes --without HVSC "
+              f"--bus udp_multicast --duration 6 > {shlex.quote(str(tmp_path / 'bench.json'))}; "
+              f"echo $? > {shlex.quote(str(tmp_path / 'bench.rc'))}) & bench=$!; "
+              "sleep 4; kill -TERM $hvsc; wait $hvsc; wait $bench")
+    proc = _in_netns(script)
+    assert proc.returncode == 0, proc.stderr
+    assert int((tmp_path / "bench.rc").read_text()) == DUT_FAILURE, proc.stderr
+    hvsc = json.loads((tmp_path / "bench.json").read_text())["dut"]["nodes"]["HVSC"]
+    left = hvsc["left"]
+    assert left["reason"] == "SIGTERM" and 1.0 < left["t_s"] < 5.5, left
+    silent = [r for r in hvsc["reactions"] if r["cause"] == "silent" and r["end_s"] is None]
+    assert {r["node"] for r in silent} == {"ECM", "VDS"}, hvsc["reactions"]
+    for r in silent:  # its last frames came just before it said it left
+        assert r["last_valid_s"] == pytest.approx(left["t_s"], abs=0.05), (r, left)

@@ -14,7 +14,7 @@ from hil.e2e import crc8_j1850
 MESSAGES = ["BENCH_Control", "DRIVER_Pedals", "HVSC_MotorCmd", "HVSC_EngineCmd", "HVSC_GenCmd",
             "HVSC_BrakeCmd", "HVSC_DriveCmd", "ECM_Status", "ECM_Limits", "MCU_Status", "MCU_Limits",
             "GCU_Status", "GCU_Power", "TCM_Status", "VDS_Status", "ECM_Fuel", "GCU_Fuel", "BMS_Status",
-            "BMS_Limits", "HVSC_Status", "VDS_Motion", "DRIVER_Status"]
+            "BMS_Limits", "HVSC_Status", "VDS_Motion", "DRIVER_Status", "NODE_Leave"]
 
 
 def _data_signals(message, layout):

@@ -13,6 +13,8 @@ import pytest
 canmatrix_formats = pytest.importorskip("canmatrix.formats")
 
 NODES = {"DRIVER", "HVSC", "ECM", "MCU", "GCU", "BMS", "TCM", "VDS", "BENCH"}
+#: the messages sent once on an event, not cyclically
+EVENT = {"NODE_Leave"}
 TEN_MS = {"DRIVER_Pedals", "HVSC_MotorCmd", "HVSC_EngineCmd", "HVSC_GenCmd", "HVSC_BrakeCmd",
           "HVSC_DriveCmd", "ECM_Status", "ECM_Limits", "MCU_Status", "MCU_Limits", "GCU_Status", "GCU_Power",
           "TCM_Status", "VDS_Status"}
@@ -36,7 +38,7 @@ def _crc(message):
 
 def test_loads_in_cantools_strict(dbc_path):
     db = cantools.database.load_file(str(dbc_path), database_format="dbc", strict=True)
-    assert len(db.messages) == 22
+    assert len(db.messages) == 23
 
 
 def test_loads_in_canmatrix_without_warnings(dbc_path, caplog, db):
@@ -53,8 +55,8 @@ def test_canmatrix_and_cantools_agree_on_layout(dbc_path, db):
         message = db.get_message_by_name(frame.name)
         assert frame.arbitration_id.id == message.frame_id
         assert frame.size == message.length
-        assert frame.cycle_time == message.cycle_time
-        assert frame.attributes.get("GenMsgSendType") == "Cyclic"
+        assert frame.cycle_time == (message.cycle_time or 0)  # canmatrix: 0 for an event message
+        assert frame.attributes.get("GenMsgSendType") == ("NoMsgSendType" if frame.name in EVENT else "Cyclic")
         assert {s.name for s in frame.signals} == {s.name for s in message.signals}
         for sig in frame.signals:
             ref = message.get_signal_by_name(sig.name)
@@ -86,16 +88,21 @@ def test_nodes(db):
 
 def test_senders_and_receivers_are_nodes(db):
     for message in db.messages:
-        assert len(message.senders) == 1 and set(message.senders) <= NODES, message.name
+        # NODE_Leave: any ECU run outside the bench sends it (BO_TX_BU_), the one message with more senders
+        senders = NODES - {"BENCH"} if message.name == "NODE_Leave" else {message.senders[0]}
+        assert set(message.senders) == senders and senders <= NODES, message.name
         for sig in message.signals:
             assert sig.receivers and set(sig.receivers) <= NODES, (message.name, sig.name)
 
 
 def test_every_message_is_cyclic_10_or_100_ms(db):
     for message in db.messages:
+        assert message.length == 8, message.name
+        if message.name in EVENT:
+            assert message.cycle_time is None and _send_type(message) != "Cyclic", message.name
+            continue
         assert message.cycle_time in (10, 100), message.name
         assert _send_type(message) == "Cyclic", message.name
-        assert message.length == 8, message.name
 
 
 def test_every_message_has_counter_and_crc(db):

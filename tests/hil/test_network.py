@@ -14,7 +14,7 @@ from hil.network import CompiledMessage, Network
 
 
 def test_indexes_agree(network, db):
-    assert len(network.by_name) == len(network.by_id) == len(db.messages) == 22
+    assert len(network.by_name) == len(network.by_id) == len(db.messages) == 23
     for m in db.messages:
         compiled = network.by_name[m.name]
         assert isinstance(compiled, CompiledMessage)
