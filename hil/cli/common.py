@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -64,6 +65,12 @@ def real_time_factor(text: str) -> float | None:
     if not value > 0:
         raise HilError(f"--speed {text}: expected a positive real-time factor (1.0) or max")
     return value
+
+
+def check_duration(duration_s: float | None) -> None:
+    """``--duration``: None (the whole cycle) or a finite number of seconds above 0 (not nan, not inf)."""
+    if duration_s is not None and not 0.0 < duration_s < math.inf:
+        raise HilError(f"--duration {duration_s:g}: expected a positive number of seconds")
 
 
 def print_json(data: Any) -> None:

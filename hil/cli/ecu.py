@@ -22,7 +22,7 @@ from contextlib import contextmanager
 
 import can
 
-from hil.cli.common import print_json
+from hil.cli.common import check_duration, print_json
 from hil.cycles import load_cycle
 from hil.errors import HilError
 from hil.faults import FaultInjector, check_fault_times, fault_specs
@@ -87,6 +87,7 @@ def _do_ecu(args) -> int:
     ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
     if args.node not in ecus:
         raise HilError(f"vehicle {vehicle.name} has no ECU {args.node!r} (its nodes: {', '.join(ecus)})")
+    check_duration(args.duration)
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
     if args.bench_silent < 0:
         raise HilError(f"--bench-silent {args.bench_silent:g}: expected seconds >= 0 (0: never)")

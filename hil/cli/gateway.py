@@ -6,7 +6,7 @@ import sys
 from types import SimpleNamespace
 
 from hil.buses.channels import UDP_MULTICAST, same_bus
-from hil.cli.common import print_json, print_mapping
+from hil.cli.common import check_duration, print_json, print_mapping
 from hil.cli.ecu import DEFAULT_CHANNELS, stop_on_signals
 from hil.cycles import load_cycle
 from hil.diag import vehicle_inputs
@@ -52,8 +52,7 @@ def add_subparser(sub) -> None:
 def _do_gateway(args) -> int:
     network = Network.from_file(args.dbc)
     specs = fault_specs(args.fault, args.scenario, network)
-    if args.duration is not None and args.duration <= 0:
-        raise HilError(f"--duration {args.duration:g}: expected a positive number of seconds")
+    check_duration(args.duration)
     inputs = None if args.vehicle is None else vehicle_inputs(load_vehicle(args.vehicle), load_cycle("udds"))
     bench = (args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
     device = (args.device_bus or args.bus, args.device_channel)

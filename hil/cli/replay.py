@@ -12,6 +12,8 @@ extra, 1 otherwise, 3 when the DUT failed (before 1), 2 for bad input.
 
 from __future__ import annotations
 
+import math
+
 from hil.cli.common import print_json, real_time_factor, warn_backsteps
 from hil.cli.run import dut_status
 from hil.cycles import load_cycle
@@ -49,8 +51,8 @@ def add_subparser(sub) -> None:
 
 def _do_replay(args) -> int:
     speed = real_time_factor(args.speed)
-    if args.tolerance < 0:
-        raise HilError(f"--tolerance {args.tolerance:g}: expected >= 0")
+    if not 0.0 <= args.tolerance < math.inf:  # nan and inf too: every difference would pass
+        raise HilError(f"--tolerance {args.tolerance:g}: expected a finite number >= 0")
     network = Network.from_file(args.dbc)
     reader = open_reader(args.trace)
     frames = list(reader)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
+from hil.cli.common import add_vehicle_options, check_duration, load, print_json, print_mapping, progress_factory
 from hil.cycles import load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
@@ -52,8 +52,7 @@ def _do_run(args) -> int:
         check_log_path(path)
     vehicle, network = load(args)
     cycle = load_cycle(args.cycle)
-    if args.duration is not None and args.duration <= 0:
-        raise HilError(f"--duration {args.duration:g}: expected a positive number of seconds")
+    check_duration(args.duration)
     if args.bitrate is not None and (args.bitrate <= 0 or args.realtime):
         raise HilError(f"--bitrate {args.bitrate}: expected a positive bit rate, for lockstep runs")
     if args.no_bus and args.realtime:

@@ -117,3 +117,17 @@ def test_dbc_with_a_start_delay_not_below_the_cycle_time(hil, tmp_path):
                                                    '"GenMsgStartDelayTime" BO_ 178 12;'))
     expect_error(hil("run", "glider", "--cycle", "udds", "--dbc", path), str(path), "MCU_Status",
                  "GenMsgStartDelayTime 12 ms")
+
+
+@pytest.mark.parametrize("command", [["run", "glider", "--cycle", "udds"],
+                                     ["ecu", "HVSC", "--vehicle", "glider"], ["gateway", "--device-channel", "x"]])
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-3"])
+def test_a_duration_that_is_no_number_of_seconds(hil, command, value):
+    """nan compares false with everything: it passed `duration <= 0` and then ran a whole cycle."""
+    expect_error(hil(*command, "--duration", value), f"--duration {float(value):g}: expected a positive number")
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-1"])
+def test_a_replay_tolerance_that_is_no_finite_number(hil, value, tmp_path):
+    expect_error(hil("replay", tmp_path / "t.asc", "--tolerance", value),
+                 f"--tolerance {float(value):g}: expected a finite number >= 0")
