@@ -44,6 +44,10 @@ def add_subparser(sub) -> None:
                         "acting at its node")
     p.add_argument("--scenario", action="append", default=[], metavar="FILE",
                    help="a YAML scenario file: `faults:` a list of fault specs; repeatable")
+    p.add_argument("--outside-fault", action="append", default=[], metavar="SPEC",
+                   help="with --without: a fault injected outside this bench (by a `hil gateway` in front of the "
+                        "outside node, or `hil ecu NODE --fault`); the bench does not inject it, its DUT verdict "
+                        "takes what it explains for expected; repeatable")
     p.set_defaults(func=_do_run)
 
 
@@ -62,6 +66,10 @@ def _do_run(args) -> int:
     if args.no_stall_monitor and not args.realtime:
         raise HilError("--no-stall-monitor needs --realtime: lockstep has no deadlines to miss")
     faults = fault_specs(args.fault, args.scenario, network)
+    outside_faults = fault_specs(args.outside_fault, [], network)
+    if outside_faults and not args.without:
+        raise HilError("--outside-fault names a fault injected outside the bench: it needs --without (the node "
+                       "that runs outside)")
     if faults and args.no_bus:
         raise HilError("--fault and --scenario inject into the bus endpoints: not with --no-bus")
     if args.realtime:
@@ -73,7 +81,7 @@ def _do_run(args) -> int:
                           *(f"--set={s}" for s in args.overrides or [])]
             result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
                                    args.without, args.log, progress, stall_monitor=not args.no_stall_monitor,
-                                   faults=faults)
+                                   faults=faults, outside_faults=outside_faults)
         else:
             result = run_realtime(vehicle, cycle, network, args.bus, channel, duration, args.log, progress,
                                   faults=faults, stall_monitor=not args.no_stall_monitor)

@@ -226,13 +226,16 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                   duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
                   logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None,
-                  stall_monitor: bool = True, faults: Sequence[FaultSpec] = ()) -> RunResult:
+                  stall_monitor: bool = True, faults: Sequence[FaultSpec] = (),
+                  outside_faults: Sequence[FaultSpec] = ()) -> RunResult:
     """Every ECU its own ``hil ecu`` process; this process is the BENCH node (start frame, logs).
 
     A node left ``without`` runs outside (its figures are null); a node none of whose frames reached
     the bench is named in ``silent_nodes``. ``stall_monitor``: the bench's canaries (the children run
     none) explain the misses of every process. ``faults``: each child injects those acting at its node
-    (:class:`hil.runtime.processes.ProcessFaults`); the result's ``faults`` as for :func:`run_realtime`."""
+    (:class:`hil.runtime.processes.ProcessFaults`); the result's ``faults`` as for :func:`run_realtime`.
+    ``outside_faults``: faults injected outside the bench (a ``hil gateway``), which the DUT verdict
+    takes for expected."""
     if interface == "virtual":
         raise HilError("--processes needs a bus that crosses processes (udp_multicast, socketcan, hardware)")
     ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
@@ -284,7 +287,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
               if not any(heard[network.message(name).frame_id] for name in ecu.tx)]
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     dut = verdict(network, default_dut(network, without), [e for r in reports for e in r["rx_report"].values()],
-                  [e for r in reports for e in r["reactions"]], list(faults),
+                  [e for r in reports for e in r["reactions"]], [*faults, *outside_faults],
                   foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls, left=leaves.left)
     reactions = [r for node in dut["nodes"].values() for r in node["reactions"]]
     dut["max_above_trace_kph"] = above_trace_kph(arrays)

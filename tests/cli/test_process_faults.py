@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from hil.cli import main
+from hil.dut import DUT_FAILURE
 from hil.faults.observer import READY
 from tests.cli.test_faults import expect_error
 from tests.realtime_runs import bench_json, netns_available, run_in_netns
@@ -163,6 +164,37 @@ def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch
         _same_reaction(rt, ls, tuple(d for _, _, d in episode))
         assert _within_a_period(rt["detected_ms"], ls["reported_ms"], stall), (rt, ls)
 
+
+@realtime
+@pytest.mark.parametrize("told", [True, False], ids=["told", "not-told"])
+def test_a_gateway_fault_on_the_dut_is_expected_once_the_bench_is_told(launch_cycle, tmp_path, told):
+    """The gateway corrupts the outside HVSC's HVSC_EngineCmd for 0.5 s: the ECM rejects those frames and
+    drops to idle torque either way; the bench told of it (`--outside-fault`) takes that for expected,
+    else it fails the DUT (exit 3)."""
+    fault = "corrupt:HVSC_EngineCmd@2s+0.5s"
+    cycle, hvsc, gateway = shlex.quote(str(launch_cycle)), tmp_path / "hvsc", tmp_path / "gateway"
+    script = (f"{PY} -m hil.cli ecu HVSC --vehicle {VEHICLE} --cycle {cycle} --bus udp_multicast "
+              f"--channel {DEVICE_CHANNEL} >{hvsc}.out 2>&1 & hvsc=$!; "
+              f"{PY} -m hil.cli gateway --device-channel {DEVICE_CHANNEL} --fault {fault} >{gateway}.out 2>&1 & gw=$!; "
+              f"until grep -q READY {hvsc}.out && grep -q READY {gateway}.out; do sleep 0.1; done; "
+              f"{PY} -m hil.cli run {VEHICLE} --cycle {cycle} --json --realtime --processes --without HVSC "
+              f"--bus udp_multicast --duration 4 {'--outside-fault ' + fault if told else ''}; rc=$?; "
+              "wait $gw; wait $hvsc; exit $rc")
+    proc = _in_netns(script)
+    result = json.loads(proc.stdout)
+    dut = result["dut"]
+    ecm = [r for r in dut["nodes"]["HVSC"]["reactions"] if r["node"] == "ECM"]
+    assert ecm and ecm[0]["cause"] == "crc_errors" and 2.0 < ecm[0]["start_s"] < 2.1, dut
+    assert dut["nodes"]["HVSC"]["rejected"]["crc_errors"] >= 40, dut  # 50 frames in 0.5 s
+    if told:
+        assert ecm[0]["expected"] and not dut["failed"] and proc.returncode in (0, 1), proc.stderr
+    else:
+        assert not ecm[0]["expected"] and dut["failed"] and proc.returncode == DUT_FAILURE, proc.stderr
+
+
+def test_an_outside_fault_needs_a_node_outside(hil):
+    expect_error(hil("run", VEHICLE, "--cycle", "udds", "--outside-fault", "corrupt:HVSC_EngineCmd@2s+0.5s"),
+                 "--outside-fault names a fault injected outside the bench: it needs --without")
 
 # bad input: one clear line, exit 2, before any bus is opened
 
