@@ -63,6 +63,18 @@ def _expected(reaction: Mapping[str, Any], faults: Iterable[Any]) -> bool:
     return False
 
 
+def _flood_expected(entry: Mapping[str, Any], faults: Iterable[Any]) -> bool:
+    """An injected babble explains the frames of the identifier it floods, in its window."""
+    if entry.get("message") is not None:
+        return False
+    for spec in faults:
+        if spec.kind == "babble" and int(entry["frame_id"], 16) == int(spec.options.get("id", 0)):
+            end = spec.end_s if spec.end_s is not None else float("inf")
+            if spec.start_s - FAULT_EFFECT_S <= entry["first_s"] and entry["last_s"] <= end + FAULT_EFFECT_S:
+                return True
+    return False
+
+
 def _stalled(reaction: Mapping[str, Any], stalls_s: Sequence[tuple[float, float]]) -> bool:
     lo, hi = reaction["last_valid_s"], reaction["start_s"]
     return any(a <= hi and b >= lo for a, b in stalls_s)
@@ -112,8 +124,10 @@ def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping
             if not r["expected"] and not r["stall"]:
                 failures.append(f"{node}: {r['node']} {r['reaction']} at {r['start_s']:.3f} s ({r['message']} "
                                 f"{r['cause']}, last valid at {r['last_valid_s']:.3f} s)")
-    if foreign:
-        failures.append(foreign_line(foreign))
+    out["foreign_senders"] = [{**f, "expected": _flood_expected(f, faults)} for f in foreign]
+    unexpected = [f for f in out["foreign_senders"] if not f["expected"]]
+    if unexpected:
+        failures.append(foreign_line(unexpected))
     out["failed"] = bool(failures)
     return out
 
@@ -122,10 +136,15 @@ def foreign_line(foreign: Sequence[Mapping[str, Any]], named: int = 3) -> str:
     """One failure line for every foreign-sender entry (:mod:`hil.own_frames`): frames, messages
     (the first ``named`` by their first frame), since when."""
     by_first = sorted(foreign, key=lambda f: f["first_s"])
-    names = ", ".join(f["message"] for f in by_first[:named]) + (", ..." if len(by_first) > named else "")
-    return (f"foreign sender: {sum(f['frames'] for f in foreign)} frame(s) of {len(foreign)} message(s) this bench "
-            f"sends came from another sender, from {by_first[0]['first_s']:.3f} s ({names}): another bench, or a "
-            "second copy of one of its nodes, is on the channel")
+    names = ", ".join(f["message"] or f"id {f['frame_id']}" for f in by_first[:named]) + \
+        (", ..." if len(by_first) > named else "")
+    own = [f for f in foreign if f["message"] is not None]
+    who = "another bench, or a second copy of one of its nodes, is on the channel" if own else \
+        "a node babbles, or another network is on the channel"
+    what = "message(s) this bench sends" if len(own) == len(foreign) else \
+        "identifier(s) the DBC does not define" if not own else "message(s) and identifier(s) not this bench's"
+    return (f"foreign sender: {sum(f['frames'] for f in foreign)} frame(s) of {len(foreign)} {what} came from "
+            f"another sender, from {by_first[0]['first_s']:.3f} s ({names}): {who}")
 
 
 def above_trace_kph(history: Mapping[str, Any]) -> float | None:

@@ -8,6 +8,10 @@ sender its own frames (udp_multicast loops every datagram back to each socket of
 each once and the log takes it back; a bus that does not (socketcan, python-can's virtual) leaves it
 in the log until :data:`SENT_WINDOW` newer frames push it out.
 
+The recorder also counts frames of identifiers the DBC does not define that the process did not
+send (:class:`UnknownIds`): a babbling node's flood, say, which a bus without arbitration
+(udp_multicast, vcan) lets through without starving anyone.
+
 Before its run starts a real-time bench listens :data:`LISTEN_S` (:func:`listen_for_bench`): another
 bench's BENCH_Control, or a frame of a message this bench sends, is then a one-line error and the run
 does not start. Another bench that starts later shows in the DUT verdict's ``foreign_senders``.
@@ -97,6 +101,34 @@ class OwnWatch:
                  "detail": f"{n} frame(s) of {name} (0x{fid:03X}, sent here by {self.node}) from another "
                            f"sender, {first:.3f} s to {last:.3f} s"}
                 for name, (fid, n, first, last) in self._foreign.items()]
+
+
+class UnknownIds:
+    """A frame listener for the recorder (frames stamped in run time): frames whose identifier the
+    DBC does not define, that this process did not send (a babbling node, another network on the
+    channel), per identifier: the DUT verdict's ``foreign_senders`` entries with ``message`` None."""
+
+    def __init__(self, network: Network, sent: SentLog) -> None:
+        self.known, self.sent = frozenset(network.by_id), sent
+        self._seen: dict[int, list] = {}  # frame id -> [frames, first_s, last_s]
+
+    def __call__(self, msg: can.Message) -> None:
+        fid = msg.arbitration_id
+        if fid in self.known or msg.is_error_frame or msg.is_remote_frame or self.sent.take(fid, msg.data):
+            return
+        entry = self._seen.get(fid)
+        if entry is None:
+            self._seen[fid] = [1, msg.timestamp, msg.timestamp]
+        else:
+            entry[0] += 1
+            entry[2] = msg.timestamp
+
+    def report(self) -> list[dict]:
+        return [{"message": None, "frame_id": f"0x{fid:03X}", "node": None, "frames": n,
+                 "first_s": round(first, 3), "last_s": round(last, 3),
+                 "detail": f"{n} frame(s) of id 0x{fid:03X}, which the DBC does not define, {first:.3f} s to "
+                           f"{last:.3f} s"}
+                for fid, (n, first, last) in sorted(self._seen.items())]
 
 
 def listen_for_bench(bus: can.BusABC, network: Network, own_ids: Iterable[int], where: str,

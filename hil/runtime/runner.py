@@ -22,7 +22,7 @@ from hil.faults import FaultInjector, FaultSpec, check_fault_times
 from hil.runtime.reaction_latency import ReactionMeter
 from hil.network import Network
 from hil.node_leave import LeaveWatch
-from hil.own_frames import SentLog, log_sends
+from hil.own_frames import SentLog, UnknownIds, log_sends
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
 from hil.errors import HilError
@@ -190,16 +190,16 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
         if listener is not None:
             run.add_listener(listener)
         t0 = clock.now_ns() + START_MARGIN_NS
-        extra = ([observer] if observer else []) + list(listeners)
-        if extra:
-            run.add_listener(_run_time_stamps(extra, clock, t0))
+        unknown = UnknownIds(network, sent)
+        extra = ([observer] if observer else []) + list(listeners) + [unknown]
+        run.add_listener(_run_time_stamps(extra, clock, t0))
         if injector is not None:
             injector.t0_ns = t0
         history = run.run(duration, progress, t0_ns=t0)
         stalls = run.transport.stalls()
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
-    dut = _dut(network, run.hosts, run.duration_s, injector, foreign=run.foreign_senders(),
+    dut = _dut(network, run.hosts, run.duration_s, injector, foreign=run.foreign_senders() + unknown.report(),
                stalls_s=_run_seconds(stalls))
     return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer, dut)
 
@@ -266,12 +266,13 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
                 if listener is not None:
                     run.add_listener(listener)
                 t0 = clock.now_ns() + START_MARGIN_NS
+                unknown = UnknownIds(network, sent)
+                run.add_listener(_run_time_stamps([unknown] + ([session.observer] if session else []), clock, t0))
                 if session is not None:
-                    run.add_listener(_run_time_stamps([session.observer], clock, t0))
                     session.bench.t0_ns = t0
                 run.run(duration_s, progress, t0_ns=t0)
                 parent = processes.child_report(run, session.bench if session else None)
-                foreign = run.foreign_senders()
+                foreign = run.foreign_senders() + unknown.report()
                 stalls = _run_seconds(run.transport.stalls())
             reports = processes.collect(children, timeout_s=duration_s + 60.0)
         finally:

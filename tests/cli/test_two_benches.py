@@ -1,6 +1,7 @@
 """One bench to a channel: two real-time benches started on one udp_multicast group, in a private
 network namespace. The later one stops before its run with a one-line error; two started together
-each report the other as a foreign sender. Neither exits 0 with results the other one spoiled."""
+each report the other as a foreign sender (or, if one was running by the time the other listened, the
+other stops). Neither exits 0 with results the other one spoiled."""
 
 import json
 import shlex
@@ -55,6 +56,17 @@ def test_a_bench_started_beside_a_running_one_stops_before_its_run(tmp_path):
     assert json.loads(out1)["dut"]["foreign_senders"] == []  # the second one only listened
 
 
-def test_two_benches_started_together_both_fail(tmp_path):
+def _clean(rc: int, stdout: str, stderr: str) -> bool:
+    """Ran alone: exit 0 (or 1 for deadline misses alone), no foreign sender."""
+    return rc in (0, 1) and "Traceback" not in stderr and json.loads(stdout)["dut"]["foreign_senders"] == []
+
+
+def test_two_benches_started_together_never_both_run_unwarned(tmp_path):
+    """Both run and both report the other; or one was already running when the other listened, which
+    then stopped, and the one that ran had the channel to itself."""
+    outcomes = []
     for rc, out, err in _two_benches(tmp_path, 0.0):
-        assert _refused(rc, out, err) or _reported(rc, out, err), (rc, err)
+        kind = "refused" if _refused(rc, out, err) else "reported" if _reported(rc, out, err) else \
+            "clean" if _clean(rc, out, err) else f"unexpected: exit {rc}, {err[-600:]}"
+        outcomes.append(kind)
+    assert sorted(outcomes) in (["reported", "reported"], ["clean", "refused"]), outcomes

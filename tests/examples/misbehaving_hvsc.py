@@ -4,7 +4,8 @@ HVSC_EngineCmd and HVSC_BrakeCmd frame it sends (HVSC_Status stays right).
 Modes: ``crc`` (a wrong CRC), ``counter`` (the alive counter stuck), ``dlc`` (7 bytes, not 8),
 ``range`` (EngineTorqueReq 3200 N·m, outside the DBC's ±3000, CRC valid); ``die=S``: right frames until
 the bench's run time S (its tick S / 10 ms), then SIGKILL: no word to anybody; ``late=S``: from run time
-S on, every tenth tick stalls :data:`STALL_S` before it sends, so its frames come late, in bursts.
+S on, every tenth tick stalls :data:`STALL_S` before it sends, so its frames come late, in bursts;
+``babble=S``: right frames, and from run time S on :data:`FLOOD` frames of id 0x000 (not in the DBC) a tick.
 """
 
 import importlib.util
@@ -14,6 +15,8 @@ import sys
 import time
 from pathlib import Path
 
+import can
+
 ROOT = Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("foreign_hvsc", ROOT / "examples" / "foreign_hvsc" / "hvsc.py")
 hvsc = importlib.util.module_from_spec(spec)
@@ -21,6 +24,26 @@ spec.loader.exec_module(hvsc)
 COMMANDS = {"HVSC_EngineCmd", "HVSC_BrakeCmd"}
 #: ``late=S``: how long every tenth tick stalls (s), more than the commands' 30 ms timeout
 STALL_S = 0.08
+#: ``babble=S``: flood frames sent a tick (10 ms) beside each HVSC_EngineCmd: 1000 a second
+FLOOD = 10
+
+
+flood: list = []  # babble=S: frames to send after the next one
+
+
+def flooding(bus_factory):
+    """``can.Bus`` whose ``send`` also sends what ``flood`` holds, after the frame."""
+    def make(*args, **kwargs):
+        bus = bus_factory(*args, **kwargs)
+        send = bus.send
+
+        def send_then_flood(msg, timeout=None):
+            send(msg, timeout)
+            while flood:
+                send(flood.pop(), timeout)
+        bus.send = send_then_flood
+        return bus
+    return make
 
 
 def broken_frame(mode: str):
@@ -28,6 +51,14 @@ def broken_frame(mode: str):
     sent = {"HVSC_EngineCmd": 0}
 
     def frame(self):
+        if mode.startswith("babble="):
+            msg = good(self)
+            if self.msg.name == "HVSC_EngineCmd":
+                sent["HVSC_EngineCmd"] += 1
+                if sent["HVSC_EngineCmd"] > round(float(mode[7:]) / 0.01):
+                    flood.extend(can.Message(arbitration_id=0, data=bytes(8), is_extended_id=False)
+                                 for _ in range(FLOOD))
+            return msg
         if mode.startswith(("die=", "late=")):
             if self.msg.name == "HVSC_EngineCmd":
                 sent["HVSC_EngineCmd"] += 1  # one a tick, from the bench's tick 0
@@ -60,4 +91,5 @@ if __name__ == "__main__":
     mode = args[i + 1]
     del args[i:i + 2]
     hvsc.Tx.frame = broken_frame(mode)
+    hvsc.can.Bus = flooding(hvsc.can.Bus)
     sys.exit(hvsc.main(args))

@@ -80,3 +80,17 @@ def test_an_outside_hvsc_whose_frames_come_late_trips_the_plant_each_time(tmp_pa
     assert all(r["start_s"] - r["last_valid_s"] >= 0.03 - 0.011 for r in late)
     assert hvsc["longest_silence"]["s"] >= 0.08 and hvsc["rejected"] == {}
     assert result["dut"]["max_above_trace_kph"] < 5.0
+
+
+def test_an_outside_hvsc_that_babbles_is_a_foreign_sender(tmp_path, launch_cycle):
+    """From 2 s on the outside HVSC also floods id 0x000 (not in the DBC), 1000 frames a second: over
+    udp_multicast nothing arbitrates, so no command is starved and the plant does not react, but the
+    bench's recorder counts the flood and the verdict fails the DUT."""
+    result, err, rc = bench_with(f"{shlex.quote(sys.executable)} {HVSC} --misbehave babble=2", launch_cycle, tmp_path, 4)
+    assert rc == DUT_FAILURE, err
+    dut = result["dut"]
+    [flood] = dut["foreign_senders"]
+    assert (flood["frame_id"], flood["message"], flood["expected"]) == ("0x000", None, False)
+    assert 1500 <= flood["frames"] <= 2100 and 1.95 <= flood["first_s"] <= 2.1, flood
+    assert dut["failures"] == [next(f for f in dut["failures"] if f.startswith("foreign sender: "))], dut["failures"]
+    assert "a node babbles, or another network is on the channel" in dut["failures"][0]

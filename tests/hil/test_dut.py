@@ -52,9 +52,22 @@ def test_foreign_senders_fail_it_and_the_dut_is_what_runs_outside():
     assert v["failed"] and v["failures"] == [
         "foreign sender: 659 frame(s) of 2 message(s) this bench sends came from another sender, from 0.000 s "
         "(BENCH_Control, VDS_Status): another bench, or a second copy of one of its nodes, is on the channel"]
-    assert v["foreign_senders"] == foreign
+    assert v["foreign_senders"] == [{**f, "expected": False} for f in foreign]
     assert default_dut(NET) == ["HVSC"] and default_dut(NET, ["MCU"]) == ["MCU"]
     assert summary_lines(v)[-1] == "foreign senders: 2"
+
+
+def test_a_flood_of_an_unknown_id_fails_it_unless_an_injected_babble_explains_it():
+    flood = {"message": None, "frame_id": "0x000", "frames": 900, "first_s": 5.0, "last_s": 6.99}
+    v = verdict(NET, ["HVSC"], [], [], foreign=[flood])
+    assert v["failed"] and v["failures"] == [
+        "foreign sender: 900 frame(s) of 1 identifier(s) the DBC does not define came from another sender, "
+        "from 5.000 s (id 0x000): a node babbles, or another network is on the channel"]
+    babble = SimpleNamespace(kind="babble", target="HVSC", start_s=5.0, end_s=7.0, options={})
+    v = verdict(NET, ["HVSC"], [], [], [babble], foreign=[flood])
+    assert not v["failed"] and v["foreign_senders"][0]["expected"]
+    other_id = SimpleNamespace(kind="babble", target="HVSC", start_s=5.0, end_s=7.0, options={"id": 0x10})
+    assert verdict(NET, ["HVSC"], [], [], [other_id], foreign=[flood])["failed"]
 
 
 def test_above_trace():

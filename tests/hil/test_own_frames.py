@@ -11,6 +11,7 @@ import pytest
 from hil.cycles import load_cycle
 from hil.ecu import EcuHost
 from hil.errors import HilError
+from hil.faults import fault_specs
 from hil.own_frames import OwnWatch, SentLog, listen_for_bench, log_sends
 from hil.runtime.runner import run_realtime
 from hil.vehicles import load_vehicle
@@ -136,3 +137,21 @@ def test_a_bench_alone_on_its_channel_has_no_foreign_sender(network):
     result = run_realtime(load_vehicle("glider"), load_cycle("udds"), network, "virtual", f"own-{uuid.uuid4()}",
                           duration_s=0.5, stall_monitor=False)
     assert result.dut["foreign_senders"] == [] and not result.dut["failed"]
+
+
+@pytest.mark.realtime
+def test_a_flood_of_an_unknown_id_is_a_foreign_sender_unless_the_bench_injected_it(network):
+    """Another sender floods id 0x7FF (not in the DBC) from the bench's start: an entry without a message.
+    The bench's own babble fault floods id 0x000 through its endpoints: those frames are its own."""
+    channel, stop = f"own-{uuid.uuid4()}", threading.Event()
+    _sender(channel, 0x7FF, 0.0, stop, after_frame=network.message("BENCH_Control").frame_id)
+    try:
+        result = run_realtime(load_vehicle("glider"), load_cycle("udds"), network, "virtual", channel,
+                              duration_s=1.0, stall_monitor=False, faults=fault_specs(["babble:HVSC@0.3s+0.3s"],
+                                                                                      [], network))
+    finally:
+        stop.set()
+    [entry] = result.dut["foreign_senders"]
+    assert (entry["frame_id"], entry["message"], entry["expected"]) == ("0x7FF", None, False)
+    assert entry["frames"] >= 50 and entry["first_s"] < 0.2
+    assert result.dut["failed"] and "id 0x7FF" in result.dut["failures"][-1]
