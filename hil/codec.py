@@ -23,6 +23,8 @@ from hil.e2e import COUNTER_MASK, NO_COUNTER, crc8_j1850
 #: ``decode`` return values besides a counter 0..15 (and ``NO_COUNTER``, from :mod:`hil.e2e`).
 CRC_MISMATCH = -1
 BAD_LENGTH = -2
+#: a payload cantools cannot decode (a multiplexer value the DBC does not list, say): fallback codecs only
+UNDECODABLE = -3
 
 Encode = Callable[[Mapping[str, float], int], bytes]
 Decode = Callable[[bytes | bytearray, dict], int]
@@ -241,7 +243,10 @@ def _compile_fallback(message, layout: E2ELayout) -> tuple[Encode, Decode]:
             return BAD_LENGTH
         if crc_byte is not None and crc8_j1850(data[:crc_byte] + data[crc_byte + 1:]) != data[crc_byte]:
             return CRC_MISMATCH
-        decoded = message.decode(data, decode_choices=False, scaling=True)
+        try:
+            decoded = message.decode(data, decode_choices=False, scaling=True)
+        except Exception:  # cantools raises DecodeError, and others for odd payloads: why is in undecodable_reason
+            return UNDECODABLE
         out.update({k: v for k, v in decoded.items() if k not in e2e})
         return int(decoded[layout.counter_signal]) if layout.counter_signal else NO_COUNTER
 
@@ -263,6 +268,16 @@ class Codec:
     decode: Decode
     layout: E2ELayout
     compiled: bool
+
+
+def undecodable_reason(message, data: bytes) -> str:
+    """Why cantools cannot decode ``data`` as ``message`` (a decode that returned ``UNDECODABLE``)."""
+    try:
+        message.decode(data, decode_choices=False, scaling=True)
+    except Exception as exc:
+        text = str(exc).strip().splitlines()
+        return text[0] if text else type(exc).__name__
+    return "decodes now"
 
 
 def compile_codec(message) -> Codec:

@@ -74,10 +74,11 @@ class RxStats:
     stale_counter: int = 0
     counter_gaps: int = 0  # frames missing between two accepted counters
     out_of_range: int = 0  # a value outside its DBC range (a plant ECU's commands)
+    undecoded: int = 0  # a payload cantools cannot decode
 
     @property
     def rejected(self) -> int:
-        return self.crc_errors + self.length_errors + self.stale_counter + self.out_of_range
+        return self.crc_errors + self.length_errors + self.stale_counter + self.out_of_range + self.undecoded
 
 
 #: the per-message fields of ``attach_rx_status`` (see the module docstring)
@@ -183,6 +184,7 @@ class EcuHost:
             for slot in self.tx.slots:
                 self._rx[slot.frame_id] = (self.own.check(slot.name, slot.frame_id), {}, {})
         self.rx_ids = frozenset(self._rx)
+        self._extended = frozenset(network.by_id[i].frame_id for i in self.rx_ids if network.by_id[i].is_extended_id)
         self.bus = connect(self.node, self.rx_ids)
         # a lockstep endpoint takes frames without a can.Message
         self._send_frame = getattr(self.bus, "send_frame", None) or self._send_message
@@ -194,7 +196,7 @@ class EcuHost:
         """The receive counts over every message this host receives."""
         total = self.checker.total
         return RxStats(*(total(f) for f in ("accepted", "crc_errors", "length_errors", "stale_counter",
-                                            "counter_gaps", "out_of_range")))
+                                            "counter_gaps", "out_of_range", "undecoded")))
 
     @property
     def reactions(self) -> list[PlantReaction]:
@@ -217,8 +219,12 @@ class EcuHost:
         return out
 
     def receive(self, frames: Iterable[can.Message]) -> None:
-        """Check and decode frames (:mod:`hil.frame_check`); accepted values update ``rx_state``."""
-        self.receive_frames([(m.arbitration_id, m.data) for m in frames])
+        """Check and decode frames (:mod:`hil.frame_check`); accepted values update ``rx_state``. Error
+        and remote frames, and a frame whose extended flag is not its message's, are not its messages'."""
+        extended = self._extended
+        self.receive_frames([(m.arbitration_id, m.data) for m in frames
+                             if not (m.is_error_frame or m.is_remote_frame)
+                             and m.is_extended_id == (m.arbitration_id in extended)])
 
     def receive_frames(self, frames: Iterable[tuple]) -> None:
         """:meth:`receive` of tuples that start with ``(frame_id, data)`` (the lockstep channel's frames)."""

@@ -10,6 +10,8 @@ A :class:`MessageCheck` follows one message at one receiver. Its
 - a value outside its signal's DBC minimum and maximum is rejected (``OUT_OF_RANGE``), only where the
   receiver asks for it (``ranged``: a plant ECU's commands) and only for the signals whose DBC range
   is narrower than their bit field; like a bad CRC it leaves the counter alone;
+- a payload cantools cannot decode (a multiplexer value the DBC does not list) is rejected
+  (``UNDECODED``; only messages the fast codec does not take);
 - a counter equal to the last accepted one is rejected (``STALE``);
 - anything else is accepted, and the verdict is the number of frames missing
   between the last accepted counter and this one (0 for the next counter, the
@@ -18,7 +20,7 @@ A :class:`MessageCheck` follows one message at one receiver. Its
 The counts since the start are in ``status``, one dict per message with the
 fields ``STATUS_FIELDS`` (the ECU contract's ``attach_rx_status`` mapping, see
 :mod:`hil.ecu`): ``accepted``, ``crc_errors``, ``length_errors``,
-``stale_counter``, ``counter_gaps``, ``out_of_range``, and for freshness ``cycle_s`` (the DBC
+``stale_counter``, ``counter_gaps``, ``out_of_range``, ``undecoded``, and for freshness ``cycle_s`` (the DBC
 cycle time, 0.0 without one) and ``last_s`` (when a new frame was last
 accepted, as :meth:`FrameChecker.stamp` notes it in the receiver's own time).
 :func:`silent` is the freshness rule over such times.
@@ -35,24 +37,30 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
-from hil.codec import CRC_MISMATCH
+import can
+
+from hil.codec import CRC_MISMATCH, UNDECODABLE
 from hil.e2e import COUNTER_STEPS, NO_COUNTER, REPEATED
 from hil.network import CompiledMessage, Network
 
 #: verdicts of a rejected frame: its alive counter repeats the last accepted one; its CRC, its length is wrong;
-#: a value is outside its DBC range
-STALE, CRC_ERROR, LENGTH_ERROR, OUT_OF_RANGE = -1, -2, -3, -4
+#: a value is outside its DBC range; cantools cannot decode it (a multiplexer value the DBC does not list)
+STALE, CRC_ERROR, LENGTH_ERROR, OUT_OF_RANGE, UNDECODED = -1, -2, -3, -4, -5
 #: a verdict ``>= READABLE`` is a frame whose length and CRC check (accepted or stale)
 READABLE = STALE
 #: the fields of :attr:`MessageCheck.status`
 STATUS_FIELDS = ("cycle_s", "last_s", "accepted", "crc_errors", "length_errors", "stale_counter", "counter_gaps",
-                 "out_of_range")
+                 "out_of_range", "undecoded")
 #: the status count of each rejecting verdict
 REJECTIONS = {STALE: "stale_counter", CRC_ERROR: "crc_errors", LENGTH_ERROR: "length_errors",
-              OUT_OF_RANGE: "out_of_range"}
+              OUT_OF_RANGE: "out_of_range", UNDECODED: "undecoded"}
+#: what a frame on a bus is before any message's check (:meth:`FrameChecker.lookup`): none of these is
+#: decoded, and none counts as a fault of a message
+ERROR_FRAME, REMOTE_FRAME, FD_FRAME, UNKNOWN_ID = "error frame", "remote frame", "FD frame", "unknown id"
 
-__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "OUT_OF_RANGE", "READABLE", "STATUS_FIELDS", "REJECTIONS",
-           "MessageCheck", "FrameChecker", "silent"]
+__all__ = ["STALE", "CRC_ERROR", "LENGTH_ERROR", "OUT_OF_RANGE", "UNDECODED", "READABLE", "STATUS_FIELDS",
+           "REJECTIONS", "ERROR_FRAME", "REMOTE_FRAME", "FD_FRAME", "UNKNOWN_ID", "MessageCheck", "FrameChecker",
+           "silent"]
 
 
 class MessageCheck:
@@ -83,6 +91,9 @@ class MessageCheck:
             if counter == CRC_MISMATCH:
                 status["crc_errors"] += 1
                 return CRC_ERROR
+            if counter == UNDECODABLE:
+                status["undecoded"] += 1
+                return UNDECODED
             status["length_errors"] += 1
             return LENGTH_ERROR
         if self.ranges:
@@ -111,6 +122,24 @@ class FrameChecker:
         ranged = set(ranged)
         self.checks: dict[int, MessageCheck] = {m.frame_id: MessageCheck(m, m.name in ranged) for m in messages}
         self.by_name: dict[str, MessageCheck] = {c.message.name: c for c in self.checks.values()}
+        self.by_key: dict[tuple[int, bool], MessageCheck] = {(c.message.frame_id, c.message.is_extended_id): c
+                                                             for c in self.checks.values()}
+
+    def lookup(self, msg: can.Message) -> tuple[str | None, MessageCheck | None]:
+        """``(kind, check)`` of a frame as a real bus carries it: kind None and the message's check for a
+        data frame of a DBC message (id and extended flag match); else ``ERROR_FRAME``, ``REMOTE_FRAME``
+        (with the check of its message, if any), ``UNKNOWN_ID``, or ``FD_FRAME`` (an FD frame of a message
+        the DBC says is classical, with its check)."""
+        if msg.is_error_frame:
+            return ERROR_FRAME, None
+        check = self.by_key.get((msg.arbitration_id, msg.is_extended_id))
+        if msg.is_remote_frame:
+            return REMOTE_FRAME, check
+        if check is None:
+            return UNKNOWN_ID, None
+        if msg.is_fd and not check.message.is_fd:
+            return FD_FRAME, check
+        return None, check
 
     def total(self, field: str) -> int:
         """One count (a ``STATUS_FIELDS`` name) summed over the messages."""

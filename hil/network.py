@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hil.codec import Codec, compile_codec, field_limits
+from hil.codec import Codec, compile_codec, field_limits, undecodable_reason
 from hil.dbc import load_dbc
 from hil.e2e import COUNTER_MASK, crc8_j1850
 from hil.errors import DbcError
@@ -71,6 +71,7 @@ class CompiledMessage:
     name: str
     length: int
     is_extended_id: bool
+    is_fd: bool  # a CAN FD frame by the DBC (VFrameFormat)
     cycle_time_ns: int | None
     senders: tuple[str, ...]
     receivers: frozenset[str]
@@ -129,6 +130,10 @@ class CompiledMessage:
             return {}
         return {k: v for k, v in decoded.items() if k in self.signals}
 
+    def undecodable_reason(self, data: bytes) -> str:
+        """Why cantools cannot decode ``data`` (after the codec returned ``UNDECODABLE``)."""
+        return undecodable_reason(self._db_message, bytes(data))
+
     def rewrite(self, data: bytes, raw: Mapping[str, int]) -> bytes:
         """``data`` with the named signals' raw values replaced and the CRC made valid again."""
         values = {**self.raw_values(data), **raw}
@@ -145,7 +150,7 @@ def _compile_message(m) -> CompiledMessage:
     data = [s for s in m.signals if s.name not in e2e]
     receivers = frozenset(r for s in m.signals for r in s.receivers)
     return CompiledMessage(
-        frame_id=m.frame_id, name=m.name, length=m.length, is_extended_id=m.is_extended_frame,
+        frame_id=m.frame_id, name=m.name, length=m.length, is_extended_id=m.is_extended_frame, is_fd=bool(m.is_fd),
         cycle_time_ns=to_ns(m.cycle_time / 1000) if m.cycle_time else None,
         senders=tuple(m.senders), receivers=receivers,
         signals=tuple(s.name for s in data),
@@ -167,6 +172,8 @@ class Network:
             raise DbcError(f"{self.path}: {exc}") from None
         self.by_name: dict[str, CompiledMessage] = {m.name: m for m in compiled}
         self.by_id: dict[int, CompiledMessage] = {m.frame_id: m for m in compiled}
+        #: by id and extended flag: a standard and an extended frame of one number are two messages
+        self.by_key: dict[tuple[int, bool], CompiledMessage] = {(m.frame_id, m.is_extended_id): m for m in compiled}
         #: every node's phase in ns: when within its period it is activated (:mod:`hil.phases`)
         self.phases: dict[str, int] = node_phases(self.path, self.nodes, compiled)
 
@@ -185,6 +192,10 @@ class Network:
         if info is None:
             raise DbcError(f"{self.path}: message {message} has no signal {signal!r}")
         return info
+
+    def lookup(self, frame_id: int, extended: bool) -> CompiledMessage | None:
+        """The message of a frame on the bus: its id and its extended flag both match (None: not in the DBC)."""
+        return self.by_key.get((frame_id, extended))
 
     def message(self, name: str) -> CompiledMessage:
         try:

@@ -72,7 +72,10 @@ class FrameLog:
         self._decoded: dict[str, tuple[list[float], list[dict]]] = {}
 
     def __call__(self, msg: can.Message) -> None:
-        """The bus listener: note ``msg`` (its timestamp in run time)."""
+        """The bus listener: note ``msg`` (its timestamp in run time); error and remote frames are no
+        message's."""
+        if msg.is_error_frame or msg.is_remote_frame:
+            return
         fid = msg.arbitration_id
         if fid not in self.times:
             self.times[fid], self.data[fid] = [], []

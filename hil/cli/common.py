@@ -48,9 +48,9 @@ def progress_factory() -> Callable[[str, float], Callable[[float], None] | None]
 
 
 def warn_backsteps(reader) -> None:
-    """Tell the user a trace's frames were reordered (``TraceReader.backstep_warning``)."""
-    warning = reader.backstep_warning()
-    if warning:
+    """Tell the user what reading the trace noticed (``TraceReader.warnings``: reordered frames, lines
+    python-can skipped, an ASC without its end)."""
+    for warning in reader.warnings():
         print(f"hil: warning: {warning}", file=sys.stderr)
 
 

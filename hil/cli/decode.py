@@ -3,7 +3,11 @@
 Any supported format, or ``-`` for candump lines on standard input
 (``candump -L vcan0 | hil decode -``). Frames with ids not in the DBC are
 counted in one warning. Signals with a DBC value table show its names
-(``HvscState: Ready``; ``--raw`` for the numbers). ``--csv OUT`` writes ``time_s,message,signal,value,unit,fault``.
+(``HvscState: Ready``; ``--raw`` for the numbers). Error frames, remote frames and
+FD frames of a message the DBC makes classical are one line each, as what they are;
+a payload cantools cannot decode (a multiplexer value the DBC does not list) is one
+``!UNDECODED: why`` line, and the stream goes on.
+``--csv OUT`` writes ``time_s,message,signal,value,unit,fault``.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import sys
 
 from hil.cli.common import warn_backsteps
 from hil.errors import HilError
+from hil.frame_check import ERROR_FRAME
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.traces import open_reader
@@ -67,6 +72,12 @@ def _do_decode(args) -> int:
             d = decoder.decode(msg)
             if d is None:
                 continue
+            if d.kind is not None:  # error, remote and FD frames: shown as what they are, never decoded
+                if out is not None and args.signals is None:
+                    name = f"  {d.message}" if d.message else ""
+                    ident = "---" if d.kind == ERROR_FRAME else f"{d.frame_id:0{8 if d.extended else 3}X}"
+                    out.write(f"{d.t_s:12.6f}  {ident}{name}  {d.label()}\n")
+                continue
             shown = {k: _named(names.get((d.message, k)), v) for k, v in d.values.items() if wanted(d.message, k)}
             if not shown and not (d.fault and args.signals is None):
                 continue
@@ -74,7 +85,7 @@ def _do_decode(args) -> int:
                 body = ", ".join(f"{k}: {_fmt(v)}{' ' + unit[d.message, k] if unit.get((d.message, k)) else ''}"
                                  for k, v in shown.items())
                 flag = f"  !{d.fault.upper()}" if d.fault else ""
-                out.write(f"{d.t_s:12.6f}  {d.frame_id:03X}  {d.message}({body}){flag}\n")
+                out.write(f"{d.t_s:12.6f}  {d.frame_id:0{8 if d.extended else 3}X}  {d.message}({body}){flag}\n")
             if table is not None:
                 for k, v in shown.items():
                     rows.writerow([f"{d.t_s:.6f}", d.message, k, v if isinstance(v, str) else repr(v), unit.get((d.message, k), ""), d.fault or ""])

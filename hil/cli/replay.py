@@ -79,6 +79,7 @@ def _do_replay(args) -> int:
         "trace": args.trace, "dut": node, "vehicle": vehicle.name, "overrides": args.overrides or [],
         "speed": args.speed, "duration_s": round(run.duration_s, 3),
         "frames_played": len(split.stimulus), "unknown_ids": split.unknown,
+        "not_played": dict(split.not_data),
         "messages": {m.message: {"recorded": m.recorded, "replayed": m.replayed, "missing": m.missing,
                                  "extra": m.extra,
                                  "signals": {s.signal: {"max_abs_error": s.max_abs_error,
@@ -106,6 +107,8 @@ def _print(result: dict, report) -> None:
           f"{result['duration_s']:g} s, {result['frames_played']} frames played, speed {result['speed']}")
     if result["unknown_ids"]:
         print(f"hil: warning: {result['unknown_ids']} frames with ids not in the DBC, not played")
+    for kind, n in sorted(result["not_played"].items()):
+        print(f"  {n} {kind}(s) in the trace, not played")
     width = max(len(s.name) for m in report for s in m.signals)
     print(f"  {'signal':<{width}}  {'max abs error':>13}  {'first divergence':>16}")
     for m in report:

@@ -84,7 +84,9 @@ class FaultObserver:
         return [ObservedEcu(e, self.changes) if e in observed else e for e in ecus]
 
     def __call__(self, msg) -> None:
-        """A bus listener (frame timestamps in run time)."""
+        """A bus listener (frame timestamps in run time); error and remote frames are no message's."""
+        if msg.is_error_frame or msg.is_remote_frame:
+            return
         watched = self._watch.get(msg.arbitration_id)
         if watched is None:
             return

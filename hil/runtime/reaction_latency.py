@@ -89,6 +89,8 @@ class ReactionMeter:
                 index.setdefault(message.frame_id, []).append(pair)
 
     def __call__(self, msg) -> None:
+        if msg.is_error_frame or msg.is_remote_frame:  # no message's frame
+            return
         check = self._checks.get(msg.arbitration_id)
         if check is None:
             return

@@ -1,9 +1,10 @@
 """Read any supported trace, checked: one clear :class:`TraceError` for a file that cannot be trusted.
 
 The format is chosen by suffix and confirmed by the content (a BLF file named
-``.asc`` is reported as such). Text formats must end with a complete line, an
-ASC file with ``End TriggerBlock``, a BLF file must be as long as its header
-says. Time may step back by at most ``REORDER_WINDOW_S`` (several senders on one bus stamp
+``.asc`` is reported as such); ``NAME.SUFFIX.gz`` is read through gzip, as python-can
+does. A text file may lack its final newline if its last line is a whole frame (a line
+cut short is ``truncated``); an ASC file without ``End TriggerBlock`` is read with a
+warning (``notes``); a BLF file must be as long as its header says. Time may step back by at most ``REORDER_WINDOW_S`` (several senders on one bus stamp
 their frames a few µs out of order: such frames are put back in time order and
 counted); a larger step back is corruption. Parsing is python-can's (ASC, BLF, TRC,
 CSV, MF4) or ours (candump, also from standard input as ``-``).
@@ -12,8 +13,10 @@ CSV, MF4) or ours (candump, also from standard input as ``-``).
 from __future__ import annotations
 
 import gc
+import gzip
 import heapq
 import io
+import logging
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -61,9 +64,10 @@ def sniff(head: bytes) -> str | None:
     return None
 
 
-def _header_lines(path: Path, suffix: str, reader) -> list[str]:
+def _header_lines(path: Path, suffix: str, reader, compressed: bool = False) -> list[str]:
     if suffix in (".asc", ".trc"):
-        with open(path, encoding="utf-8", errors="replace") as f:
+        opener = gzip.open if compressed else open
+        with opener(path, "rt", encoding="utf-8", errors="replace") as f:
             head = [next(f, "") for _ in range(40)]
         return [ln.lstrip("/; ") for ln in head if ln.startswith(("//", ";"))]
     if suffix == ".blf":
@@ -79,23 +83,36 @@ class TraceReader:
     def __init__(self, path: str | Path) -> None:
         self.name = str(path)
         self.header: TraceHeader | None = None
+        self.notes: list[str] = []  # warnings for the user (an ASC without End TriggerBlock ...)
         if self.name == "-":
             self.path, self.suffix = None, ".log"
             return
         self.path = Path(path)
         self.suffix = self.path.suffix.lower()
-        if self.suffix not in FORMATS:
+        self.compressed = self.suffix == ".gz"
+        if self.compressed:
+            self.suffix = Path(self.path.stem).suffix.lower()
+        if self.suffix not in FORMATS or (self.compressed and self.suffix in (".blf", ".mf4")):
             got = f"suffix {self.path.suffix!r}" if self.path.suffix else "no suffix"
             raise TraceError(f"{self.name}: unsupported trace format ({got}; supported: {', '.join(FORMATS)})")
         if not self.path.is_file():
             raise TraceError(f"{self.name}: trace file not found")
-        with open(self.path, "rb") as f:
-            head = f.read(4096)
-            f.seek(0, io.SEEK_END)
-            self.size = f.tell()
-            if self.size:
-                f.seek(-1, io.SEEK_END)
-            self._last_byte = f.read(1)
+        try:
+            with self._open_bytes() as f:
+                head = f.read(4096)
+                if self.compressed:
+                    tail = head[-1:]
+                    while chunk := f.read(1 << 20):
+                        tail = chunk[-1:]
+                    self.size, self._last_byte = f.tell(), tail
+                else:
+                    f.seek(0, io.SEEK_END)
+                    self.size = f.tell()
+                    if self.size:
+                        f.seek(-1, io.SEEK_END)
+                    self._last_byte = f.read(1)
+        except (OSError, EOFError) as exc:  # a .gz that is not one, or cut short
+            raise TraceError(f"{self.name}: not a gzip-compressed {FORMATS[self.suffix]} trace: {_detail(exc)}") from None
         if not head:
             raise TraceError(f"{self.name}: empty file, not a {FORMATS[self.suffix]} trace")
         looks = sniff(head)
@@ -105,16 +122,28 @@ class TraceReader:
         if looks != self.suffix:
             raise TraceError(f"{self.name}: the content is {FORMATS[looks]}, not {FORMATS[self.suffix]}: "
                              f"rename it to {self.path.stem}{looks}")
-        if self.suffix in TEXT and self._last_byte not in (b"\n", b"\r"):
-            raise TraceError(f"{self.name}: truncated (the file ends inside a line)")
+        #: a text file whose last line has no newline: it must still be a whole frame
+        self.unterminated = self.suffix in TEXT and self._last_byte not in (b"\n", b"\r")
+
+    def _open_bytes(self):
+        assert self.path is not None
+        return gzip.open(self.path, "rb") if self.compressed else open(self.path, "rb")
+
+    def _truncated(self) -> TraceError:
+        return TraceError(f"{self.name}: truncated (the file ends inside a line)")
 
     def _frames(self) -> Iterator[can.Message]:
         if self.path is None:
             yield from (m for _, m in read_candump("<stdin>", sys.stdin))
             return
         if self.suffix == ".log":
-            with open(self.path, encoding="ascii", errors="replace") as f:
-                yield from (m for _, m in read_candump(self.name, f))
+            with io.TextIOWrapper(self._open_bytes(), encoding="ascii", errors="replace") as f:
+                try:
+                    yield from (m for _, m in read_candump(self.name, f))
+                except TraceError:
+                    if self.unterminated:  # the bad line is the cut last one
+                        raise self._truncated() from None
+                    raise
             return
         if self.suffix == ".asc":
             self._check_asc_end()
@@ -125,22 +154,39 @@ class TraceReader:
         reader, detail = _open_quietly(self.path)
         if reader is None:
             raise TraceError(f"{self.name}: not a readable {FORMATS[self.suffix]} trace: {detail}")
+        skipped = _SkippedLines()
+        last = None
         try:
-            self.header = TraceHeader.parse(_header_lines(self.path, self.suffix, reader))
-            yield from reader
+            self.header = TraceHeader.parse(_header_lines(self.path, self.suffix, reader, self.compressed))
+            with skipped:
+                for last in reader:
+                    yield last
         except TraceError:
             raise
         except Exception as exc:
+            if self.unterminated:
+                raise self._truncated() from None
             raise TraceError(f"{self.name}: not a readable {FORMATS[self.suffix]} trace: {_detail(exc)}") from None
         finally:
             reader.stop()
+        if self.unterminated and (skipped.lines or (last is not None and _cut(last))):
+            raise self._truncated()
+        if skipped.lines:
+            self.notes.append(f"{self.name}: {len(skipped.lines)} line(s) python-can could not parse, skipped "
+                              f"(first: {skipped.lines[0]!r})")
 
     def _check_asc_end(self) -> None:
-        with open(self.path, "rb") as f:
-            f.seek(max(0, self.size - 256))
-            tail = f.read().decode("utf-8", "replace").strip().splitlines()
+        with self._open_bytes() as f:
+            if self.compressed:
+                tail_bytes = b""
+                while chunk := f.read(1 << 20):
+                    tail_bytes = (tail_bytes + chunk)[-256:]
+            else:
+                f.seek(max(0, self.size - 256))
+                tail_bytes = f.read()
+        tail = tail_bytes.decode("utf-8", "replace").strip().splitlines()
         if not tail or tail[-1].strip().lower() != "end triggerblock":
-            raise TraceError(f"{self.name}: truncated (no 'End TriggerBlock' at the end)")
+            self.notes.append(f"{self.name}: no 'End TriggerBlock' at the end: the trace may be cut short")
 
     def _check_blf_size(self) -> None:
         from can.io.blf import FILE_HEADER_STRUCT
@@ -182,6 +228,47 @@ class TraceReader:
             return None
         return (f"{self.name}: {self.backsteps} frames stamped before the one read before them "
                 f"(at most {self.max_backstep_s * 1e6:.0f} µs), put back in time order")
+
+    def warnings(self) -> list[str]:
+        """Every line for the user: the ``notes`` and the backstep warning."""
+        backsteps = self.backstep_warning()
+        return self.notes + ([backsteps] if backsteps else [])
+
+
+class _SkippedLines(logging.Handler):
+    """The lines python-can's text readers log as unparsable (and skip), while active."""
+
+    LOGGERS = ("can.io.trc", "can.io.asc", "can.io.csv")
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.lines: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        text = record.getMessage()
+        self.lines.append(text.partition("message ")[2].strip("'") or text)
+
+    def __enter__(self) -> _SkippedLines:
+        """Take those loggers' warnings (whatever level the CLI set for ``can``), and only here."""
+        self._saved = []
+        for name in self.LOGGERS:
+            logger = logging.getLogger(name)
+            self._saved.append((logger, logger.level, logger.propagate))
+            logger.addHandler(self)
+            logger.setLevel(logging.WARNING)
+            logger.propagate = False
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for logger, level, propagate in self._saved:
+            logger.removeHandler(self)
+            logger.setLevel(level)
+            logger.propagate = propagate
+
+
+def _cut(msg: can.Message) -> bool:
+    """A data frame with fewer bytes than its DLC says: its line was cut short."""
+    return not (msg.is_remote_frame or msg.is_error_frame) and len(msg.data) < (msg.dlc if not msg.is_fd else 0)
 
 
 def _open_quietly(path: Path):

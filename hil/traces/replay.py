@@ -16,12 +16,14 @@ records, for every played frame, how late it went out against its recorded time.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import can
 
 from hil.ecu import Ecu
+from hil.frame_check import ERROR_FRAME, REMOTE_FRAME
 from hil.network import Network
 from hil.runtime.lockstep import LockstepTransport, PacedLockstepTransport
 from hil.runtime.loop import Run
@@ -39,24 +41,31 @@ class Split:
     stimulus: list[tuple[int, can.Message]]           # (ns since start, frame)
     reference: dict[str, list[tuple[float, bytes]]]  # message -> [(s since start, payload)]
     unknown: int = 0
+    not_data: Counter = field(default_factory=Counter)  # error and remote frames, not played
 
 
 def split_trace(frames: Iterable[can.Message], network: Network, node: str) -> Split:
-    dut_ids = {m.frame_id for m in network.by_name.values() if node in m.senders}
+    """The DUT's recorded frames and the rest, to play; a frame whose id and extended flag no DBC message
+    has is ``unknown``, error and remote frames are counted by kind (a real bus has them; no ECU takes
+    them as a message's frame)."""
     stimulus, reference, unknown, start = [], {}, 0, None
+    not_data: Counter = Counter()
     for msg in frames:
         if start is None:
             start = msg.timestamp
-        compiled = network.by_id.get(msg.arbitration_id)
+        if msg.is_error_frame or msg.is_remote_frame:
+            not_data[ERROR_FRAME if msg.is_error_frame else REMOTE_FRAME] += 1
+            continue
+        compiled = network.lookup(msg.arbitration_id, msg.is_extended_id)
         if compiled is None:
             unknown += 1
             continue
         t = msg.timestamp - start
-        if msg.arbitration_id in dut_ids:
+        if node in compiled.senders:
             reference.setdefault(compiled.name, []).append((t, bytes(msg.data)))
         else:
             stimulus.append((to_ns(t), msg))
-    return Split(start or 0.0, stimulus, reference, unknown)
+    return Split(start or 0.0, stimulus, reference, unknown, not_data)
 
 
 @dataclass

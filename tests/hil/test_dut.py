@@ -7,7 +7,7 @@ from hil.network import Network
 from hil.paths import DBC_DEFAULT
 
 NET = Network.from_file(DBC_DEFAULT)
-CLEAN = {"frames": 100, "crc_errors": 0, "length_errors": 0, "stale_counter": 0, "out_of_range": 0}
+CLEAN = {"frames": 100, "crc_errors": 0, "length_errors": 0, "stale_counter": 0, "out_of_range": 0, "undecoded": 0}
 
 
 def reaction(start_s=8.0, last_valid_s=7.97, message="HVSC_MotorCmd", cause="silent"):

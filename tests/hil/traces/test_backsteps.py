@@ -15,7 +15,7 @@ JITTER_S = 4e-6
 def _jittered(frames):
     """Every other frame stamped 4 µs late: where two frames share a tick, time steps back."""
     return [can.Message(timestamp=m.timestamp + (JITTER_S if k % 2 == 0 else 0.0),
-                        arbitration_id=m.arbitration_id, data=m.data, check=False)
+                        arbitration_id=m.arbitration_id, is_extended_id=m.is_extended_id, data=m.data, check=False)
             for k, m in enumerate(frames)]
 
 
