@@ -17,7 +17,14 @@ Per message:
   start, the latest one shown with its age;
 - the decoded signals, with the DBC's value-table names (``HvscState: Ready``).
 
-The header names the HVSC's state and ``DiagCode`` (see :mod:`hil.diag`).
+A multiplexed message has one row per multiplexer value (``Message1 [Multiplexor=8]``). A frame
+matches its message by id and extended flag; error and remote frames, and FD frames of a classical
+message, are counted in the header, never decoded; a payload cantools cannot decode is the row's
+``undecoded`` fault. ``only`` (globs on message names) hides the other rows; ``single_line`` puts
+each row's signals on its own line; :meth:`MonitorModel.reset` starts over. The header names the
+HVSC's state and ``DiagCode`` (see :mod:`hil.diag`) and the bus load over the last second at
+``bitrate_bps`` (each frame at its classical CAN length, stuff bits at worst: an FD frame's data
+phase is faster, so its share is an upper bound).
 """
 
 from __future__ import annotations
@@ -25,9 +32,11 @@ from __future__ import annotations
 from collections import Counter, deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from fnmatch import fnmatchcase
 
 import can
 
+from hil.buses.wire_timing import frame_bits
 from hil.diag import diag_name
 from hil.frame_check import silent
 from hil.network import CompiledMessage, Network
@@ -35,9 +44,19 @@ from hil.traces.decode import FrameDecoder, units, value_names
 
 #: a message silent for this many of its cycle times is flagged
 SILENT_CYCLES = 3.0
+#: the bus load is over this last stretch of time (s)
+LOAD_WINDOW_S = 1.0
+#: the bit rate the load is of, unless told (bit/s)
+DEFAULT_BITRATE_BPS = 500_000
 #: intervals kept per message for the period and jitter
 WINDOW = 50
 STATUS_MESSAGE = "HVSC_Status"
+
+
+def _row_order(item) -> tuple:
+    """Rows by id, standard before extended, then by multiplexer value."""
+    (fid, extended, mux), _ = item
+    return fid, extended, tuple(v for _, v in mux)
 
 
 def _fmt(value: object) -> str:
@@ -46,9 +65,10 @@ def _fmt(value: object) -> str:
 
 @dataclass
 class MessageState:
-    """What the monitor knows of one message; times in seconds."""
+    """What the monitor knows of one message (one multiplexer value of it); times in seconds."""
 
     message: CompiledMessage
+    mux: tuple[tuple[str, float], ...] = ()  # the multiplexer signals' values of this row
     frames: int = 0
     first_s: float | None = None
     last_s: float | None = None
@@ -58,6 +78,13 @@ class MessageState:
     faults: Counter = field(default_factory=Counter)   # kind -> frames ("gap" counts lost frames)
     last_fault: str | None = None
     last_fault_s: float | None = None
+
+    @property
+    def label(self) -> str:
+        """``Name``, or ``Name [Mux=8]`` for one multiplexer value of it."""
+        if not self.mux:
+            return self.message.name
+        return f"{self.message.name} [" + ", ".join(f"{k}={_fmt(v)}" for k, v in self.mux) + "]"
 
     @property
     def cycle_ms(self) -> float | None:
@@ -102,14 +129,25 @@ class MonitorModel:
     """
 
     def __init__(self, network: Network, inputs: Iterable[str] | None = None, raw: bool = False,
-                 source: str = "") -> None:
+                 source: str = "", only: str | None = None, single_line: bool = False,
+                 bitrate_bps: int = DEFAULT_BITRATE_BPS) -> None:
+        """``only``: comma-separated globs on message names, the rows shown; ``bitrate_bps``: the bus's
+        nominal bit rate, for the load."""
         self.network = network
         self.inputs = None if inputs is None else sorted(inputs)
         self.source = source
-        self.decoder = FrameDecoder(network)
         self.names = {} if raw else value_names(network)
         self.units = units(network)
-        self.messages: dict[int, MessageState] = {}
+        self.only = [g.strip() for g in only.split(",") if g.strip()] if only else None
+        self.single_line, self.bitrate_bps = single_line, bitrate_bps
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every frame seen: counts, rows, faults, times."""
+        self.decoder = FrameDecoder(self.network)
+        self.messages: dict[tuple, MessageState] = {}
+        self._bits: deque = deque()  # (t_s, bits) of the last LOAD_WINDOW_S
+        self._bits_total = 0
         self.now_s: float | None = None
         self.first_s: float | None = None
         self.note = ""          # a line for the CLI's own news ("end of trace")
@@ -125,25 +163,61 @@ class MonitorModel:
         t = float(msg.timestamp)
         self.now_s = t if self.now_s is None else max(self.now_s, t)
         self.first_s = t if self.first_s is None else min(self.first_s, t)
+        self._count_bits(t, msg)
         d = self.decoder.decode(msg)
-        if d is None:
+        if d is None or d.kind is not None:  # unknown ids, error, remote and mismatched FD frames: counted
             return
-        state = self.messages.get(d.frame_id)
+        compiled = self.network.lookup(d.frame_id, d.extended)
+        assert compiled is not None
+        mux = tuple((n, d.values[n]) for n in compiled.multiplexers if n in d.values)
+        key = (d.frame_id, d.extended, mux)
+        state = self.messages.get(key)
         if state is None:
-            state = self.messages[d.frame_id] = MessageState(self.network.by_id[d.frame_id])
+            if d.fault is not None and d.fault.startswith("undecoded") and compiled.multiplexers:
+                key = (d.frame_id, d.extended, ())  # no multiplexer value to file it under: the message's row
+                state = self.messages.get(key)
+            if state is None:
+                state = self.messages[key] = MessageState(compiled, mux)
         if state.last_s is not None:
             state.intervals_s.append(t - state.last_s)
         else:
             state.first_s = t
         state.last_s = t
         state.frames += 1
-        state.values = dict(d.values)
+        if d.values:  # an undecodable payload leaves the last values shown
+            state.values = dict(d.values)
         if d.counter is not None:
             state.counter = d.counter
         if d.fault is not None:
             kind, _, n = d.fault.partition(" ")
-            state.faults[kind] += int(n) if n else 1
+            kind = kind.rstrip(":")
+            state.faults[kind] += int(n) if n.isdigit() else 1
             state.last_fault, state.last_fault_s = d.fault, t
+
+    def _count_bits(self, t: float, msg: can.Message) -> None:
+        if msg.is_error_frame:
+            return
+        bits = frame_bits(0 if msg.is_remote_frame else min(len(msg.data), 8), msg.is_extended_id)
+        self._bits.append((t, bits))
+        self._bits_total += bits
+        while self._bits and self._bits[0][0] < t - LOAD_WINDOW_S:
+            self._bits_total -= self._bits.popleft()[1]
+
+    @property
+    def bus_load_pct(self) -> float | None:
+        """The bits of the frames of the last ``LOAD_WINDOW_S`` over what the bus carries in that time (%);
+        None before a second of traffic."""
+        if self.now_s is None or self.first_s is None or self.now_s - self.first_s < LOAD_WINDOW_S:
+            return None
+        return 100.0 * self._bits_total / (self.bitrate_bps * LOAD_WINDOW_S)
+
+    def row(self, name: str, **mux: float) -> MessageState | None:
+        """The row of message ``name`` (and, for a multiplexed one, of those multiplexer values), if seen."""
+        m = self.network.message(name)
+        return self.messages.get((m.frame_id, m.is_extended_id, tuple(mux.items())))
+
+    def shown(self, state: MessageState) -> bool:
+        return self.only is None or any(fnmatchcase(state.message.name, g) for g in self.only)
 
     def _named(self, message: str, signal: str, value: float) -> str:
         if (message, signal) == (STATUS_MESSAGE, "DiagCode"):
@@ -156,8 +230,7 @@ class MonitorModel:
 
     def hvsc_line(self) -> str:
         """``HVSC Ready  DiagCode 0x0000 none``, or that no HVSC_Status has arrived."""
-        status = self.network.by_name.get(STATUS_MESSAGE)
-        state = self.messages.get(status.frame_id) if status is not None else None
+        state = self.row(STATUS_MESSAGE) if STATUS_MESSAGE in self.network.by_name else None
         if state is None or "HvscState" not in state.values:
             return "HVSC  (no HVSC_Status yet)"
         hvsc = self._named(STATUS_MESSAGE, "HvscState", state.values["HvscState"])
@@ -170,9 +243,16 @@ class MonitorModel:
         span = 0.0 if self.now_s is None else self.now_s - self.first_s
         n_faults = sum(sum(s.faults.values()) for s in self.messages.values())
         unknown = self.decoder.stats.unknown_ids
+        seen = {(k[0], k[1]) for k in self.messages}
         parts = [f"hil monitor {self.source}".rstrip(), f"{span:.1f} s", f"{self.frames} frames",
-                 f"{len(self.messages)}/{len(self.network.by_id)} messages",
+                 f"{len(seen)}/{len(self.network.by_name)} messages",
                  f"E2E faults {n_faults}" if n_faults else "E2E ok"]
+        load = self.bus_load_pct
+        if load is not None:
+            parts.append(f"load {load:.1f} % of {self.bitrate_bps / 1000:g} kbit/s")
+        kinds = self.decoder.stats.kinds
+        if kinds:
+            parts.append(", ".join(f"{n} {kind}s" for kind, n in sorted(kinds.items())))
         if unknown:
             parts.append(f"{sum(unknown.values())} frames of {len(unknown)} unknown ids")
         return "  |  ".join(parts)
@@ -180,12 +260,13 @@ class MonitorModel:
     def table_lines(self, width: int) -> tuple[list[str], set[int]]:
         """One row per message seen (by id) and its signals, wrapped to ``width``; the rows with a fault."""
         now = self.now_s or 0.0
-        w = max([len(s.message.name) for s in self.messages.values()] + [7])
-        lines = [f"{'ID':>3}  {'Message':<{w}}  {'Frames':>6}  {'Period':>7}  {'DBC':>5}  {'Jitter':>6}  Cnt  E2E"]
+        rows = [(k, s) for k, s in sorted(self.messages.items(), key=_row_order) if self.shown(s)]
+        w = max([len(s.label) for _, s in rows] + [7])
+        idw = 8 if any(k[1] for k, _ in rows) else 3
+        lines = [f"{'ID':>{idw}}  {'Message':<{w}}  {'Frames':>6}  {'Period':>7}  {'DBC':>5}  {'Jitter':>6}  Cnt  E2E"]
         alerts: set[int] = set()
         indent = "     "
-        for fid in sorted(self.messages):
-            s = self.messages[fid]
+        for (fid, extended, _), s in rows:
             period = "-" if s.period_ms is None else f"{s.period_ms:.1f}"
             jitter = "-" if s.jitter_ms is None else f"{s.jitter_ms:.2f}"
             cycle = "-" if s.cycle_ms is None else f"{s.cycle_ms:g}"
@@ -193,9 +274,14 @@ class MonitorModel:
             health = s.health(now) + ("  SILENT" if s.silent(now) else "")
             if s.faults or s.silent(now):
                 alerts.add(len(lines))
-            lines.append(f"{fid:03X}  {s.message.name:<{w}}  {s.frames:>6}  {period:>7}  {cycle:>5}  {jitter:>6}  "
-                         f"{counter:>3}  {health}")
-            cells = [f"{k}: {self._named(s.message.name, k, v)}" for k, v in s.values.items()]
+            ident = f"{fid:08X}" if extended else f"{fid:03X}"
+            row = (f"{ident:>{idw}}  {s.label:<{w}}  {s.frames:>6}  {period:>7}  {cycle:>5}  {jitter:>6}  "
+                   f"{counter:>3}  {health}")
+            cells = [f"{k}: {self._named(s.message.name, k, v)}" for k, v in s.values.items() if k not in dict(s.mux)]
+            if self.single_line:
+                lines.append(row + ("  " + ", ".join(cells) if cells else ""))
+                continue
+            lines.append(row)
             line = indent
             for cell in cells:
                 if len(line) > len(indent) and len(line) + len(cell) + 2 > width:

@@ -130,6 +130,11 @@ class CompiledMessage:
             return {}
         return {k: v for k, v in decoded.items() if k in self.signals}
 
+    @property
+    def multiplexers(self) -> tuple[str, ...]:
+        """The names of its multiplexer signals (none for a message that is not multiplexed)."""
+        return tuple(s.name for s in self._db_message.signals if s.is_multiplexer)
+
     def undecodable_reason(self, data: bytes) -> str:
         """Why cantools cannot decode ``data`` (after the codec returned ``UNDECODABLE``)."""
         return undecodable_reason(self._db_message, bytes(data))

@@ -6,7 +6,10 @@ counter and CRC health; a header line with the HVSC state and ``DiagCode`` by
 name. ``--bus``/``--channel`` as for ``hil run --realtime``; ``--trace FILE``
 plays a recording into the view instead, at its recorded pace times
 ``--speed`` (``max``: as fast as it reads). ``q`` quits, so do Ctrl-C and SIGTERM (the terminal restored); the
-arrows and PgUp/PgDn scroll, Ctrl-L repaints. When standard output is not a terminal, a
+arrows and PgUp/PgDn scroll, ``p`` pauses the screen (frames are still taken), ``r`` resets every count,
+Ctrl-L repaints. ``--filter`` shows only some messages, ``--single-line`` one line a message;
+``--bitrate``, ``--fd`` and ``--bus-config KEY=VALUE`` open a real interface (PCAN, Kvaser, slcan,
+socketcan can0 ...) as python-can takes them, and the header's bus load is of ``--bitrate``. When standard output is not a terminal, a
 ``--trace`` is played at full speed and the last screen printed.
 
 ``DiagCode`` inputs are named after the HVSC of ``--vehicle`` (default: the
@@ -28,7 +31,7 @@ from hil.runtime.clock import WallClock
 from hil.cycles import load_cycle
 from hil.diag import vehicle_inputs
 from hil.errors import HilError
-from hil.monitor import MonitorModel
+from hil.monitor import DEFAULT_BITRATE_BPS, MonitorModel
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.runtime.runner import python_can_connect
@@ -53,7 +56,43 @@ def add_subparser(sub) -> None:
                    help="whose HVSC names the DiagCode inputs (default: the trace's header, else the DBC)")
     p.add_argument("--raw", action="store_true", help="numbers, not the DBC's value-table names")
     p.add_argument("--dbc", default=str(DBC_DEFAULT), metavar="FILE", help="network definition")
+    p.add_argument("--filter", default=None, metavar="GLOBS",
+                   help="only the messages whose names match: comma-separated globs, e.g. 'HVSC_*,ECM_Status'")
+    p.add_argument("--single-line", action="store_true", help="each message's signals on its own row's line")
+    p.add_argument("--bitrate", type=int, default=None, metavar="BPS",
+                   help="the bus's bit rate: opens a real interface at it, and the load is of it (default "
+                        f"{DEFAULT_BITRATE_BPS})")
+    p.add_argument("--fd", action="store_true", help="open the interface for CAN FD (python-can's fd=True)")
+    p.add_argument("--bus-config", action="append", default=[], metavar="KEY=VALUE",
+                   help="another python-can keyword for the interface (e.g. data_bitrate=2000000, "
+                        "app_name=CANoe, serial=123); numbers are read as numbers; repeatable")
     p.set_defaults(func=_do_monitor)
+
+
+def bus_options(args) -> dict:
+    """python-can's keyword arguments from ``--bitrate``, ``--fd`` and ``--bus-config KEY=VALUE``."""
+    options: dict = {}
+    for item in args.bus_config:
+        key, sep, value = item.partition("=")
+        if not sep or not key.isidentifier():
+            raise HilError(f"--bus-config {item!r}: expected KEY=VALUE (a python-can keyword argument)")
+        options[key] = _number_or_text(value)
+    if args.bitrate is not None:
+        if args.bitrate <= 0:
+            raise HilError(f"--bitrate {args.bitrate}: expected a positive bit rate")
+        options["bitrate"] = args.bitrate
+    if args.fd:
+        options["fd"] = True
+    return options
+
+
+def _number_or_text(text: str):
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text.lower(), text)
 
 
 
@@ -119,6 +158,7 @@ class BusSource:
 def _do_monitor(args) -> int:
     network = Network.from_file(args.dbc)
     speed = real_time_factor(args.speed)
+    options = bus_options(args)
     vehicle_name = args.vehicle
     if args.trace:
         reader = open_reader(args.trace)
@@ -143,9 +183,10 @@ def _do_monitor(args) -> int:
         label = args.trace
     else:
         channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
-        source = BusSource(python_can_connect(args.bus, channel)("MONITOR", None))
+        source = BusSource(python_can_connect(args.bus, channel, options=options)("MONITOR", None))
         label = f"{args.bus}:{channel}"
-    model = MonitorModel(network, inputs, raw=args.raw, source=label)
+    model = MonitorModel(network, inputs, raw=args.raw, source=label, only=args.filter,
+                         single_line=args.single_line, bitrate_bps=args.bitrate or DEFAULT_BITRATE_BPS)
     try:
         if not sys.stdout.isatty():
             while not source.done:
@@ -177,14 +218,15 @@ def _screen(scr, model: MonitorModel, source) -> None:
     except curses.error:
         pass
     scr.nodelay(True)
-    scroll = 0
+    scroll, paused, lines = 0, False, []
     while True:
         for msg in source.poll(REFRESH_S):
             model.update(msg)
         if source.done and not model.note:
             model.note = "end of trace; q quits"
         height, width = scr.getmaxyx()
-        lines = model.render(width - 1, height, scroll)
+        if not paused or not lines:
+            lines = model.render(width - 1, height, scroll)
         scroll = model.scroll
         scr.erase()
         for y, line in enumerate(lines):
@@ -199,6 +241,12 @@ def _screen(scr, model: MonitorModel, source) -> None:
                 return
             if key == 12:   # Ctrl-L: repaint the whole screen
                 scr.clear()
+            if key in (ord("p"), ord("P"), ord(" ")):  # pause: the screen holds, frames are still taken
+                paused = not paused
+                model.note = "paused: p goes on" if paused else ("end of trace; q quits" if source.done else "")
+                lines = model.render(width - 1, height, scroll)
+            if key in (ord("r"), ord("R")):  # reset: every count and row starts over
+                model.reset()
             page = max(height - 4, 1)
             step = {curses.KEY_DOWN: 1, curses.KEY_UP: -1, curses.KEY_NPAGE: page, curses.KEY_PPAGE: -page,
                     curses.KEY_HOME: -10**9}.get(key, 0)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import can
 import numpy as np
@@ -146,14 +147,17 @@ def _metrics(vehicle: Vehicle, arrays, cycle: Cycle) -> tuple[dict, int, list[st
 KERNEL_FILTERS = {"socketcan"}
 
 
-def python_can_connect(interface: str, channel: str, sent: SentLog | None = None):
-    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel)``, filtered where the kernel filters;
-    with ``sent``, each bus notes there every frame it sends (:func:`hil.own_frames.log_sends`)."""
+def python_can_connect(interface: str, channel: str, sent: SentLog | None = None,
+                       options: Mapping[str, Any] | None = None):
+    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel, **options)``, filtered where the
+    kernel filters; with ``sent``, each bus notes there every frame it sends
+    (:func:`hil.own_frames.log_sends`). ``options``: python-can's other keyword arguments (``bitrate``,
+    ``fd``, an interface's own settings)."""
     if interface not in can.interfaces.VALID_INTERFACES:
         raise HilError(f"unknown bus {interface!r}: expected a python-can interface "
                        f"({', '.join(sorted(can.interfaces.VALID_INTERFACES))})")
 
-    kwargs = bus_kwargs(interface, channel)
+    kwargs = {**bus_kwargs(interface, channel), **(options or {})}
 
     def connect(node: str, rx_ids):
         filters = None if rx_ids is None or interface not in KERNEL_FILTERS else [

@@ -212,3 +212,40 @@ def test_a_bus_needs_a_terminal(hil):
     r = hil("monitor", "--bus", "virtual")
     assert r.code == 2 and "needs a terminal" in r.err
     assert hil("monitor", "--trace", "x.blf", "--speed", "0").code == 2
+
+
+def test_a_multiplexed_dbc_on_screen_has_a_row_per_multiplexer_value(screen, tmp_path):
+    """cantools' multiplex.dbc: values 8 and 24 each their row; the unlisted 5 is counted, not fatal."""
+    from tests.hil.test_monitor import MULTIPLEX, _mux_frames
+    log = write(tmp_path / "mux.log", _mux_frames())
+    s = screen("--trace", log, "--dbc", MULTIPLEX, "--speed", "max")
+    s.repainted("end of trace; q quits", "Message1 [Multiplexor=8]", "Message1 [Multiplexor=24]", "undecoded 20")
+    s.send(b"p")
+    s.repainted("paused: p goes on")
+    s.send(b"pr")
+    s.repainted("0 frames")
+    s.send(b"q")
+    assert s.exit_code() == 0 and "Traceback" not in s.text
+
+
+def test_bad_bus_config(hil):
+    r = hil("monitor", "--bus-config", "not a keyword", "--trace", "x.log")
+    assert r.code == 2 and "--bus-config 'not a keyword': expected KEY=VALUE" in r.err
+
+
+def test_bitrate_fd_and_bus_config_reach_python_can(monkeypatch):
+    from types import SimpleNamespace
+
+    import can
+
+    from hil.cli.monitor import bus_options
+    from hil.runtime.runner import python_can_connect
+    args = SimpleNamespace(bus_config=["data_bitrate=2000000", "app_name=CANoe", "receive_own_messages=true"],
+                           bitrate=250_000, fd=True)
+    options = bus_options(args)
+    assert options == {"data_bitrate": 2_000_000, "app_name": "CANoe", "receive_own_messages": True,
+                       "bitrate": 250_000, "fd": True}
+    seen = {}
+    monkeypatch.setattr(can, "Bus", lambda **kw: seen.update(kw) or "bus")
+    assert python_can_connect("pcan", "PCAN_USBBUS1", options=options)("MONITOR", None) == "bus"
+    assert seen == {"interface": "pcan", "channel": "PCAN_USBBUS1", "can_filters": None, **options}

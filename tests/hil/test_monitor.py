@@ -4,7 +4,9 @@ against the DBC cycle time, and the counter/CRC faults and silences injected int
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
+import can
 import pytest
 
 from hil.cycles import load_cycle, truncate
@@ -16,6 +18,7 @@ from hil.vehicles import load_vehicle
 from tests.hil.traces.conftest import record
 
 WIDTH, HEIGHT = 120, 1000
+MULTIPLEX = Path(__file__).resolve().parents[1] / "files" / "cantools" / "multiplex.dbc"
 
 
 @pytest.fixture(scope="module")
@@ -70,11 +73,11 @@ def test_a_corrupted_crc_and_a_counter_gap_are_flagged(network, frames):
     corrupt_at, drop_at = ecm_idx[100], ecm_idx[280]
     played = [(_corrupt(m) if i == corrupt_at else m) for i, m in enumerate(frames) if i != drop_at]
     model = _fed(network, played)
-    state = model.messages[ecm]
+    state = model.row("ECM_Status")
     # the corrupted frame is a CRC error; its counter is not trusted, so the next one is a gap of 1
     # (as a receiver sees it); the dropped frame is another gap of 1
     assert dict(state.faults) == {"crc": 1, "gap": 2}
-    assert all(not s.faults for fid, s in model.messages.items() if fid != ecm)
+    assert all(not s.faults for (fid, _, _), s in model.messages.items() if fid != ecm)
     lines = model.render(WIDTH, HEIGHT)
     [row] = [i for i, line in enumerate(lines) if "ECM_Status" in line]
     assert "crc 1 gap 2 (last gap 1" in lines[row] and model.alerts == {row}
@@ -126,8 +129,63 @@ def test_a_real_timeout_named_as_the_hvsc_means_it(network):
     status = network.message("HVSC_Status").frame_id
     for msg in frames:
         model.update(msg)
-        if msg.arbitration_id == status and model.messages[status].values["DiagCode"]:
+        if msg.arbitration_id == status and model.row("HVSC_Status").values["DiagCode"]:
             break
     assert model.hvsc_line().startswith("HVSC SafeState   DiagCode 0x1003 timeout ECM_Status")
     [row] = [line for line in model.render(WIDTH, HEIGHT) if line.startswith("0B0  ECM_Status")]
     assert row.endswith("ok  SILENT")
+
+
+def _mux_frames():
+    """Message1 of cantools' multiplex.dbc: multiplexer 8, then 24, then 5 (a value the DBC does not list)."""
+    import cantools
+    db = cantools.database.load_file(str(MULTIPLEX))
+    m = db.get_message_by_name("Message1")
+    bits = {"BIT_L": 1, "BIT_G": 0, "BIT_C": 1, "BIT_J": 0, "BIT_K": 1, "BIT_D": 0, "BIT_B": 1, "BIT_F": 0,
+            "BIT_H": 1, "BIT_E": 0, "BIT_A": 1}
+    eight, twenty_four = (m.encode({"Multiplexor": mux, **bits}, strict=False) for mux in (8, 24))
+    five = bytes([(eight[0] & 0x03) | (5 << 2)]) + eight[1:]
+    payloads = [eight, twenty_four, five] * 20
+    return [can.Message(timestamp=0.1 * k, arbitration_id=m.frame_id, is_extended_id=True, data=d)
+            for k, d in enumerate(payloads)]
+
+
+def test_a_multiplexed_message_has_a_row_per_multiplexer_value():
+    network = Network.from_file(MULTIPLEX)
+    model = MonitorModel(network)
+    for msg in _mux_frames():
+        model.update(msg)
+    assert model.row("Message1", Multiplexor=8).values["BIT_L"] == 1
+    assert model.row("Message1", Multiplexor=24).values["BIT_A"] == 1
+    assert model.row("Message1").faults == {"undecoded": 20}  # the unlisted value: the message's own row
+    text = "\n".join(model.render(WIDTH, HEIGHT))
+    assert "00123456  Message1 [Multiplexor=8]" in text and "00123456  Message1 [Multiplexor=24]" in text
+    assert "undecoded 20" in text
+
+
+def test_filter_single_line_reset_and_the_bus_load(network, frames):
+    model = MonitorModel(network, only="HVSC_*,ECM_Status", single_line=True, bitrate_bps=250_000)
+    for msg in frames:
+        model.update(msg)
+    table, _ = model.table_lines(400)
+    names = {line.split()[1] for line in table[1:]}
+    assert names == {"HVSC_EngineCmd", "HVSC_BrakeCmd", "HVSC_Status", "ECM_Status"}
+    assert all("HvscState: " not in line for line in table if "HVSC_Status" not in line)
+    assert any("HVSC_Status" in line and "HvscState: " in line for line in table)  # on the row's own line
+    # conv-100kw: 7 eight-byte frames per 10 ms and 5 per 100 ms, each 135 bits at worst (hil.buses.wire_timing)
+    assert model.bus_load_pct == pytest.approx((700 + 50) * 135 / 250_000 * 100, rel=0.03)
+    assert "load " in model.summary_line()
+    model.reset()
+    assert model.frames == 0 and model.messages == {} and model.bus_load_pct is None
+
+
+def test_error_and_remote_frames_are_counted_in_the_header(network):
+    model = MonitorModel(network)
+    vds = network.message("VDS_Status")
+    model.update(can.Message(timestamp=0.0, is_error_frame=True))
+    model.update(can.Message(timestamp=0.1, arbitration_id=vds.frame_id, is_extended_id=False,
+                             is_remote_frame=True, dlc=8))
+    model.update(can.Message(timestamp=0.2, arbitration_id=vds.frame_id, is_extended_id=False, is_fd=True,
+                             data=bytes(64)))
+    assert model.messages == {}  # none of them is a frame of VDS_Status
+    assert "1 FD frames, 1 error frames, 1 remote frames" in model.summary_line()
