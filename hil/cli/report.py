@@ -27,18 +27,28 @@ def add_subparser(sub) -> None:
                    help="with --sweep: also evaluate every shipped vehicle the study has results for (slow)")
     p.add_argument("--sweep", action="append", default=[], metavar="DIR", help="a `hil sweep --out` directory")
     p.add_argument("--out", default="report", metavar="DIR", help="output directory (default: report/)")
+    p.add_argument("--force", action="store_true", help="replace a file that is in the way at --out")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="vehicles evaluated in parallel")
     p.set_defaults(func=_do_report)
 
 
 def _do_report(args) -> int:
+    out = Path(args.out)
+    in_the_way = out.exists() and not out.is_dir()
+    if in_the_way and not args.force:
+        raise HilError(f"--out {out}: a file, not a directory (the report is a directory of report.md and "
+                       "PNGs): pass --force to replace the file, or name another --out")
     targets = load_targets()
     names = args.vehicles or _default_vehicles(args, targets)
     for name in names:
         load_vehicle(name)  # a bad name fails before any work
     sweeps = {Path(d).name: (report.sweep_rows(report.load_sweep(d)), report.sweep_vehicle(d)) for d in args.sweep}
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if in_the_way:  # --force, once every input has been checked
+        out.unlink()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HilError(f"--out {out}: cannot make the directory: {exc.strerror}") from None
     with worker_pool(args.jobs) as pool:
         tables = dict(zip(names, pool.map(compute_table, names)))  # the tables alone: no forward runs
     lines = [f"# powertrain-hil study report", "",

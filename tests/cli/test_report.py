@@ -72,3 +72,29 @@ def test_pareto_points_are_labelled_with_their_values(tmp_path, monkeypatch):
                         lambda self, text, *a, **k: texts.append(text) or original(self, text, *a, **k))
     assert report.plot_pareto("s1", rows, tmp_path / "p.png", vehicle="conv-100kw")
     assert texts == ["scale=0.84", "scale=1", "scale=1.16"]
+
+
+def test_an_out_that_is_a_file_is_refused_without_force(hil, tmp_path):
+    path = tmp_path / "report.md"
+    path.write_text("mine\n")
+    done = hil("report", "glider", "--out", path, "--jobs", "1")
+    assert done.code == 2 and "Traceback" not in done.err and len(done.err.strip().splitlines()) == 1
+    assert done.err.startswith(f"hil: error: --out {path}: a file, not a directory") and "--force" in done.err
+    assert path.read_text() == "mine\n"
+
+
+def test_force_replaces_a_file_at_out_with_the_report(hil, tmp_path):
+    path = tmp_path / "r"
+    path.write_text("old\n")
+    assert hil("report", "nosuch", "--out", path, "--force").code == 2
+    assert path.read_text() == "old\n"  # removed only once every input has been checked
+    done = hil("report", "glider", "--out", path, "--force", "--jobs", "1")
+    assert done.code == 0, done.err
+    assert "| glider |" in (path / "report.md").read_text()
+
+
+def test_an_out_below_a_file_is_refused(hil, tmp_path):
+    (tmp_path / "f").write_text("")
+    done = hil("report", "glider", "--out", tmp_path / "f" / "r", "--jobs", "1")
+    assert done.code == 2 and len(done.err.strip().splitlines()) == 1
+    assert done.err.startswith(f"hil: error: --out {tmp_path / 'f' / 'r'}: cannot make the directory: Not a directory")
