@@ -119,6 +119,11 @@ def _check_plausible(path: Path, time_s: np.ndarray, speed_m_per_s: np.ndarray) 
 
 
 def truncate(cycle: Cycle, duration_s: float) -> Cycle:
-    """The first ``duration_s`` seconds of a cycle (same name: same shift schedule)."""
-    keep = cycle.time_s <= duration_s
-    return Cycle(cycle.name, cycle.time_s[keep], cycle.speed_m_per_s[keep], cycle.grade[keep])
+    """The first ``duration_s`` seconds of a cycle (same name: same shift schedule). A cut between two
+    samples ends with one at ``duration_s``, on the line between them."""
+    if duration_s >= cycle.time_s[-1]:
+        return cycle
+    keep = cycle.time_s < duration_s
+    t = np.append(cycle.time_s[keep], duration_s)
+    return Cycle(cycle.name, t, *(np.append(x[keep], np.interp(duration_s, cycle.time_s, x))
+                                  for x in (cycle.speed_m_per_s, cycle.grade)))

@@ -13,6 +13,7 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
+from hil.runtime.schedule import to_ns
 from hil.vehicles import Vehicle, load_vehicle
 
 
@@ -67,10 +68,15 @@ def real_time_factor(text: str) -> float | None:
     return value
 
 
-def check_duration(duration_s: float | None) -> None:
-    """``--duration``: None (the whole cycle) or a finite number of seconds above 0 (not nan, not inf)."""
-    if duration_s is not None and not 0.0 < duration_s < math.inf:
+def check_duration(duration_s: float | None, tick_ns: int) -> None:
+    """``--duration``: None (the whole cycle) or a finite number of seconds (not nan, not inf), at least
+    one ``tick_ns`` (the bench's step, ns: ``hil.ecu.common_tick_ns``)."""
+    if duration_s is None:
+        return
+    if not 0.0 < duration_s < math.inf:
         raise HilError(f"--duration {duration_s:g}: expected a positive number of seconds")
+    if to_ns(duration_s) < tick_ns:
+        raise HilError(f"--duration {duration_s:g}: shorter than one tick ({tick_ns / 1e9:g} s): nothing would run")
 
 
 def print_json(data: Any) -> None:

@@ -24,6 +24,7 @@ import can
 
 from hil.cli.common import check_duration, print_json
 from hil.cycles import load_cycle
+from hil.ecu import common_tick_ns
 from hil.errors import HilError
 from hil.faults import FaultInjector, check_fault_times, fault_specs
 from hil.faults.observer import FaultObserver
@@ -87,7 +88,7 @@ def _do_ecu(args) -> int:
     ecus = {e.node: e for e in vehicle.build_ecus(cycle)}
     if args.node not in ecus:
         raise HilError(f"vehicle {vehicle.name} has no ECU {args.node!r} (its nodes: {', '.join(ecus)})")
-    check_duration(args.duration)
+    check_duration(args.duration, common_tick_ns(network, [ecus[args.node]]))
     duration = min(args.duration or cycle.duration_s, cycle.duration_s)
     if args.bench_silent < 0:
         raise HilError(f"--bench-silent {args.bench_silent:g}: expected seconds >= 0 (0: never)")

@@ -16,6 +16,7 @@ from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.runtime.gateway import LOOPS_BACK, Gateway, Side
 from hil.runtime.runner import python_can_connect
+from hil.runtime.schedule import tick_ns
 from hil.vehicles import load_vehicle
 
 
@@ -52,7 +53,7 @@ def add_subparser(sub) -> None:
 def _do_gateway(args) -> int:
     network = Network.from_file(args.dbc)
     specs = fault_specs(args.fault, args.scenario, network)
-    check_duration(args.duration)
+    check_duration(args.duration, tick_ns([m.cycle_time_ns for m in network.messages if m.cycle_time_ns]))
     inputs = None if args.vehicle is None else vehicle_inputs(load_vehicle(args.vehicle), load_cycle("udds"))
     bench = (args.bus, args.channel or DEFAULT_CHANNELS.get(args.bus, "hil"))
     device = (args.device_bus or args.bus, args.device_channel)

@@ -10,6 +10,7 @@ from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
 from hil.dut import DUT_FAILURE, summary_lines
+from hil.ecu import common_tick_ns
 from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
@@ -56,7 +57,7 @@ def _do_run(args) -> int:
         check_log_path(path)
     vehicle, network = load(args)
     cycle = load_cycle(args.cycle)
-    check_duration(args.duration)
+    check_duration(args.duration, common_tick_ns(network, vehicle.build_ecus(cycle)))
     if args.bitrate is not None and (args.bitrate <= 0 or args.realtime):
         raise HilError(f"--bitrate {args.bitrate}: expected a positive bit rate, for lockstep runs")
     if args.no_bus and args.realtime:

@@ -127,6 +127,22 @@ def test_a_duration_that_is_no_number_of_seconds(hil, command, value):
     expect_error(hil(*command, "--duration", value), f"--duration {float(value):g}: expected a positive number")
 
 
+@pytest.mark.parametrize("command", [["run", "glider", "--cycle", "udds"],
+                                     ["ecu", "HVSC", "--vehicle", "glider"], ["gateway", "--device-channel", "x"]])
+@pytest.mark.parametrize("value", ["1e-9", "0.009"])
+def test_a_duration_shorter_than_one_tick(hil, command, value):
+    """Less than one 10 ms tick: nothing would step (hil run failed on an empty cycle, deep in the metrics)."""
+    expect_error(hil(*command, "--duration", value), f"--duration {float(value):g}: shorter than one tick (0.01 s)")
+
+
+@pytest.mark.parametrize("duration_s", [0.01, 0.5])
+def test_a_duration_of_a_tick_or_more_runs_before_the_cycles_second_sample(hil, duration_s):
+    """udds has a sample every second: a cut before the second one ran nothing (hil.cycles.truncate)."""
+    done = hil("run", "glider", "--cycle", "udds", "--duration", duration_s, "--json")
+    assert done.code == 0, done.err
+    assert done.json()["timing"]["frames"] > 0
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "-1"])
 def test_a_replay_tolerance_that_is_no_finite_number(hil, value, tmp_path):
     expect_error(hil("replay", tmp_path / "t.asc", "--tolerance", value),
