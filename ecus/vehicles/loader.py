@@ -1,6 +1,6 @@
 """Vehicle files: YAML → frozen parameter dataclasses, validated on load.
 
-Unknown keys, missing keys, wrong types and out-of-range values are
+Unknown keys, missing keys, wrong types, non-finite floats and out-of-range values are
 ``VehicleFileError`` (a ``ValueError``) naming the file, the key path and
 what was expected. ``--set key.path=value`` overrides are applied to the
 YAML before validation and must name a key of the schema.
@@ -11,6 +11,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import functools
+import math
 import sys
 import types
 import typing
@@ -70,6 +71,8 @@ def _convert(tp: Any, value: Any, key: str) -> Any:
             raise VehicleFileError(f"{key}: expected a mapping, got {value!r}")
         return build(tp, value, key)
     if tp is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+        if not math.isfinite(value):  # YAML's .nan and .inf: no parameter is either
+            raise VehicleFileError(f"{key}: expected a finite number, got {value!r}")
         return float(value)
     if typing.get_origin(tp) is tuple and typing.get_args(tp)[1:] == (Ellipsis,):
         if not isinstance(value, list):

@@ -21,7 +21,7 @@ import yaml
 
 from hil.errors import HilError
 from hil.network import Network
-from hil.overrides import parse_overrides
+from hil.overrides import load_yaml, parse_overrides
 from hil.results import RunResult
 from hil.runtime.runner import Bench, run_direct, run_lockstep
 from hil.study.tables import vehicle_table
@@ -71,7 +71,7 @@ def parse_vary(items: Sequence[str]) -> dict[str, list]:
 def load_sweep_file(path: str | Path) -> dict[str, Any]:
     """A sweep file: ``vary: {key.path: [v1, v2]}`` and optionally ``vehicle``, ``cycle``, ``set``."""
     try:
-        spec = yaml.safe_load(Path(path).read_text())
+        spec = load_yaml(Path(path).read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise HilError(f"{path}: cannot read the sweep file: {exc}") from None
     if not isinstance(spec, dict) or not isinstance(spec.get("vary"), dict) or not spec["vary"]:

@@ -100,6 +100,23 @@ def test_bad_set(hil, setting, fragments):
     expect_error(hil("run", "glider", "--cycle", "udds", "--set", setting), *fragments)
 
 
+@pytest.mark.parametrize("setting,fragments", [
+    ("engine.pl_c1=.nan", ["conv-100kw-pl.yaml", "engine.pl_c1: expected a finite number, got nan"]),
+    ("engine.pl_c0_kw=.inf", ["engine.pl_c0_kw: expected a finite number, got inf"]),
+    ("engine.pl_c0_kw=-1e400", ["engine.pl_c0_kw: expected a finite number, got -inf"]),
+    ("engine.pl_c1=nan", ["engine.pl_c1: expected float, got 'nan'"]),
+], ids=["nan", "inf", "overflow", "nan-word"])
+def test_a_set_float_that_is_not_finite(hil, setting, fragments):
+    """Fields without a range check (the power-loss model's coefficients) took nan and inf and ran."""
+    expect_error(hil("run", "conv-100kw-pl", "--cycle", "udds", "--duration", "1", "--set", setting), *fragments)
+
+
+@pytest.mark.parametrize("setting", ["glider.crr=9e-3", "glider.mass_kg=1.6e3"])
+def test_a_set_float_in_scientific_notation(hil, setting):
+    done = hil("run", "glider", "--cycle", "udds", "--duration", "1", "--set", setting)
+    assert done.code == 0, done.err
+
+
 def test_unsupported_log_suffix(hil, tmp_path):
     expect_error(hil("run", "glider", "--cycle", "udds", "--log", tmp_path / "x.xyz"), "unsupported log format")
 

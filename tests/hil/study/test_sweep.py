@@ -20,6 +20,18 @@ def test_vary_values_are_yaml_scalars_and_the_product_varies_the_first_key_slowe
     assert [p.index for p in points] == [0, 1, 2, 3]
 
 
+def test_vary_values_in_scientific_notation_are_floats():
+    assert parse_vary(["glider.crr=9e-3,1e-2", "glider.mass_kg=1.6e3"]) == {"glider.crr": [0.009, 0.01],
+                                                                          "glider.mass_kg": [1600.0]}
+
+
+def test_a_sweep_file_reads_scientific_notation_as_floats(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("vehicle: glider\nvary:\n  glider.crr: [9e-3, 1e-2]\nset:\n  glider.mass_kg: 1.6e3\n")
+    spec = load_sweep_file(path)
+    assert spec["vary"] == {"glider.crr": [0.009, 0.01]} and spec["set"] == {"glider.mass_kg": 1600.0}
+
+
 @pytest.mark.parametrize("items,fragment", [
     (["engine.scale"], "expected key.path=v1,v2"),
     (["engine.scale=1,,2"], "expected key.path=v1,v2"),
