@@ -1,4 +1,5 @@
-"""Drive cycles: CSV files ``time_s,speed_mps[,grade]``, validated on load."""
+"""Drive cycles: CSV files ``time_s,speed_mps[,grade]`` (UTF-8, with or without a byte-order mark),
+validated on load."""
 
 from __future__ import annotations
 
@@ -54,7 +55,7 @@ def resolve_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Path:
 
 def _parse_rows(path: Path) -> tuple[list[str], list[tuple[int, list[float]]]]:
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")  # spreadsheets write a BOM
     except (OSError, UnicodeDecodeError) as exc:
         raise CycleError(f"{path}: cannot read cycle: {exc}") from None
     reader = csv.reader(line for line in text.splitlines() if line.strip())
@@ -73,15 +74,16 @@ def _parse_rows(path: Path) -> tuple[list[str], list[tuple[int, list[float]]]]:
             values = [float(x) for x in row]
         except ValueError:
             raise CycleError(f"{path}, line {lineno}: non-numeric value in {','.join(row)!r}") from None
-        if not all(math.isfinite(v) for v in values):
-            raise CycleError(f"{path}, line {lineno}: value is not finite")
+        for name, v in zip(header, values):
+            if not math.isfinite(v):
+                raise CycleError(f"{path}, line {lineno}: {name} {v:g} is not a finite number")
         rows.append((lineno, values))
     return header, rows
 
 
 def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
-    """Load and check a cycle: at least two samples, time strictly increasing, speed >= 0 and
-    plausible (``MAX_SPEED_M_PER_S``, ``MAX_ACCEL_M_PER_S2``)."""
+    """Load and check a cycle: at least two samples, time >= 0 and strictly increasing, speed >= 0 and
+    plausible (``MAX_SPEED_M_PER_S``, ``MAX_ACCEL_M_PER_S2``); every value finite."""
     path = resolve_cycle(name_or_path, directory)
     header, rows = _parse_rows(path)
     if len(rows) < 2:
@@ -90,6 +92,8 @@ def load_cycle(name_or_path: str, directory: Path = CYCLES_DIR) -> Cycle:
     t_prev = -math.inf
     for lineno, values in rows:
         t, v = values[col["time_s"]], values[col["speed_mps"]]
+        if t < 0:
+            raise CycleError(f"{path}, line {lineno}: negative time_s {t:g} (a cycle's times count from 0)")
         if t <= t_prev:
             raise CycleError(f"{path}, line {lineno}: time_s {t:g} is not greater than the previous {t_prev:g}")
         if v < 0:

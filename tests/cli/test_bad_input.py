@@ -34,11 +34,28 @@ def test_unknown_cycle(hil):
     ("time_s,speed_mps,grade\n0,0,0\n1,1,0\n1,2,0\n", ["line 4", "time_s 1 is not greater"]),
     ("time_s,speed_mps,grade\n0,0,0\n", ["at least two samples"]),
     ("time_s,speed_mps,grade\n0,0,0\n1,2\n", ["line 3", "2 fields, expected 3"]),
-], ids=["empty", "missing-column", "non-numeric", "negative-speed", "time-not-increasing", "one-row", "short-row"])
+    ("time_s,speed_mps,grade\n-1,0,0\n0,0,0\n1,1,0\n", ["line 2", "negative time_s -1", "count from 0"]),
+    ("time_s,speed_mps\n0,0\n1,nan\n", ["line 3", "speed_mps nan is not a finite number"]),
+    ("time_s,speed_mps\n0,0\ninf,1\n", ["line 3", "time_s inf is not a finite number"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,1,-inf\n", ["line 3", "grade -inf is not a finite number"]),
+], ids=["empty", "missing-column", "non-numeric", "negative-speed", "time-not-increasing", "one-row", "short-row",
+        "negative-time", "nan-speed", "inf-time", "inf-grade"])
 def test_malformed_cycle(hil, tmp_path, text, fragments):
     path = tmp_path / "bad.csv"
     path.write_text(text)
     expect_error(hil("run", "glider", "--cycle", path), str(path), *fragments)
+
+
+def test_a_cycle_with_a_byte_order_mark_loads_as_without(hil, tmp_path):
+    """Spreadsheets save UTF-8 CSV with a BOM: its header read '\\ufefftime_s', "missing column(s) time_s"."""
+    plain, marked = tmp_path / "plain.csv", tmp_path / "marked.csv"
+    text = "time_s,speed_mps\n0,0\n1,0.5\n2,1\n3,1\n"
+    plain.write_text(text, encoding="utf-8")
+    marked.write_text(text, encoding="utf-8-sig")
+    assert marked.read_bytes().startswith(b"\xef\xbb\xbf")
+    runs = [hil("run", "glider", "--cycle", path, "--json") for path in (plain, marked)]
+    assert [r.code for r in runs] == [0, 0], runs[1].err
+    assert runs[0].json()["metrics"] == runs[1].json()["metrics"]
 
 
 def test_cycle_in_kmh_is_rejected(hil, tmp_path):
