@@ -106,6 +106,11 @@ def _do_run(args) -> int:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
         for note in result.notes:
             print(f"note: {note}")
+    if result.timing.get("bus_overloaded"):
+        bus = result.timing["bus_model"]
+        print(f"hil: warning: the modelled bus at {bus['bitrate_bps']} bit/s is overloaded ({bus['bus_load_pct']:g} % "
+              f"load): its frames queue without bound, {bus['frames_late']} of them late; a higher --bitrate "
+              "carries them", file=sys.stderr)
     status = dut_status(result.dut, quiet=args.json)  # a failed DUT's code comes first
     if result.silent_nodes:
         print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "

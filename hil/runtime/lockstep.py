@@ -91,7 +91,7 @@ class LockstepTransport:
 
     def timing(self, duration_s: float, wall_s: float, reports: dict) -> dict:
         rejected = sum(h.stats.rejected for h in self.hosts)
-        bus = {} if self.bus_model is None else {"bus_model": self._bus_report(duration_s)}
+        bus = {} if self.bus_model is None else self._bus_report(duration_s)
         return bus | reports | {
             "frames": self.channel.frames,
             "frames_rejected": rejected,
@@ -102,13 +102,17 @@ class LockstepTransport:
         }
 
     def _bus_report(self, duration_s: float) -> dict:
+        """``bus_model`` (load, late frames, latency per message) and ``bus_overloaded``: the load above 100 %,
+        the frames queue without bound (their latency grows with the run)."""
         model = self.bus_model
         assert model is not None
+        load_pct = model.load_pct(round(duration_s * 1e9))
         names = {m.frame_id: m.name for m in self.network.by_name.values()}
         latency = {names.get(fid, hex(fid)): {"mean_ms": round(st.mean_ns / 1e6, 4), "max_ms": round(st.max_ns / 1e6, 4)}
                    for (fid, _), st in sorted(model.latencies.items())}
-        return {"bitrate_bps": model.bitrate_bps, "bus_load_pct": round(model.load_pct(round(duration_s * 1e9)), 2),
-                "frames_late": self.channel.frames_late, "latency": latency}
+        return {"bus_model": {"bitrate_bps": model.bitrate_bps, "bus_load_pct": round(load_pct, 2),
+                              "frames_late": self.channel.frames_late, "latency": latency},
+                "bus_overloaded": load_pct > 100.0}
 
     def close(self) -> None:
         for h in self.hosts:

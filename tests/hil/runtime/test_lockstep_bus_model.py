@@ -35,9 +35,22 @@ def test_a_frame_is_late_when_the_wire_finishes_it_after_its_receivers_took_it(h
 
 
 def test_an_overloaded_bus_shows_it(hil, short_cycle):
-    bus = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 50000, "--json").json()["timing"]["bus_model"]
-    assert bus["bus_load_pct"] > 100 and bus["frames_late"] > 0
+    done = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 50000, "--json")
+    assert done.code == 0  # a model's verdict on the bitrate, not a failed run
+    timing = done.json()["timing"]
+    bus = timing["bus_model"]
+    assert bus["bus_load_pct"] > 100 and bus["frames_late"] > 0 and timing["bus_overloaded"] is True
     assert bus["latency"]["VDS_Status"]["max_ms"] > 1000  # the lowest priority starves
+    [line] = done.err.splitlines()  # one warning line, the run's --json on stdout untouched
+    assert line.startswith(f"hil: warning: the modelled bus at 50000 bit/s is overloaded ({bus['bus_load_pct']:g} %")
+
+
+def test_a_bus_below_full_load_is_not_overloaded_and_says_nothing(hil, short_cycle):
+    done = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 500000)
+    assert done.code == 0 and "hil: warning" not in done.err + done.out and "bus_overloaded" in done.out
+    timing = hil("run", "glider", "--cycle", short_cycle, "--bitrate", 500000, "--json").json()["timing"]
+    assert timing["bus_overloaded"] is False
+    assert "bus_overloaded" not in hil("run", "glider", "--cycle", short_cycle, "--json").json()["timing"]
 
 
 def test_bad_bitrate(hil, short_cycle):
