@@ -18,6 +18,9 @@ from dataclasses import dataclass
 
 Frame = tuple[int, int, int, bool]  # (ready_ns, arbitration_id, dlc, extended)
 
+#: the fastest classical CAN bus (ISO 11898-1), bit/s
+MAX_BITRATE_BPS = 1_000_000
+
 _FIXED_BITS = 13  # CRC delimiter 1 + ACK slot 1 + ACK delimiter 1 + EOF 7 + intermission 3
 _HEADER_BITS = {False: 34, True: 54}  # SOF, arbitration, control and CRC sequence (stuffable)
 

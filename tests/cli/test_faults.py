@@ -95,6 +95,7 @@ faults:
     ("range:ECM_Limits.EngineTorqueMax@3s", ["covers its whole 16-bit field"]),
     ("range:DRIVER_Pedals.AccelPedalPos@3s,value=50", ["must be outside"]),
     ("busoff:NOBODY@3s", ["unknown node 'NOBODY'", "ECM"]),
+    ("babble:VDS@3s+1s,rate=1e9", ["rate=1e+09: expected flood frames per second above 0 and at most 21277"]),
 ], ids=lambda v: v if isinstance(v, str) else None)
 def test_bad_fault_specs(hil, spec, fragments):
     expect_error(hil("run", "conv-100kw", "--cycle", "udds", "--fault", spec), f"fault {spec!r}", *fragments)

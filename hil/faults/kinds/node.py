@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import can
 
+from hil.buses.wire_timing import MAX_BITRATE_BPS, frame_bits
 from hil.faults.registry import NODE, Fault, Frame, Outcome, register
-from hil.faults.spec import FaultSpec, integer_option, number_option
+from hil.faults.spec import FaultSpec, FaultSpecError, integer_option, number_option
 from hil.network import Network
 
 BABBLE_RATE_PER_S = 1000.0
+#: more flood frames per second than any classical CAN bus carries: 1 Mbit/s of its shortest frames
+#: (no data, 11-bit id, no stuff bits: 47 bits), about 21277
+BABBLE_RATE_MAX_PER_S = MAX_BITRATE_BPS / frame_bits(0, False, stuffing="none")
 
 
 @register
@@ -18,9 +22,18 @@ class Babble(Fault):
     kind = "babble"
     target = NODE
     options = {"id": integer_option("the identifier flooded (default 0x000)"),
-               "rate": number_option(f"flood frames per second (default {BABBLE_RATE_PER_S:g})")}
+               "rate": number_option(f"flood frames per second (default {BABBLE_RATE_PER_S:g}, at most "
+                                     f"{BABBLE_RATE_MAX_PER_S:.0f}: a 1 Mbit/s bus's shortest frames)")}
     effect = ("the node floods `id`; every frame of lower priority, and the node's own, "
               "loses arbitration")
+
+    @classmethod
+    def check(cls, spec: FaultSpec, network: Network) -> None:
+        rate = spec.options.get("rate", BABBLE_RATE_PER_S)
+        if not 0.0 < rate <= BABBLE_RATE_MAX_PER_S:
+            raise FaultSpecError.of(spec, f"rate={rate:g}: expected flood frames per second above 0 and at most "
+                                          f"{BABBLE_RATE_MAX_PER_S:.0f} (a {MAX_BITRATE_BPS / 1e6:g} Mbit/s bus, the "
+                                          "fastest classical CAN, carries no more of its shortest frames)")
 
     def __init__(self, spec: FaultSpec, network: Network) -> None:
         super().__init__(spec, network)

@@ -41,6 +41,23 @@ def test_errors_name_the_spec_and_what_was_expected(network, text, expected):
     assert expected in str(err.value)
 
 
+@pytest.mark.parametrize("rate", ["1e9", "21277.5", "0", "-5", "nan", "inf"])
+def test_a_babble_rate_no_bus_carries_is_refused(network, rate):
+    """1e9 frames/s made a run take half an hour; a 1 Mbit/s bus carries at most 1e6/47 (its shortest frames)."""
+    with pytest.raises(FaultSpecError) as err:
+        parse_fault(f"babble:VDS@1s,rate={rate}", network)
+    assert str(err.value).startswith(f"fault 'babble:VDS@1s,rate={rate}': rate={float(rate):g}: expected flood "
+                                     "frames per second above 0 and at most 21277 (a 1 Mbit/s bus")
+
+
+def test_the_fastest_babble_is_a_1_mbit_bus_of_its_shortest_frames(network):
+    from hil.buses.wire_timing import MAX_BITRATE_BPS, frame_bits
+    from hil.faults.kinds.node import BABBLE_RATE_MAX_PER_S
+    assert MAX_BITRATE_BPS == 1_000_000 and frame_bits(0, False, stuffing="none") == 47
+    assert BABBLE_RATE_MAX_PER_S == pytest.approx(1e6 / 47)
+    assert parse_fault(f"babble:VDS@1s,rate={BABBLE_RATE_MAX_PER_S!r}", network).options["rate"] == BABBLE_RATE_MAX_PER_S
+
+
 def test_a_spec_built_by_hand_is_checked_too(network):
     with pytest.raises(FaultSpecError, match="unknown fault kind 'dup'"):
         check_fault(FaultSpec("dup", "ECM_Status", 1.0), network)
