@@ -28,6 +28,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command; a Ctrl-C from the start (the subcommands' imports) to the end is one line, exit 130."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)  # RunInterrupted: the logs were closed first
+        print("hil: interrupted" if signum == signal.SIGINT else f"hil: stopped by {signal.Signals(signum).name}",
+              file=sys.stderr)
+        return 128 + signum
+
+
+def _main(argv: list[str] | None) -> int:
     import_can_without_asammdf()  # asammdf only for MF4 traces (hil.mf4_import)
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -41,10 +52,5 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"hil: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt as exc:
-        signum = getattr(exc, "signum", signal.SIGINT)  # RunInterrupted: the logs were closed first
-        print("hil: interrupted" if signum == signal.SIGINT else f"hil: stopped by {signal.Signals(signum).name}",
-              file=sys.stderr)
-        return 128 + signum
     except BrokenPipeError:
         return 0

@@ -202,7 +202,10 @@ class StallMonitor:
         for cpu in cpus:
             cmd = [sys.executable, "-m", "hil.runtime.stall_monitor", str(-1 if cpu is None else cpu),
                    str(self.period_ns), str(self.threshold_ns)]
-            self.procs.append(subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True))
+            # a session of its own: a Ctrl-C (SIGINT to the terminal's process group) is the run's to handle,
+            # which stops the canaries by closing their stdin; they printed KeyboardInterrupt tracebacks
+            self.procs.append(subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                               start_new_session=True))
         self.count = len(self.procs)
         for proc in self.procs:
             line = proc.stdout.readline().split()
@@ -296,5 +299,9 @@ def _wake(period_ns: int, limit: int | None = None) -> list[int]:
 
 if __name__ == "__main__":
     cpu_, period_, threshold_ = map(int, sys.argv[1:4])
-    found = canary(cpu_, period_, threshold_)
-    print(json.dumps([[s.cpu, s.start_ns, s.end_ns] for s in found]))
+    try:
+        found = canary(cpu_, period_, threshold_)
+        print(json.dumps([[s.cpu, s.start_ns, s.end_ns] for s in found]), flush=True)
+    except BrokenPipeError:  # the run is gone (killed, or interrupted as the canaries started): quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit's flush too
+        sys.exit(1)
