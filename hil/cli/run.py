@@ -10,6 +10,7 @@ from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
 from hil.dut import DUT_FAILURE, summary_lines
+from hil.ecu import common_tick_ns
 from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
@@ -56,7 +57,7 @@ def _do_run(args) -> int:
         check_log_path(path)
     vehicle, network = load(args)
     cycle = load_cycle(args.cycle)
-    check_duration(args.duration)
+    check_duration(args.duration, common_tick_ns(network, vehicle.build_ecus(cycle)))
     if args.bitrate is not None and (args.bitrate <= 0 or args.realtime):
         raise HilError(f"--bitrate {args.bitrate}: expected a positive bit rate, for lockstep runs")
     if args.no_bus and args.realtime:
@@ -105,6 +106,11 @@ def _do_run(args) -> int:
             print_mapping(f"fault {entry['fault']}", {k: v for k, v in entry.items() if k != "fault"})
         for note in result.notes:
             print(f"note: {note}")
+    if result.timing.get("bus_overloaded"):
+        bus = result.timing["bus_model"]
+        print(f"hil: warning: the modelled bus at {bus['bitrate_bps']} bit/s is overloaded ({bus['bus_load_pct']:g} % "
+              f"load): its frames queue without bound, {bus['frames_late']} of them late; a higher --bitrate "
+              "carries them", file=sys.stderr)
     status = dut_status(result.dut, quiet=args.json)  # a failed DUT's code comes first
     if result.silent_nodes:
         print(f"hil: error: no frames from {', '.join(result.silent_nodes)} reached the bench "

@@ -34,11 +34,28 @@ def test_unknown_cycle(hil):
     ("time_s,speed_mps,grade\n0,0,0\n1,1,0\n1,2,0\n", ["line 4", "time_s 1 is not greater"]),
     ("time_s,speed_mps,grade\n0,0,0\n", ["at least two samples"]),
     ("time_s,speed_mps,grade\n0,0,0\n1,2\n", ["line 3", "2 fields, expected 3"]),
-], ids=["empty", "missing-column", "non-numeric", "negative-speed", "time-not-increasing", "one-row", "short-row"])
+    ("time_s,speed_mps,grade\n-1,0,0\n0,0,0\n1,1,0\n", ["line 2", "negative time_s -1", "count from 0"]),
+    ("time_s,speed_mps\n0,0\n1,nan\n", ["line 3", "speed_mps nan is not a finite number"]),
+    ("time_s,speed_mps\n0,0\ninf,1\n", ["line 3", "time_s inf is not a finite number"]),
+    ("time_s,speed_mps,grade\n0,0,0\n1,1,-inf\n", ["line 3", "grade -inf is not a finite number"]),
+], ids=["empty", "missing-column", "non-numeric", "negative-speed", "time-not-increasing", "one-row", "short-row",
+        "negative-time", "nan-speed", "inf-time", "inf-grade"])
 def test_malformed_cycle(hil, tmp_path, text, fragments):
     path = tmp_path / "bad.csv"
     path.write_text(text)
     expect_error(hil("run", "glider", "--cycle", path), str(path), *fragments)
+
+
+def test_a_cycle_with_a_byte_order_mark_loads_as_without(hil, tmp_path):
+    """Spreadsheets save UTF-8 CSV with a BOM: its header read '\\ufefftime_s', "missing column(s) time_s"."""
+    plain, marked = tmp_path / "plain.csv", tmp_path / "marked.csv"
+    text = "time_s,speed_mps\n0,0\n1,0.5\n2,1\n3,1\n"
+    plain.write_text(text, encoding="utf-8")
+    marked.write_text(text, encoding="utf-8-sig")
+    assert marked.read_bytes().startswith(b"\xef\xbb\xbf")
+    runs = [hil("run", "glider", "--cycle", path, "--json") for path in (plain, marked)]
+    assert [r.code for r in runs] == [0, 0], runs[1].err
+    assert runs[0].json()["metrics"] == runs[1].json()["metrics"]
 
 
 def test_cycle_in_kmh_is_rejected(hil, tmp_path):
@@ -100,6 +117,23 @@ def test_bad_set(hil, setting, fragments):
     expect_error(hil("run", "glider", "--cycle", "udds", "--set", setting), *fragments)
 
 
+@pytest.mark.parametrize("setting,fragments", [
+    ("engine.pl_c1=.nan", ["conv-100kw-pl.yaml", "engine.pl_c1: expected a finite number, got nan"]),
+    ("engine.pl_c0_kw=.inf", ["engine.pl_c0_kw: expected a finite number, got inf"]),
+    ("engine.pl_c0_kw=-1e400", ["engine.pl_c0_kw: expected a finite number, got -inf"]),
+    ("engine.pl_c1=nan", ["engine.pl_c1: expected float, got 'nan'"]),
+], ids=["nan", "inf", "overflow", "nan-word"])
+def test_a_set_float_that_is_not_finite(hil, setting, fragments):
+    """Fields without a range check (the power-loss model's coefficients) took nan and inf and ran."""
+    expect_error(hil("run", "conv-100kw-pl", "--cycle", "udds", "--duration", "1", "--set", setting), *fragments)
+
+
+@pytest.mark.parametrize("setting", ["glider.crr=9e-3", "glider.mass_kg=1.6e3"])
+def test_a_set_float_in_scientific_notation(hil, setting):
+    done = hil("run", "glider", "--cycle", "udds", "--duration", "1", "--set", setting)
+    assert done.code == 0, done.err
+
+
 def test_unsupported_log_suffix(hil, tmp_path):
     expect_error(hil("run", "glider", "--cycle", "udds", "--log", tmp_path / "x.xyz"), "unsupported log format")
 
@@ -125,6 +159,22 @@ def test_dbc_with_a_start_delay_not_below_the_cycle_time(hil, tmp_path):
 def test_a_duration_that_is_no_number_of_seconds(hil, command, value):
     """nan compares false with everything: it passed `duration <= 0` and then ran a whole cycle."""
     expect_error(hil(*command, "--duration", value), f"--duration {float(value):g}: expected a positive number")
+
+
+@pytest.mark.parametrize("command", [["run", "glider", "--cycle", "udds"],
+                                     ["ecu", "HVSC", "--vehicle", "glider"], ["gateway", "--device-channel", "x"]])
+@pytest.mark.parametrize("value", ["1e-9", "0.009"])
+def test_a_duration_shorter_than_one_tick(hil, command, value):
+    """Less than one 10 ms tick: nothing would step (hil run failed on an empty cycle, deep in the metrics)."""
+    expect_error(hil(*command, "--duration", value), f"--duration {float(value):g}: shorter than one tick (0.01 s)")
+
+
+@pytest.mark.parametrize("duration_s", [0.01, 0.5])
+def test_a_duration_of_a_tick_or_more_runs_before_the_cycles_second_sample(hil, duration_s):
+    """udds has a sample every second: a cut before the second one ran nothing (hil.cycles.truncate)."""
+    done = hil("run", "glider", "--cycle", "udds", "--duration", duration_s, "--json")
+    assert done.code == 0, done.err
+    assert done.json()["timing"]["frames"] > 0
 
 
 @pytest.mark.parametrize("value", ["nan", "inf", "-1"])
