@@ -4,8 +4,8 @@ Bench: ``run_lockstep(vehicle, cycle, network)`` (physics, E2E counter/CRC, hist
 timed with ``perf_counter`` around the whole call. Naive: the same frame schedule
 (same messages, same order per tick, same ticks; built from the vehicle's ECUs, i.e.
 ``vehicle.build_ecus(cycle)`` plus the BENCH node if the DBC has ``BENCH_Control``,
-their periods, their ``tx`` order and the DBC cycle times, and checked against the
-bench's frame count) carried, with no physics, over python-can ``virtual`` buses: per
+their periods, their ``tx`` order, the DBC cycle times and the nodes' phases
+(``network.phases``, :mod:`hil.phases`), and checked against the bench's frame count) carried, with no physics, over python-can ``virtual`` buses: per
 message one channel, one sending bus and one receiving bus per vehicle node the DBC
 lists as a receiver; per frame ``encode_message`` (strict) + ``can.Message`` + send,
 per receiver ``recv`` + ``decode_message``. Medians of ``--runs`` runs each; the last
@@ -71,16 +71,29 @@ def bench_ecus(vehicle: Vehicle, network: Network, cycle: Cycle) -> list[Ecu]:
 
 
 def build_schedule(network: Network, ecus: Sequence[Ecu], duration_s: float) -> list[Tick]:
-    """Per tick, the frames sent: ECUs in run order, each ECU's due ``tx`` messages in order."""
+    """Per tick, the frames sent, in bus order, as the bench sends them (see :mod:`hil.phases`).
+
+    Each ECU wakes at ``k * period + phase`` (its node's phase in ``network.phases``), so it is due at
+    tick k when ``(k - phase_ticks) % every == 0`` and sends each ``tx`` message due from its phase on.
+    A tick's due ECUs send by phase offset, then in run order; the last tick holds only the ECUs whose
+    instant is not after ``duration_s``.
+    """
     periods = [to_ns(e.period_s) for e in ecus] + [network.message(n).cycle_time_ns for e in ecus for n in e.tx]
     tick = tick_ns(periods)
-    plan = [(every_ticks(to_ns(e.period_s), tick),
-             [(n, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]) for e in ecus]
-    n_ticks = to_ns(duration_s) // tick + 1
+    end_ns = to_ns(duration_s)
+    plan = []
+    for e in ecus:
+        phase_ticks, offset_ns = divmod(network.phases.get(e.node, 0), tick)
+        plan.append((offset_ns, phase_ticks, every_ticks(to_ns(e.period_s), tick),
+                     [(n, every_ticks(network.message(n).cycle_time_ns, tick)) for n in e.tx]))
+    plan.sort(key=lambda p: p[0])  # by offset; stable, so run order within one offset
+    n_ticks = end_ns // tick + 1
     patterns: dict[Tick, Tick] = {}  # share equal ticks: a few patterns, not one tuple per tick
     out = []
     for k in range(n_ticks):
-        row = tuple(n for ecu_every, slots in plan if k % ecu_every == 0 for n, every in slots if k % every == 0)
+        row = tuple(n for offset_ns, phase_ticks, ecu_every, slots in plan
+                    if (k - phase_ticks) % ecu_every == 0 and k * tick + offset_ns <= end_ns
+                    for n, every in slots if (k - phase_ticks) % every == 0)
         out.append(patterns.setdefault(row, row))
     return out
 
