@@ -1,6 +1,7 @@
 """``hil plot NAME --cycle C --out FILE.png``: one lockstep run, drawn by the vehicle's ``plot``;
 ``hil plot TRACE --signals A+B,C --out FILE.png``: signals of a recorded trace over time (A and B
-overlaid in one panel, C below; value-table signals with their names)."""
+overlaid in one panel, C below; time from the trace's first frame; value-table signals with their
+names)."""
 
 from __future__ import annotations
 
@@ -84,13 +85,13 @@ def _plot_trace(args, out: Path) -> int:
     resolved = [resolve(network, g) for g in groups]
     wanted = list(dict.fromkeys(key for g in resolved for key in g))
     reader = open_reader(args.name)
-    series, decoder = collect(reader, network, wanted)
+    series, decoder, start_s = collect(reader, network, wanted)
     warn_backsteps(reader)
     empty = [f"{m}.{s}" for (m, s), (t, _) in series.items() if not t]
     if empty:
         raise HilError(f"{args.name}: no frames of {', '.join(empty)} in the trace")
     try:
-        plot_series(series, network, f"{Path(args.name).name}: {args.signals}", out, resolved)
+        plot_series(series, network, f"{Path(args.name).name}: {args.signals}", out, resolved, start_s)
     except OSError as exc:
         raise HilError(f"--out {out}: cannot write: {exc}") from None
     warning = decoder.stats.unknown_warning()

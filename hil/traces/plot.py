@@ -1,10 +1,12 @@
 """Signals of a trace over time, a PNG (matplotlib, imported on use): one panel per group of
 signals (``A+B,C``: A and B overlaid, C below); a signal with a DBC value table is drawn as steps
-with its value names as tick labels."""
+with its value names as tick labels. Time runs from the trace's first frame (s), so a real-time
+trace's epoch stamps do not push the axis to 1.8e9 s."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from datetime import datetime, timezone
 from pathlib import Path
 
 import can
@@ -36,28 +38,46 @@ def resolve(network: Network, names: Sequence[str]) -> list[tuple[str, str]]:
     return out
 
 
+#: a first frame stamped after this (s) is wall-clock time since 1970 (2001-09-09): the label gives its date
+EPOCH_AFTER_S = 1e9
+
+
 def collect(frames: Iterable[can.Message], network: Network, wanted: list[tuple[str, str]]):
-    """``{(message, signal): (times, values)}`` and the decoder (its stats) for the wanted signals."""
+    """``(series, decoder, start_s)``: ``{(message, signal): (times, values)}`` of the wanted signals, times
+    in s from ``start_s``, the trace's first frame (of any id); the decoder has the stats."""
     series = {w: ([], []) for w in wanted}
     by_msg: dict[str, list[str]] = {}
     for m, s in wanted:
         by_msg.setdefault(m, []).append(s)
     decoder = FrameDecoder(network)
+    start_s: float | None = None
     for msg in frames:
+        if start_s is None:
+            start_s = msg.timestamp
         d = decoder.decode(msg)
         if d is None or d.message not in by_msg:
             continue
         for s in by_msg[d.message]:
             if s in d.values:
                 t, v = series[d.message, s]
-                t.append(d.t_s)
+                t.append(d.t_s - start_s)
                 v.append(d.values[s])
-    return series, decoder
+    return series, decoder, start_s or 0.0
+
+
+def time_label(start_s: float) -> str:
+    """The x axis label for times from a trace's first frame at ``start_s`` (s)."""
+    if not start_s:
+        return "time [s]"
+    when = (datetime.fromtimestamp(start_s, timezone.utc).strftime("%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
+            if start_s > EPOCH_AFTER_S else f"{start_s:.6f} s")
+    return f"time from the trace's first frame [s] (at {when})"
 
 
 def plot_series(series, network: Network, title: str, out: Path,
-                groups: Sequence[Sequence[tuple[str, str]]] | None = None) -> None:
-    """One panel per group of ``(message, signal)`` (default: one per signal), all in ``series``."""
+                groups: Sequence[Sequence[tuple[str, str]]] | None = None, start_s: float = 0.0) -> None:
+    """One panel per group of ``(message, signal)`` (default: one per signal), all in ``series``
+    (times from ``start_s``, :func:`collect`)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -80,7 +100,7 @@ def plot_series(series, network: Network, title: str, out: Path,
         else:
             ax.set_title(f"{group[0][0]}.{group[0][1]}", fontsize=8, loc="left")
         ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 0].set_xlabel(time_label(start_s))
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

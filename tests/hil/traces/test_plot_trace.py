@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import can
 import pytest
 
 from tests.hil.traces.conftest import write
@@ -51,3 +52,37 @@ def test_overlay_and_value_names(hil, tmp_path, short_frames, monkeypatch):
     assert speed.get_legend() is not None
     labels = [t.get_text() for t in gear.get_yticklabels()]
     assert "Neutral" in labels and "Gear1" in labels
+
+
+#: a real-time recording's first frame, in epoch seconds (2026-12-24 04:31:53.203 UTC)
+EPOCH_S = 1_798_086_713.203249
+
+
+@pytest.fixture
+def figures(monkeypatch):
+    """The figures ``hil plot`` saves, kept for their artists."""
+    import matplotlib.figure
+    saved = []
+    original = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda self, *a, **k: saved.append(self) or original(self, *a, **k))
+    return saved
+
+
+def _shifted(frames, by_s: float):
+    return [can.Message(timestamp=m.timestamp + by_s, arbitration_id=m.arbitration_id, data=m.data,
+                        is_extended_id=m.is_extended_id) for m in frames]
+
+
+def test_time_is_from_the_trace_start(hil, tmp_path, short_frames, figures):
+    """A real-time trace is stamped in epoch seconds: the x axis starts at its first frame, not at 1970."""
+    signals = "EngineTorqueReq,VehicleSpeed"
+    for name, frames in (("virtual.log", short_frames), ("epoch.log", _shifted(short_frames, EPOCH_S))):
+        r = hil("plot", write(tmp_path / name, frames), "--signals", signals, "--out", tmp_path / f"{name}.png")
+        assert r.code == 0, r.err
+    virtual, epoch = ([line.get_xdata() for ax in fig.axes for line in ax.get_lines()] for fig in figures)
+    assert epoch[0][0] == 0.0  # HVSC_EngineCmd: the trace's first frame
+    assert 0 < epoch[1][0] < 0.01 and max(x[-1] for x in epoch) == pytest.approx(3.0, abs=1e-5)
+    for a, b in zip(virtual, epoch):
+        assert a == pytest.approx(b, abs=1e-5)
+    assert "2026-12-24 04:31:53.203 UTC" in figures[1].axes[-1].get_xlabel()
