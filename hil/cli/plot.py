@@ -1,7 +1,7 @@
 """``hil plot NAME --cycle C --out FILE.png``: one lockstep run, drawn by the vehicle's ``plot``;
 ``hil plot TRACE --signals A+B,C --out FILE.png``: signals of a recorded trace over time (A and B
-overlaid in one panel, C below; time from the trace's first frame; value-table signals with their
-names)."""
+overlaid in one panel, C below; time from the trace's first frame; value-table and integer signals as
+steps, value tables with their names)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Signals of a trace over time, a PNG (matplotlib, imported on use): one panel per group of
-signals (``A+B,C``: A and B overlaid, C below); a signal with a DBC value table is drawn as steps
-with its value names as tick labels. Time runs from the trace's first frame (s), so a real-time
-trace's epoch stamps do not push the axis to 1.8e9 s."""
+signals (``A+B,C``: A and B overlaid, C below). Time runs from the trace's first frame (s), so a
+real-time trace's epoch stamps do not push the axis to 1.8e9 s. A signal with a DBC value table or
+an integer scaling is drawn as steps (held to the next frame), a value table's names as tick labels."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from pathlib import Path
 import can
 
 from hil.errors import HilError
-from hil.network import Network
-from hil.traces.decode import FrameDecoder, units, value_names
+from hil.network import Network, SignalInfo
+from hil.traces.decode import FrameDecoder, units
 
 
 def panels(spec: str) -> list[list[str]]:
@@ -65,6 +65,21 @@ def collect(frames: Iterable[can.Message], network: Network, wanted: list[tuple[
     return series, decoder, start_s or 0.0
 
 
+def is_stepped(info: SignalInfo) -> bool:
+    """Whether a signal takes whole values only: a value table, or an integer scale and offset."""
+    return bool(info.choices) or (float(info.scale).is_integer() and float(info.offset).is_integer())
+
+
+def shown_names(info: SignalInfo, values: Sequence[float]) -> dict[float, str]:
+    """``{physical value: name}`` for the y ticks: the value table's run of consecutive raw values from
+    its lowest, and any other named value the signal takes (a ``15: Invalid`` that never occurs does
+    not stretch the panel)."""
+    raws = sorted(info.choices)
+    run = {r for i, r in enumerate(raws) if r - raws[0] == i}
+    taken = {round((v - info.offset) / info.scale) for v in values}
+    return {r * info.scale + info.offset: n for r, n in info.choices.items() if r in run or r in taken}
+
+
 def time_label(start_s: float) -> str:
     """The x axis label for times from a trace's first frame at ``start_s`` (s)."""
     if not start_s:
@@ -81,17 +96,24 @@ def plot_series(series, network: Network, title: str, out: Path,
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     groups = [list(g) for g in groups] if groups else [[key] for key in series]
-    unit, names = units(network), value_names(network)
+    unit = units(network)
+    info = {(m.name, s.name): s for m in network.messages for s in m.signal_info.values()}
     fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(10, 2.2 * len(groups) + 0.8), squeeze=False)
     for ax, group in zip(axes[:, 0], groups):
         for m, s in group:
             t, v = series[m, s]
-            ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if (m, s) in names else "default")
-        choices = {k: n for key in group for k, n in names.get(key, {}).items()}
+            ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if is_stepped(info[m, s]) else "default")
+        choices = {k: n for key in group for k, n in shown_names(info[key], series[key][1]).items()}
         if choices:
             ax.set_yticks(sorted(choices), [choices[k] for k in sorted(choices)], fontsize=7)
+        elif all(is_stepped(info[key]) for key in group):
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            lo, hi = min(min(series[key][1]) for key in group), max(max(series[key][1]) for key in group)
+            if hi - lo < 2:  # a flat integer: whole-number ticks around it, not ±0.05
+                ax.set_ylim(lo - 1, hi + 1)
         units_here = sorted({unit.get(key) or "-" for key in group})
         label = group[0][1] if len(group) == 1 else " / ".join(s for _, s in group)
         ax.set_ylabel(f"{label}\n[{', '.join(units_here)}]", fontsize=8)

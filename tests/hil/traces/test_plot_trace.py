@@ -86,3 +86,30 @@ def test_time_is_from_the_trace_start(hil, tmp_path, short_frames, figures):
     for a, b in zip(virtual, epoch):
         assert a == pytest.approx(b, abs=1e-5)
     assert "2026-12-24 04:31:53.203 UTC" in figures[1].axes[-1].get_xlabel()
+
+
+def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, figures):
+    """Value tables and integer scalings hold their value to the next frame; enums are named on the y axis."""
+    trace = write(tmp_path / "t.log", short_frames)
+    r = hil("plot", trace, "--signals", "VehicleSpeed,GearActual,WheelForce,EngineState,DiagCode",
+            "--out", tmp_path / "o.png")
+    assert r.code == 0, r.err
+    speed, gear, force, state, diag = [ax.get_lines()[0] for ax in figures[0].axes]
+    assert speed.get_drawstyle() == "default"
+    assert gear.get_drawstyle() == force.get_drawstyle() == state.get_drawstyle() == "steps-post"
+    ticks = {t.get_text(): v for t, v in zip(state.axes.get_yticklabels(), state.axes.get_yticks())}
+    assert ticks == {"Off": 0, "Cranking": 1, "Idle": 2, "Running": 3, "OverSpeed": 4}  # no Fault (7) here
+    assert set(diag.get_ydata()) == {0.0} and diag.get_drawstyle() == "steps-post"
+    for line in (force, diag):  # whole numbers on the axis, a flat one too (not ±0.05)
+        assert all(float(v).is_integer() for v in line.axes.get_yticks()), line.get_label()
+
+
+def test_value_names_shown_are_the_run_from_the_lowest_and_those_taken():
+    """``15: Invalid`` is a tick only where the signal takes it."""
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.traces.plot import shown_names
+    gear = Network.from_file(DBC_DEFAULT).by_name["TCM_Status"].signal_info["GearActual"]
+    assert shown_names(gear, [1.0]) == {0: "Neutral", 1: "Gear1", 2: "Gear2", 3: "Gear3", 4: "Gear4", 5: "Gear5",
+                                        6: "Gear6"}
+    assert sorted(shown_names(gear, [1.0, 15.0])) == [*range(7), 15]
