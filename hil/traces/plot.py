@@ -1,7 +1,8 @@
 """Signals of a trace over time, a PNG (matplotlib, imported on use): one panel per group of
 signals (``A+B,C``: A and B overlaid, C below). Time runs from the trace's first frame (s), so a
 real-time trace's epoch stamps do not push the axis to 1.8e9 s. A signal with a DBC value table or
-an integer scaling is drawn as steps (held to the next frame), a value table's names as tick labels."""
+an integer scaling is drawn as steps (held to the next frame), a value table's names as tick labels;
+a signal seen once is a marker."""
 
 from __future__ import annotations
 
@@ -105,7 +106,8 @@ def plot_series(series, network: Network, title: str, out: Path,
     for ax, group in zip(axes[:, 0], groups):
         for m, s in group:
             t, v = series[m, s]
-            ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if is_stepped(info[m, s]) else "default")
+            ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if is_stepped(info[m, s]) else "default",
+                    marker="o" if len(t) == 1 else None, ms=4)
         choices = {k: n for key in group for k, n in shown_names(info[key], series[key][1]).items()}
         if choices:
             ax.set_yticks(sorted(choices), [choices[k] for k in sorted(choices)], fontsize=7)

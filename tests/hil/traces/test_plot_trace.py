@@ -104,6 +104,19 @@ def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, figures
         assert all(float(v).is_integer() for v in line.axes.get_yticks()), line.get_label()
 
 
+def test_a_single_sample_is_a_marker(hil, tmp_path, short_frames, figures):
+    """A message seen once (a node that left, an event) is a dot, not an empty panel."""
+    tcm = 0xC0  # TCM_Status
+    first = next(i for i, m in enumerate(short_frames) if m.arbitration_id == tcm)
+    frames = [m for i, m in enumerate(short_frames) if m.arbitration_id != tcm or i == first]
+    r = hil("plot", write(tmp_path / "t.log", frames), "--signals", "GearActual,VehicleSpeed",
+            "--out", tmp_path / "o.png")
+    assert r.code == 0, r.err
+    gear, speed = [ax.get_lines()[0] for ax in figures[0].axes]
+    assert len(gear.get_xdata()) == 1 and gear.get_marker() == "o"
+    assert len(speed.get_xdata()) > 1 and speed.get_marker() in ("None", "", None)
+
+
 def test_value_names_shown_are_the_run_from_the_lowest_and_those_taken():
     """``15: Invalid`` is a tick only where the signal takes it."""
     from hil.network import Network
