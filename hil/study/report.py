@@ -20,6 +20,8 @@ from hil.study.validation import Comparison, compare
 #: the first of these a table has is its energy axis (plug-ins: UF-weighted total; cars: fuel; BEV: AC)
 ENERGY_KEYS = ("combined.total_wh_per_km", "combined.fuel_wh_per_km", "combined.grid_ac_wh_per_km")
 ACCEL_KEY, GHG_KEY, RANGE_KEY = "performance.zero_to_60_s", "combined.wtw_ghg_g_per_km", "combined.range_km"
+#: the validation figure's marker of a one-sided limit (a lower bound: passes to the right)
+ONE_SIDED_MARKER = ">"
 
 
 #: metric-name suffix → unit (the results contract names a metric with its unit last)
@@ -96,19 +98,29 @@ def _save(plt, fig, out: Path) -> None:
 
 
 def plot_validation(rows: Mapping[str, list[Comparison]], out: Path) -> None:
-    """Ours / study for every compared value, one row of dots per vehicle, coloured by its tolerance."""
+    """Ours / study for every compared value, one row of dots per vehicle, coloured by its tolerance;
+    a one-sided limit (``_min``: at least the study's value) is a triangle, as its distance is no error."""
     plt = _figure()
+    from matplotlib.lines import Line2D
+
     fig, ax = plt.subplots(figsize=(8, 0.5 * len(rows) + 2.0))
     for y, (name, comparisons) in enumerate(rows.items()):
         for ok, colour, label in ((True, "tab:green", "within its tolerance"), (False, "tab:red", "outside it")):
-            ratios = [100.0 * (c.ours / c.study - 1) for c in comparisons
-                      if c.ours is not None and c.study and c.ok == ok]
-            ax.scatter(ratios, [y] * len(ratios), color=colour, s=18, label=label if y == 0 else None)
+            for one_sided, marker in ((False, "o"), (True, ONE_SIDED_MARKER)):
+                ratios = [100.0 * (c.ours / c.study - 1) for c in comparisons
+                          if c.ours is not None and c.study and c.ok == ok and c.one_sided == one_sided]
+                ax.scatter(ratios, [y] * len(ratios), color=colour, marker=marker, s=18 if marker == "o" else 30,
+                           label=label if y == 0 and not one_sided else None)
     ax.axvspan(-5, 5, color="0.9", zorder=0, label="±5 % (the tolerance of most rows)")
+    handles, labels = ax.get_legend_handles_labels()
+    if any(c.one_sided for comparisons in rows.values() for c in comparisons):
+        handles.append(Line2D([], [], ls="none", marker=ONE_SIDED_MARKER, color="0.35", ms=6))
+        labels.append("one-sided limit (at least the study's value; green at any distance above)")
     ax.set_yticks(range(len(rows)), list(rows))
     ax.set_xlabel("ours against the study (%)")
     ax.set_title(f"Validation against the study: {len(rows)} vehicles, every compared value")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12 - 0.3 / max(len(rows), 1)), ncol=3, fontsize=8)
+    ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.12 - 0.3 / max(len(rows), 1)), ncol=2,
+              fontsize=8)
     _save(plt, fig, out)
 
 

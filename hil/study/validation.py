@@ -30,12 +30,17 @@ class Comparison:
     ok: bool
 
     @property
+    def one_sided(self) -> bool:
+        """A lower bound (a ``_min`` key): any value at or above the study's passes, however far."""
+        return self.rule.startswith(">=")
+
+    @property
     def error(self) -> str:
         if self.ours is None:
             return "missing"
         if self.metric in ABSOLUTE:
             return f"{self.ours - self.study:+.2f}"
-        if self.rule.startswith(">="):
+        if self.one_sided:
             return ""
         return f"{100.0 * (self.ours - self.study) / abs(self.study):+.2f} %"
 
