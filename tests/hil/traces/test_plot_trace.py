@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import can
 import pytest
 
 from tests.hil.traces.conftest import write
@@ -51,3 +52,77 @@ def test_overlay_and_value_names(hil, tmp_path, short_frames, monkeypatch):
     assert speed.get_legend() is not None
     labels = [t.get_text() for t in gear.get_yticklabels()]
     assert "Neutral" in labels and "Gear1" in labels
+
+
+#: a real-time recording's first frame, in epoch seconds (2026-12-24 04:31:53.203 UTC)
+EPOCH_S = 1_798_086_713.203249
+
+
+@pytest.fixture
+def figures(monkeypatch):
+    """The figures ``hil plot`` saves, kept for their artists."""
+    import matplotlib.figure
+    saved = []
+    original = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda self, *a, **k: saved.append(self) or original(self, *a, **k))
+    return saved
+
+
+def _shifted(frames, by_s: float):
+    return [can.Message(timestamp=m.timestamp + by_s, arbitration_id=m.arbitration_id, data=m.data,
+                        is_extended_id=m.is_extended_id) for m in frames]
+
+
+def test_time_is_from_the_trace_start(hil, tmp_path, short_frames, figures):
+    """A real-time trace is stamped in epoch seconds: the x axis starts at its first frame, not at 1970."""
+    signals = "EngineTorqueReq,VehicleSpeed"
+    for name, frames in (("virtual.log", short_frames), ("epoch.log", _shifted(short_frames, EPOCH_S))):
+        r = hil("plot", write(tmp_path / name, frames), "--signals", signals, "--out", tmp_path / f"{name}.png")
+        assert r.code == 0, r.err
+    virtual, epoch = ([line.get_xdata() for ax in fig.axes for line in ax.get_lines()] for fig in figures)
+    assert epoch[0][0] == 0.0  # HVSC_EngineCmd: the trace's first frame
+    assert 0 < epoch[1][0] < 0.01 and max(x[-1] for x in epoch) == pytest.approx(3.0, abs=1e-5)
+    for a, b in zip(virtual, epoch):
+        assert a == pytest.approx(b, abs=1e-5)
+    assert "2026-12-24 04:31:53.203 UTC" in figures[1].axes[-1].get_xlabel()
+
+
+def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, figures):
+    """Value tables and integer scalings hold their value to the next frame; enums are named on the y axis."""
+    trace = write(tmp_path / "t.log", short_frames)
+    r = hil("plot", trace, "--signals", "VehicleSpeed,GearActual,WheelForce,EngineState,DiagCode",
+            "--out", tmp_path / "o.png")
+    assert r.code == 0, r.err
+    speed, gear, force, state, diag = [ax.get_lines()[0] for ax in figures[0].axes]
+    assert speed.get_drawstyle() == "default"
+    assert gear.get_drawstyle() == force.get_drawstyle() == state.get_drawstyle() == "steps-post"
+    ticks = {t.get_text(): v for t, v in zip(state.axes.get_yticklabels(), state.axes.get_yticks())}
+    assert ticks == {"Off": 0, "Cranking": 1, "Idle": 2, "Running": 3, "OverSpeed": 4}  # no Fault (7) here
+    assert set(diag.get_ydata()) == {0.0} and diag.get_drawstyle() == "steps-post"
+    for line in (force, diag):  # whole numbers on the axis, a flat one too (not ±0.05)
+        assert all(float(v).is_integer() for v in line.axes.get_yticks()), line.get_label()
+
+
+def test_a_single_sample_is_a_marker(hil, tmp_path, short_frames, figures):
+    """A message seen once (a node that left, an event) is a dot, not an empty panel."""
+    tcm = 0xC0  # TCM_Status
+    first = next(i for i, m in enumerate(short_frames) if m.arbitration_id == tcm)
+    frames = [m for i, m in enumerate(short_frames) if m.arbitration_id != tcm or i == first]
+    r = hil("plot", write(tmp_path / "t.log", frames), "--signals", "GearActual,VehicleSpeed",
+            "--out", tmp_path / "o.png")
+    assert r.code == 0, r.err
+    gear, speed = [ax.get_lines()[0] for ax in figures[0].axes]
+    assert len(gear.get_xdata()) == 1 and gear.get_marker() == "o"
+    assert len(speed.get_xdata()) > 1 and speed.get_marker() in ("None", "", None)
+
+
+def test_value_names_shown_are_the_run_from_the_lowest_and_those_taken():
+    """``15: Invalid`` is a tick only where the signal takes it."""
+    from hil.network import Network
+    from hil.paths import DBC_DEFAULT
+    from hil.traces.plot import shown_names
+    gear = Network.from_file(DBC_DEFAULT).by_name["TCM_Status"].signal_info["GearActual"]
+    assert shown_names(gear, [1.0]) == {0: "Neutral", 1: "Gear1", 2: "Gear2", 3: "Gear3", 4: "Gear4", 5: "Gear5",
+                                        6: "Gear6"}
+    assert sorted(shown_names(gear, [1.0, 15.0])) == [*range(7), 15]
