@@ -12,15 +12,39 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 import can
+from can.util import len2dlc
 
 from hil.traces.base import BlockWriter, TraceHeader
 
 
+#: a TRC 2.1 record's type column: remote frame, CAN FD by (bit rate switch, error state indicator)
+REMOTE = "RR"
+FD_TYPES = {(False, False): "FD", (True, False): "FB", (True, True): "FE", (False, True): "BI"}
+
+
 class _TRCWriter(can.TRCWriter):
+    """python-can's writer, which leaves out remote and CAN FD frames (a warning each), writing them
+    too, as PEAK's format 2.1 has them (``RR``; ``FD``/``FB``/``FE``/``BI`` with the DLC code)."""
+
     def __init__(self, path: Path, header: TraceHeader) -> None:
         super().__init__(path)
         self.msgnr = 1
         self._run_header = header
+
+    def on_message_received(self, msg: can.Message) -> None:
+        if not (msg.is_remote_frame or msg.is_fd) or msg.is_error_frame:
+            super().on_message_received(msg)
+            return
+        if self.first_timestamp is None:
+            self.first_timestamp = msg.timestamp
+        kind = REMOTE if msg.is_remote_frame else FD_TYPES[bool(msg.bitrate_switch), bool(msg.error_state_indicator)]
+        dlc = msg.dlc if msg.is_remote_frame else len2dlc(len(msg.data))
+        ident = f"{msg.arbitration_id:07X}" if msg.is_extended_id else f"{msg.arbitration_id:04X}"
+        data = "" if msg.is_remote_frame else " ".join(f"{b:02X}" for b in msg.data)
+        line = (f"{self.msgnr:>7} {(msg.timestamp - self.first_timestamp) * 1000:13.3f} {kind} {self.channel:>2} "
+                f"{ident:>8} {'Rx' if msg.is_rx else 'Tx'} -  {dlc:<4} {data}")  # python-can's FORMAT_MESSAGE
+        self.msgnr += 1
+        self.log_event(line.rstrip(), msg.timestamp)
 
     def _write_header_v2_1(self, start_time: datetime) -> None:
         days = (start_time - datetime(1899, 12, 30, tzinfo=timezone.utc)) / timedelta(days=1)
