@@ -81,6 +81,17 @@ def shown_names(info: SignalInfo, values: Sequence[float]) -> dict[float, str]:
     return {r * info.scale + info.offset: n for r, n in info.choices.items() if r in run or r in taken}
 
 
+def overlay_names(tables: Sequence[dict[float, str]]) -> dict[float, str]:
+    """The y tick names of a panel of several signals: each value's names in panel order, ``a / b``
+    where two value tables name it differently (an overlay of EngineState and HvscState)."""
+    names: dict[float, list[str]] = {}
+    for table in tables:
+        for value, name in table.items():
+            if name not in names.setdefault(value, []):
+                names[value].append(name)
+    return {value: " / ".join(n) for value, n in names.items()}
+
+
 def time_label(start_s: float) -> str:
     """The x axis label for times from a trace's first frame at ``start_s`` (s)."""
     if not start_s:
@@ -108,7 +119,7 @@ def plot_series(series, network: Network, title: str, out: Path,
             t, v = series[m, s]
             ax.plot(t, v, lw=0.8, label=f"{m}.{s}", drawstyle="steps-post" if is_stepped(info[m, s]) else "default",
                     marker="o" if len(t) == 1 else None, ms=4)
-        choices = {k: n for key in group for k, n in shown_names(info[key], series[key][1]).items()}
+        choices = overlay_names([shown_names(info[key], series[key][1]) for key in group])
         if choices:
             ax.set_yticks(sorted(choices), [choices[k] for k in sorted(choices)], fontsize=7)
         elif all(is_stepped(info[key]) for key in group):

@@ -126,3 +126,14 @@ def test_value_names_shown_are_the_run_from_the_lowest_and_those_taken():
     assert shown_names(gear, [1.0]) == {0: "Neutral", 1: "Gear1", 2: "Gear2", 3: "Gear3", 4: "Gear4", 5: "Gear5",
                                         6: "Gear6"}
     assert sorted(shown_names(gear, [1.0, 15.0])) == [*range(7), 15]
+
+
+def test_an_overlay_of_two_value_tables_names_each_value_by_both(hil, tmp_path, short_frames, figures):
+    """EngineState (2 Idle, 3 Running) over HvscState (1 Ready, 2 Degraded, 3 SafeState): a tick names
+    the value in each table, not in the last one read."""
+    r = hil("plot", write(tmp_path / "t.log", short_frames), "--signals", "EngineState+HvscState",
+            "--out", tmp_path / "o.png")
+    assert r.code == 0, r.err
+    ax = figures[0].axes[0]
+    ticks = {v: t.get_text() for t, v in zip(ax.get_yticklabels(), ax.get_yticks())}
+    assert ticks[2] == "Idle / Degraded" and ticks[3] == "Running / SafeState" and ticks[1] == "Cranking / Ready"
