@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.machinery
-import importlib.util
 import json
 from pathlib import Path
+from tests.tool_scripts import load_tool
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _tool():
-    loader = importlib.machinery.SourceFileLoader("suite_durations", str(ROOT / "tools" / "suite-durations"))
-    spec = importlib.util.spec_from_loader("suite_durations", loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
+    return load_tool("suite-durations")
 
 
 def test_the_tool_sums_setup_call_and_teardown_per_module(tmp_path):

@@ -131,18 +131,27 @@ def test_faults_in_a_single_process_real_time_run_are_detected_as_in_lockstep(lo
         assert rt["recovered_s"] is not None
 
 
+def _behind_a_gateway(cycle: Path, tmp_path: Path, hvsc_args: str, gateway_args: str, bench_args: str) -> str:
+    """The script of a run with `hil ecu HVSC` on the device's bus (output in tmp_path/hvsc.out), a `hil
+    gateway` between it and the bench's (tmp_path/gateway.out, .err), and the bench's run; it exits with
+    the bench's code, after `gateway exit N` and `hvsc exit N` lines on stderr."""
+    cycle_arg, hvsc, gateway = shlex.quote(str(cycle)), tmp_path / "hvsc", tmp_path / "gateway"
+    return (f"{PY} -m hil.cli ecu HVSC --vehicle {VEHICLE} --cycle {cycle_arg} --bus udp_multicast "
+            f"--channel {DEVICE_CHANNEL} {hvsc_args} >{hvsc}.out 2>&1 & hvsc=$!; "
+            f"{PY} -m hil.cli gateway --device-channel {DEVICE_CHANNEL} {gateway_args} >{gateway}.out "
+            f"2>{gateway}.err & gw=$!; "
+            f"until grep -q READY {hvsc}.out && grep -q READY {gateway}.out; do sleep 0.1; done; "
+            f"{PY} -m hil.cli run {VEHICLE} --cycle {cycle_arg} --json --realtime --processes --without HVSC "
+            f"--bus udp_multicast {bench_args}; rc=$?; "
+            "wait $gw; echo \"gateway exit $?\" >&2; wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
+
+
 @realtime
 def test_faults_through_the_gateway_in_front_of_an_outside_hvsc(lockstep, launch_cycle, tmp_path):
     """The bench on one bus, `hil ecu HVSC` on another, the gateway between them injecting the faults."""
-    cycle, hvsc, gateway = shlex.quote(str(launch_cycle)), tmp_path / "hvsc", tmp_path / "gateway"
-    script = (f"{PY} -m hil.cli ecu HVSC --vehicle {VEHICLE} --cycle {cycle} --bus udp_multicast "
-              f"--channel {DEVICE_CHANNEL} --report {hvsc}.json >{hvsc}.out 2>&1 & hvsc=$!; "
-              f"{PY} -m hil.cli gateway --device-channel {DEVICE_CHANNEL} --vehicle {VEHICLE} --json "
-              f"{_fault_args()} >{gateway}.out 2>{gateway}.err & gw=$!; "
-              f"until grep -q READY {hvsc}.out && grep -q READY {gateway}.out; do sleep 0.1; done; "
-              f"{PY} -m hil.cli run {VEHICLE} --cycle {cycle} --json --realtime --processes --without HVSC "
-              f"--bus udp_multicast --duration {DURATION_S}; rc=$?; "
-              "wait $gw; echo \"gateway exit $?\" >&2; wait $hvsc; echo \"hvsc exit $?\" >&2; exit $rc")
+    hvsc, gateway = tmp_path / "hvsc", tmp_path / "gateway"
+    script = _behind_a_gateway(launch_cycle, tmp_path, f"--report {hvsc}.json",
+                               f"--vehicle {VEHICLE} --json {_fault_args()}", f"--duration {DURATION_S}")
     proc = _in_netns(script)
     result = bench_json(proc)
     assert "gateway exit 0" in proc.stderr and "hvsc exit 0" in proc.stderr, \
@@ -172,14 +181,8 @@ def test_a_gateway_fault_on_the_dut_is_expected_once_the_bench_is_told(launch_cy
     drops to idle torque either way; the bench told of it (`--outside-fault`) takes that for expected,
     else it fails the DUT (exit 3)."""
     fault = "corrupt:HVSC_EngineCmd@2s+0.5s"
-    cycle, hvsc, gateway = shlex.quote(str(launch_cycle)), tmp_path / "hvsc", tmp_path / "gateway"
-    script = (f"{PY} -m hil.cli ecu HVSC --vehicle {VEHICLE} --cycle {cycle} --bus udp_multicast "
-              f"--channel {DEVICE_CHANNEL} >{hvsc}.out 2>&1 & hvsc=$!; "
-              f"{PY} -m hil.cli gateway --device-channel {DEVICE_CHANNEL} --fault {fault} >{gateway}.out 2>&1 & gw=$!; "
-              f"until grep -q READY {hvsc}.out && grep -q READY {gateway}.out; do sleep 0.1; done; "
-              f"{PY} -m hil.cli run {VEHICLE} --cycle {cycle} --json --realtime --processes --without HVSC "
-              f"--bus udp_multicast --duration 4 {'--outside-fault ' + fault if told else ''}; rc=$?; "
-              "wait $gw; wait $hvsc; exit $rc")
+    script = _behind_a_gateway(launch_cycle, tmp_path, "", f"--fault {fault}",
+                               f"--duration 4 {'--outside-fault ' + fault if told else ''}")
     proc = _in_netns(script)
     result = json.loads(proc.stdout)
     dut = result["dut"]

@@ -10,6 +10,7 @@ from hil.diag import NO_PROPULSION_POWER, dbc_inputs, diag_name, vehicle_inputs
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.vehicles import catalogs, load_vehicle
+from tests.tool_scripts import load_tool
 
 ALL_CODES = range(0x10000)
 
@@ -61,13 +62,9 @@ def test_a_conventional_car_s_codes_need_its_inputs(network):
 
 
 def test_the_diagcode_table_in_the_docs_is_current():
-    import importlib.machinery
-    import importlib.util
     from pathlib import Path
     root = Path(__file__).resolve().parents[2]
-    loader = importlib.machinery.SourceFileLoader("diagcode_table", str(root / "tools" / "diagcode-table"))
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("diagcode_table", loader))
-    loader.exec_module(module)
+    module = load_tool("diagcode-table")
     assert (root / "docs" / "diagcodes.md").read_text() == module.table(), \
         "docs/diagcodes.md is stale: .venv/bin/python tools/diagcode-table > docs/diagcodes.md"
 

@@ -1,10 +1,9 @@
 """docs/supervision.md is generated from the plant ECUs (tools/supervision-table) and is current."""
 
-import importlib.machinery
-import importlib.util
 from pathlib import Path
 
 from hil.supervision_table import markdown, rows
+from tests.tool_scripts import load_tool
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -23,8 +22,5 @@ def test_every_command_a_plant_ecu_acts_on_has_a_row():
 
 
 def test_the_tool_writes_the_same_text():
-    loader = importlib.machinery.SourceFileLoader("supervision_table_tool", str(ROOT / "tools" / "supervision-table"))
-    spec = importlib.util.spec_from_loader(loader.name, loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
+    module = load_tool("supervision-table")
     assert module.DOC == ROOT / "docs" / "supervision.md"

@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.machinery
-import importlib.util
 from pathlib import Path
+from tests.tool_scripts import load_tool
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tool():
-    loader = importlib.machinery.SourceFileLoader("readme_tour", str(ROOT / "tools" / "readme-tour"))
-    spec = importlib.util.spec_from_loader("readme_tour", loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
+    return load_tool("readme-tour")
 
 
 def test_the_tour_runs_every_benchmark_line_once():

@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.machinery
-import importlib.util
 from pathlib import Path
 
 from hil.cli import build_parser
 from hil.faults import REGISTRY, kinds_sentence
+from tests.tool_scripts import load_tool
 
 ROOT = Path(__file__).resolve().parents[3]
 
 
 def _tool():
-    loader = importlib.machinery.SourceFileLoader("fault_table", str(ROOT / "tools" / "fault-table"))
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("fault_table", loader))
-    loader.exec_module(module)
-    return module
+    return load_tool("fault-table")
 
 
 def test_the_fault_table_in_the_docs_is_current():
