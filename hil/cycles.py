@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hil.errors import CycleError
+from hil.errors import CycleError, HilError
 from hil.paths import CYCLES_DIR
+from hil.runtime.schedule import to_ns
 
 REQUIRED = ("time_s", "speed_mps")
 #: plausibility limits of a road vehicle's trace: faster (324 km/h) or harsher (about 1 g) is a
@@ -131,3 +132,14 @@ def truncate(cycle: Cycle, duration_s: float) -> Cycle:
     t = np.append(cycle.time_s[keep], duration_s)
     return Cycle(cycle.name, t, *(np.append(x[keep], np.interp(duration_s, cycle.time_s, x))
                                   for x in (cycle.speed_m_per_s, cycle.grade)))
+
+
+def check_duration(duration_s: float | None, tick_ns: int) -> None:
+    """``--duration``: None (the whole cycle) or a finite number of seconds (not nan, not inf), at least
+    one ``tick_ns`` (the bench's step, ns: ``hil.ecu.common_tick_ns``)."""
+    if duration_s is None:
+        return
+    if not 0.0 < duration_s < math.inf:
+        raise HilError(f"--duration {duration_s:g}: expected a positive number of seconds")
+    if to_ns(duration_s) < tick_ns:
+        raise HilError(f"--duration {duration_s:g}: shorter than one tick ({tick_ns / 1e9:g} s): nothing would run")

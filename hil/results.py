@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from hil.errors import HilError
+
 
 class History:
     """Columns ``"NODE.key"`` of ECU snapshots, appended every ``save_interval`` ticks. A column is an
@@ -57,6 +59,14 @@ class RunResult:
     silent_nodes: list[str] = field(default_factory=list)
     #: the verdict on the device under test (runs over a bus): hil.dut
     dut: dict[str, Any] | None = None
+
+    def to_pandas(self):
+        """The history as a ``pandas.DataFrame`` indexed by ``t_s`` (pandas is an optional extra)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise HilError("RunResult.to_pandas needs pandas: .venv/bin/pip install pandas") from None
+        return pd.DataFrame(self.history).set_index("t_s")
 
     def to_json(self) -> dict[str, Any]:
         out = {"vehicle": self.vehicle, "cycle": self.cycle, "mode": self.mode,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -13,7 +12,6 @@ from hil.errors import HilError
 from hil.network import Network
 from hil.overrides import parse_overrides
 from hil.paths import DBC_DEFAULT
-from hil.runtime.schedule import to_ns
 from hil.vehicles import Vehicle, load_vehicle
 
 
@@ -66,17 +64,6 @@ def real_time_factor(text: str) -> float | None:
     if not value > 0:
         raise HilError(f"--speed {text}: expected a positive real-time factor (1.0) or max")
     return value
-
-
-def check_duration(duration_s: float | None, tick_ns: int) -> None:
-    """``--duration``: None (the whole cycle) or a finite number of seconds (not nan, not inf), at least
-    one ``tick_ns`` (the bench's step, ns: ``hil.ecu.common_tick_ns``)."""
-    if duration_s is None:
-        return
-    if not 0.0 < duration_s < math.inf:
-        raise HilError(f"--duration {duration_s:g}: expected a positive number of seconds")
-    if to_ns(duration_s) < tick_ns:
-        raise HilError(f"--duration {duration_s:g}: shorter than one tick ({tick_ns / 1e9:g} s): nothing would run")
 
 
 def print_json(data: Any) -> None:

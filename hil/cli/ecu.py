@@ -22,8 +22,8 @@ from contextlib import contextmanager
 
 import can
 
-from hil.cli.common import check_duration, print_json
-from hil.cycles import load_cycle
+from hil.cli.common import print_json
+from hil.cycles import check_duration, load_cycle
 from hil.ecu import common_tick_ns
 from hil.errors import HilError
 from hil.faults import FaultInjector, check_fault_times, fault_specs

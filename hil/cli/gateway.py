@@ -6,9 +6,9 @@ import sys
 from types import SimpleNamespace
 
 from hil.buses.channels import UDP_MULTICAST, same_bus
-from hil.cli.common import check_duration, print_json, print_mapping
+from hil.cli.common import print_json, print_mapping
 from hil.cli.ecu import DEFAULT_CHANNELS, stop_on_signals
-from hil.cycles import load_cycle
+from hil.cycles import check_duration, load_cycle
 from hil.diag import vehicle_inputs
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names

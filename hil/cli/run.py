@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from hil.cli.common import add_vehicle_options, check_duration, load, print_json, print_mapping, progress_factory
-from hil.cycles import load_cycle, truncate
+from hil.cli.common import add_vehicle_options, load, print_json, print_mapping, progress_factory
+from hil.cycles import check_duration, load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
 from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
