@@ -82,12 +82,13 @@ def cycle_processes(seconds: float, ls) -> dict:
     from hil.cycles import load_cycle
     from hil.network import Network
     from hil.paths import DBC_DEFAULT
+    from hil.runtime.ecu_process import EcuRun
     from hil.runtime.runner import run_processes
     from hil.vehicles import load_vehicle
 
     vehicle, network = load_vehicle("conv-100kw"), Network.from_file(DBC_DEFAULT)
     rt = run_processes(vehicle, load_cycle("udds"), network, "udp_multicast", GROUP, seconds,
-                       ["--vehicle", "conv-100kw", "--cycle", "udds"])
+                       EcuRun("conv-100kw", cycle="udds"))
     ten_ms = {n: m for n, m in rt.timing["messages"].items() if abs(m["mean_period_ms"] - 10) < 1}
     return {"seconds": seconds, "processes": rt.timing["processes"], "trace_misses": rt.trace_misses,
             "jitter_p99_ms_worst": max(m["jitter_p99_ms"] for m in ten_ms.values()),
@@ -128,7 +129,7 @@ def recorder_load(seconds: float, per_tick: int = 40) -> dict:
     from hil.runtime.bench_control import BenchEcu
     from hil.network import Network
     from hil.paths import DBC_DEFAULT
-    from hil.runtime.runner import python_can_connect
+    from hil.buses.connect import python_can_connect
     from hil.runtime.realtime import RealtimeRun
     from hil.traces.candump import CandumpWriter
 

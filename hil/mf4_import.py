@@ -2,7 +2,7 @@
 
 python-can imports asammdf (and with it pandas) at ``import can`` whenever it is installed, for its
 ``MF4Reader`` and ``MF4Writer``: 0.43 s of CPU in every ``hil`` process on the host (20 s under QEMU's
-software emulation), whatever the command. ``hil`` (:func:`hil.cli.main`) imports python-can through
+software emulation), whatever the command. the ``hil`` command imports python-can through
 :func:`import_can_without_asammdf`, which makes python-can take asammdf for missing; the MF4 paths
 (``hil.traces``) call :func:`load_mf4` first, which imports python-can's MF4 module again, with
 asammdf. A program that imports python-can itself (a pytest session with the plugin) is left alone.

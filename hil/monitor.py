@@ -3,7 +3,7 @@
 :class:`MonitorModel` is pure: ``update(msg)`` takes one frame (its
 ``timestamp`` in seconds, any epoch: a trace's recorded time or a bus's
 receive time), ``render(width, height)`` returns the screen as lines of text.
-The curses loop is in :mod:`hil.cli.monitor`.
+The curses loop is the ``hil monitor`` command's.
 
 Per message:
 

@@ -26,6 +26,30 @@ def test_layering(package):
     assert {k: v for k, v in offenders.items() if v} == {}
 
 
+def imported_modules(path: Path) -> set[str]:
+    """Every module ``path`` imports, by its dotted name (inside functions too)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
+    return names
+
+
+def test_nothing_below_the_command_line_imports_it():
+    """``hil/cli`` is the top floor: the runtime, the study, the API import nothing of it."""
+    offenders = {}
+    for p in (ROOT / "hil").rglob("*.py"):
+        rel = p.relative_to(ROOT)
+        if rel.parts[1] == "cli" or rel.name == "__main__.py":
+            continue
+        found = sorted(m for m in imported_modules(p) if m == "hil.cli" or m.startswith("hil.cli."))
+        if found:
+            offenders[str(rel)] = found
+    assert offenders == {}
+
+
 #: reads of the calendar clock: banned in hil/ and ecus/ outside hil/runtime/clock.py (runs are stamped by a Clock)
 WALL_CLOCK = {("time", "time"), ("time", "time_ns")}
 #: every clock read: ECUs receive ``t_s`` and read no clock at all

@@ -13,6 +13,8 @@ import re
 from hil.errors import HilError
 
 UDP_MULTICAST = "udp_multicast"
+#: the channel of a bus when none is given (hil run --realtime, hil ecu, hil monitor, hil gateway)
+DEFAULT_CHANNELS = {"socketcan": "vcan0", "udp_multicast": "239.74.163.2"}
 #: python-can's ``UdpMulticastBus`` default port
 UDP_DEFAULT_PORT = 43113
 _GROUP_PORT = re.compile(r"^(?:\[(?P<v6>[^\]]+)\]|(?P<v4>[0-9.]+)):(?P<port>[^:]*)$")

@@ -7,7 +7,8 @@ from types import SimpleNamespace
 
 from hil.buses.channels import UDP_MULTICAST, same_bus
 from hil.cli.common import print_json, print_mapping
-from hil.cli.ecu import DEFAULT_CHANNELS, stop_on_signals
+from hil.buses.channels import DEFAULT_CHANNELS
+from hil.runtime.ecu_process import stop_on_signals
 from hil.cycles import check_duration, load_cycle
 from hil.diag import vehicle_inputs
 from hil.errors import HilError
@@ -15,7 +16,7 @@ from hil.faults import fault_specs, kind_names
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
 from hil.runtime.gateway import LOOPS_BACK, Gateway, Side
-from hil.runtime.runner import python_can_connect
+from hil.buses.connect import python_can_connect
 from hil.runtime.schedule import tick_ns
 from hil.vehicles import load_vehicle
 

@@ -26,7 +26,7 @@ from itertools import chain
 import can
 
 from hil.cli.common import real_time_factor
-from hil.cli.ecu import DEFAULT_CHANNELS
+from hil.buses.channels import DEFAULT_CHANNELS
 from hil.runtime.clock import WallClock
 from hil.cycles import load_cycle
 from hil.diag import vehicle_inputs
@@ -34,7 +34,7 @@ from hil.errors import HilError
 from hil.monitor import DEFAULT_BITRATE_BPS, MonitorModel
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
-from hil.runtime.runner import python_can_connect
+from hil.buses.connect import python_can_connect
 from hil.traces import open_reader
 from hil.vehicles import load_vehicle
 

@@ -8,9 +8,11 @@ from hil.cli.common import add_vehicle_options, load, print_json, print_mapping,
 from hil.cycles import check_duration, load_cycle, truncate
 from hil.errors import HilError
 from hil.faults import fault_specs, kind_names
-from hil.cli.ecu import DEFAULT_CHANNELS, unexplained_misses_status
+from hil.buses.channels import DEFAULT_CHANNELS
+from hil.cli.ecu import unexplained_misses_status
 from hil.dut import DUT_FAILURE, summary_lines
 from hil.ecu import common_tick_ns
+from hil.runtime.ecu_process import EcuRun
 from hil.runtime.runner import run_direct, run_lockstep, run_processes, run_realtime
 from hil.traces import check_log_path
 
@@ -78,9 +80,8 @@ def _do_run(args) -> int:
         progress = progress_factory()(f"{vehicle.name} {cycle.name} (real time)", duration)
         channel = args.channel or DEFAULT_CHANNELS.get(args.bus, "hil")
         if args.processes:
-            child_args = ["--vehicle", args.name, "--cycle", args.cycle, "--dbc", args.dbc,
-                          *(f"--set={s}" for s in args.overrides or [])]
-            result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child_args,
+            child = EcuRun(args.name, cycle=args.cycle, overrides=tuple(args.overrides or ()), dbc=args.dbc)
+            result = run_processes(vehicle, cycle, network, args.bus, channel, duration, child,
                                    args.without, args.log, progress, stall_monitor=not args.no_stall_monitor,
                                    faults=faults, outside_faults=outside_faults)
         else:

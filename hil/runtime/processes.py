@@ -120,11 +120,9 @@ class ProcessFaults:
         self.observer.wrap(ecus)  # only to name the DUT's inputs in the diagnoses
         self.bench = FaultInjector(network, [self.specs[i] for i in self.routes[BENCH]])
 
-    def child_args(self, node: str) -> list[str]:
-        """``--fault SPEC`` for each fault acting at ``node``, and ``--bench-silent=0``: a fault elsewhere
-        may silence the node's inputs for longer than the 1 s after which it would take the bench for
-        stopped (the bench ends its children: ``--duration``, or killed)."""
-        return ["--bench-silent=0", *(f"--fault={self.specs[i]}" for i in self.routes[node])]
+    def child_faults(self, node: str) -> tuple[str, ...]:
+        """The specs of the faults acting at ``node``, for its ECU process."""
+        return tuple(str(self.specs[i]) for i in self.routes[node])
 
     def report(self, parent: dict, reports: Sequence[dict], reactions: Sequence[dict] = ()) -> list[dict]:
         """The ``faults`` block: frames affected summed over the processes, the DUT's changes from its child."""
@@ -160,14 +158,14 @@ def child_report(run: RealtimeRun, injector: FaultInjector | None = None,
             "steal_ms": None if transport.monitor is None else transport.monitor.steal}
 
 
-def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path,
-          argv_node=lambda node: ()) -> list[tuple[str, ForkedCommand, Path]]:
-    """``hil ecu NODE`` for each node, with ``argv_common`` and ``argv_node(node)``; back once all are READY."""
+def spawn(runs: Sequence, workdir: Path, entry) -> list[tuple[str, ForkedCommand, Path]]:
+    """A forked child for each ECU run (:class:`hil.runtime.ecu_process.EcuRun`), ``entry(run, report)``
+    (:func:`hil.runtime.ecu_process.child_main`) in it; back once all are READY."""
     children = []
-    for node in nodes:
-        out = workdir / f"{node}.json"
-        argv = ["ecu", node, *argv_common, *argv_node(node), "--report", str(out)]
-        children.append((node, ForkedCommand(_hil_main, argv), out))  # forked: no second start-up of Python
+    for spec in runs:
+        out = workdir / f"{spec.node}.json"
+        children.append((spec.node, ForkedCommand(lambda _, spec=spec, out=out: entry(spec, out), [f"ecu {spec.node}"]),
+                         out))  # forked: no second start-up of Python
     for node, proc, _ in children:
         line = proc.stdout.readline().strip()
         if line != "READY":
@@ -175,11 +173,6 @@ def spawn(nodes: Sequence[str], argv_common: Sequence[str], workdir: Path,
             stop(children)
             raise HilError(f"ECU process {node} did not start: {err[-1] if err else 'no output'}")
     return children
-
-
-def _hil_main(argv: list[str]) -> int:
-    from hil.cli import main
-    return main(argv)
 
 
 def stop(children) -> None:

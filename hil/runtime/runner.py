@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import can
 import numpy as np
 
-from hil.buses.channels import bus_kwargs
+from hil.buses.connect import python_can_connect
 from hil.runtime import processes
 from hil.runtime.bench_control import BenchEcu
 from hil.runtime.clock import WallClock
@@ -23,11 +23,12 @@ from hil.faults import FaultInjector, FaultSpec, check_fault_times
 from hil.runtime.reaction_latency import ReactionMeter
 from hil.network import Network
 from hil.node_leave import LeaveWatch
-from hil.own_frames import SentLog, UnknownIds, log_sends
+from hil.own_frames import SentLog, UnknownIds
 from hil.paths import DBC_DEFAULT
 from hil.results import RunResult
 from hil.errors import HilError
 from hil.runtime.direct import DirectRun
+from hil.runtime.ecu_process import EcuRun, child_main
 from hil.runtime.lockstep import LockstepRun
 from hil.runtime.realtime import RealtimeRun
 from hil.traces import TraceHeader
@@ -141,35 +142,6 @@ def _metrics(vehicle: Vehicle, arrays, cycle: Cycle) -> tuple[dict, int, list[st
     return _nan_to_none(metrics), misses, notes
 
 
-#: interfaces whose acceptance filters run in the kernel or hardware. Elsewhere python-can filters in
-#: software, and ``recv(0)`` then returns None at the first rejected frame even with more waiting,
-#: so those buses are opened unfiltered and the host ignores what it does not receive.
-KERNEL_FILTERS = {"socketcan"}
-
-
-def python_can_connect(interface: str, channel: str, sent: SentLog | None = None,
-                       options: Mapping[str, Any] | None = None):
-    """``connect(node, rx_ids)`` opening ``can.Bus(interface, channel, **options)``, filtered where the
-    kernel filters; with ``sent``, each bus notes there every frame it sends
-    (:func:`hil.own_frames.log_sends`). ``options``: python-can's other keyword arguments (``bitrate``,
-    ``fd``, an interface's own settings)."""
-    if interface not in can.interfaces.VALID_INTERFACES:
-        raise HilError(f"unknown bus {interface!r}: expected a python-can interface "
-                       f"({', '.join(sorted(can.interfaces.VALID_INTERFACES))})")
-
-    kwargs = {**bus_kwargs(interface, channel), **(options or {})}
-
-    def connect(node: str, rx_ids):
-        filters = None if rx_ids is None or interface not in KERNEL_FILTERS else [
-            {"can_id": i, "can_mask": 0x1FFFFFFF if i > 0x7FF else 0x7FF, "extended": i > 0x7FF} for i in sorted(rx_ids)]
-        try:
-            bus = can.Bus(interface=interface, can_filters=filters, **kwargs)
-        except (can.CanError, OSError, ValueError, ImportError) as exc:
-            raise HilError(f"cannot open bus {interface}:{channel} for {node}: {exc}") from None
-        return bus if sent is None else log_sends(bus, sent)
-    return connect
-
-
 def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
                  duration_s: float | None = None, logs: Sequence[str | Path] = (),
                  progress: Callable[[float], None] | None = None, faults: Sequence[FaultSpec] | FaultInjector = (),
@@ -228,7 +200,7 @@ def _run_time_stamps(listeners: Sequence[Listener], clock: WallClock, t0_ns: int
 
 
 def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: str, channel: str,
-                  duration_s: float, child_args: Sequence[str], without: Sequence[str] = (),
+                  duration_s: float, child: EcuRun, without: Sequence[str] = (),
                   logs: Sequence[str | Path] = (), progress: Callable[[float], None] | None = None,
                   stall_monitor: bool = True, faults: Sequence[FaultSpec] = (),
                   outside_faults: Sequence[FaultSpec] = ()) -> RunResult:
@@ -246,8 +218,7 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     unknown = [n for n in without if n not in ecus]
     if unknown:
         raise HilError(f"--without {unknown[0]}: not a node of {vehicle.name} (its nodes: {', '.join(ecus)})")
-    common = [*child_args, "--bus", interface, "--channel", channel, "--duration", repr(duration_s),
-              "--no-stall-monitor"]
+    base = replace(child, bus=interface, channel=channel, duration_s=duration_s, stall_monitor=False)
     session = processes.ProcessFaults(network, faults, list(ecus.values()), without, duration_s) if faults else None
     clock, sent = WallClock(), SentLog()
     connect = python_can_connect(interface, channel, sent)
@@ -256,8 +227,11 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     heard: Counter = Counter()
     leaves = LeaveWatch(network)
     with processes.workdir() as tmp:
-        children = processes.spawn([n for n in ecus if n not in without], common, Path(tmp),
-                                   session.child_args if session else lambda node: ())
+        # with faults, silence is no end: a fault elsewhere may silence a node's inputs longer than
+        # BENCH_SILENT_S (the bench ends its children: their duration, or killed)
+        runs = [replace(base, node=n, faults=session.child_faults(n), bench_silent_s=0.0) if session else
+                replace(base, node=n) for n in ecus if n not in without]
+        children = processes.spawn(runs, Path(tmp), child_main)
         try:
             with RealtimeRun(network, [BenchEcu(cycle.name)], connect, clock=clock, record=True,
                              stall_monitor=stall_monitor, sent=sent) as run, \

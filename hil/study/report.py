@@ -1,6 +1,6 @@
 """The study report: validation against the study, sweep Pareto fronts, engine-size trends, regen share.
 
-Inputs are the vehicles' tables (``hil.cli.validate.evaluate``) and sweep
+Inputs are the vehicles' tables (``hil validate``'s ``evaluate``) and sweep
 directories (``hil sweep --out DIR``); output is ``report.md`` with PNG
 figures beside it. Figures need matplotlib.
 """

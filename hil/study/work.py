@@ -1,7 +1,7 @@
 """The work of ``hil validate``'s jobs in simulated seconds: what each job runs, and what for
 (``tools/validate-work``). Simulated seconds do not depend on the machine's load.
 
-A job runs as ``hil validate`` runs it (``hil.cli.validate.validate_jobs``: a table over CAN and its
+A job runs as ``hil validate`` runs it (its ``validate_jobs``: a table over CAN and its
 forward runs, or a variant's table on the direct path) on a :class:`WorkBench`, which records every
 run with the purpose of the procedure that asked for it (:data:`PURPOSES`: ``cycle`` is the table's
 own run of a named cycle; ``forward``: a run after the table). A run is ``repeated`` when the job

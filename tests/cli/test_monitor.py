@@ -239,7 +239,7 @@ def test_bitrate_fd_and_bus_config_reach_python_can(monkeypatch):
     import can
 
     from hil.cli.monitor import bus_options
-    from hil.runtime.runner import python_can_connect
+    from hil.buses.connect import python_can_connect
     args = SimpleNamespace(bus_config=["data_bitrate=2000000", "app_name=CANoe", "receive_own_messages=true"],
                            bitrate=250_000, fd=True)
     options = bus_options(args)

@@ -74,12 +74,13 @@ def test_the_progress_of_a_run_in_processes_advances(launch_cycle):
 from hil.cycles import load_cycle
 from hil.network import Network
 from hil.paths import DBC_DEFAULT
+from hil.runtime.ecu_process import EcuRun
 from hil.runtime.runner import run_processes
 from hil.vehicles import load_vehicle
 seen = []
 cycle = "{launch_cycle}"
 run_processes(load_vehicle("glider"), load_cycle(cycle), Network.from_file(DBC_DEFAULT), "udp_multicast",
-              "239.74.163.2", 3.0, ["--vehicle", "glider", "--cycle", cycle], progress=seen.append)
+              "239.74.163.2", 3.0, EcuRun("glider", cycle=cycle), progress=seen.append)
 print(max(seen))
 '"""
     proc = _in_netns(script)

@@ -246,7 +246,7 @@ def test_bad_gateway_input(hil, args, fragments):
 def test_an_ecu_in_bus_off_does_not_take_the_silence_for_the_benchs_end():
     from types import SimpleNamespace
 
-    from hil.cli.ecu import BenchWatch
+    from hil.runtime.ecu_process import BenchWatch
     clock = SimpleNamespace(t=0)
     run = SimpleNamespace(clock=SimpleNamespace(now_ns=lambda: clock.t),
                           hosts=[SimpleNamespace(stats=SimpleNamespace(accepted=0, rejected=0))])
@@ -266,7 +266,7 @@ def test_an_ecu_told_so_never_takes_silence_for_the_benchs_end():
     """What the bench's children get in a run with faults (a drop of VDS_Status silences DRIVER's inputs)."""
     from types import SimpleNamespace
 
-    from hil.cli.ecu import BenchWatch
+    from hil.runtime.ecu_process import BenchWatch
     clock = SimpleNamespace(t=0)
     run = SimpleNamespace(clock=SimpleNamespace(now_ns=lambda: clock.t),
                           hosts=[SimpleNamespace(stats=SimpleNamespace(accepted=0, rejected=0))])

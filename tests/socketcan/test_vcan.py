@@ -211,7 +211,7 @@ def _period_stats(stamps: list[float], period: float) -> dict:
 @pytest.mark.realtime
 def test_our_scheduler_against_the_kernel_bcm_side_by_side(open_bus):
     """Both 10 ms senders at once on vcan0, timed by one receiver's kernel timestamps."""
-    from hil.runtime.runner import python_can_connect
+    from hil.buses.connect import python_can_connect
     from hil.runtime.realtime import RealtimeRun
 
     network = Network.from_file(paths.DBC_DEFAULT)

@@ -40,12 +40,11 @@ def test_a_node_fault_on_an_outside_node_is_an_error(network, ecus):
         ProcessFaults(network, specs(network, "drop:ECM_Status@12s"), ecus, [], 10.0)
 
 
-def test_each_child_gets_its_specs_as_options(network, ecus):
+def test_each_child_gets_its_specs(network, ecus):
     session = ProcessFaults(network, specs(network, "drop:ECM_Status@1s+1s", "babble:VDS@2s,id=0x10"), ecus, [], 10)
-    assert session.child_args("ECM") == ["--bench-silent=0", "--fault=drop:ECM_Status@1s+1s",
-                                         "--fault=babble:VDS@2s,id=0x10"]
-    assert session.child_args("DRIVER") == ["--bench-silent=0", "--fault=babble:VDS@2s,id=0x10"]
-    assert session.child_args("TCM") == ["--bench-silent=0", "--fault=babble:VDS@2s,id=0x10"]
+    assert session.child_faults("ECM") == ("drop:ECM_Status@1s+1s", "babble:VDS@2s,id=0x10")
+    assert session.child_faults("DRIVER") == ("babble:VDS@2s,id=0x10",)
+    assert session.child_faults("TCM") == ("babble:VDS@2s,id=0x10",)
     assert [str(s) for s in session.bench.specs] == ["babble:VDS@2s,id=0x10"]
 
 

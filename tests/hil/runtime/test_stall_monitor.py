@@ -185,7 +185,7 @@ def test_a_run_whose_canaries_cannot_start_goes_on_and_says_so(monkeypatch):
     from hil.paths import DBC_DEFAULT
     from hil.runtime import realtime
     from hil.runtime.bench_control import BenchEcu
-    from hil.runtime.runner import python_can_connect
+    from hil.buses.connect import python_can_connect
 
     def refuse(self):
         raise OSError("no canaries here")
