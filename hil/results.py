@@ -63,7 +63,7 @@ class RunResult:
     def to_pandas(self):
         """The history as a ``pandas.DataFrame`` indexed by ``t_s`` (pandas is an optional extra)."""
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped]  # an optional extra, without stubs
         except ImportError:
             raise HilError("RunResult.to_pandas needs pandas: .venv/bin/pip install pandas") from None
         return pd.DataFrame(self.history).set_index("t_s")
