@@ -9,14 +9,15 @@ outside process), from what the plant's receivers saw (:meth:`hil.ecu.EcuHost.rx
 - ``max_above_trace_kph`` (beside the nodes): how far the car went above the cycle's speed;
 - ``left``: when and why it said it left (``NODE_Leave``, :mod:`hil.node_leave`; null: it did not);
 - ``reactions``: every plant reaction it caused (:class:`hil.supervision.PlantReaction`), each
-  ``expected`` when an injected fault explains it, ``stall`` when a machine stall covers its silence
-  (real time);
+  ``expected`` when an injected fault explains it, ``stall`` when a machine stall covers its silence,
+  ``late_sender`` when the command's sender runs on this bench and missed a deadline over the silence
+  (real time: the bench's timing, which the timing block judges);
 
 and ``foreign_senders``: frames of the bench's own messages from another sender (another bench on the
 channel; :mod:`hil.own_frames`), one entry per message: ``frames``, ``first_s``, ``last_s``.
 
-The DUT *fails* on rejected frames, a plant reaction or a foreign sender that no injected fault and no
-machine stall explains; ``failures`` says which, one line each, and the CLI then exits with
+The DUT *fails* on rejected frames, a plant reaction or a foreign sender that no injected fault, no
+machine stall and no late activation of the bench's own sender explains; ``failures`` says which, one line each, and the CLI then exits with
 :data:`DUT_FAILURE`.
 """
 
@@ -34,6 +35,8 @@ from hil.network import Network
 DUT_FAILURE = 3
 #: an injected fault explains a plant reaction that starts up to this long after the fault's end (s)
 FAULT_EFFECT_S = 1.0
+#: a sender's late activation up to this long (s, a tick) before a command's last valid frame explains it
+LATE_SLACK_S = 0.01
 REASONS = tuple(REJECTIONS.values())
 
 
@@ -75,6 +78,15 @@ def _flood_expected(entry: Mapping[str, Any], faults: Iterable[Any]) -> bool:
     return False
 
 
+def _late_sender(reaction: Mapping[str, Any], senders: Iterable[str],
+                 misses: Sequence[tuple[str, float, float]]) -> bool:
+    """The command's sender ran on this bench and missed a deadline over the silence (``misses``:
+    ``(node, due_s, late_s)``): the bench's timing, which its timing block reports, not the DUT's fault."""
+    lo, hi = reaction["last_valid_s"] - LATE_SLACK_S, reaction["start_s"]
+    senders = set(senders)
+    return any(node in senders and due <= hi and due + late >= lo for node, due, late in misses)
+
+
 def _stalled(reaction: Mapping[str, Any], stalls_s: Sequence[tuple[float, float]]) -> bool:
     lo, hi = reaction["last_valid_s"], reaction["start_s"]
     return any(a <= hi and b >= lo for a, b in stalls_s)
@@ -83,11 +95,13 @@ def _stalled(reaction: Mapping[str, Any], stalls_s: Sequence[tuple[float, float]
 def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping[str, Mapping[str, float]]],
             reactions: Sequence[Mapping[str, Any]], faults: Sequence[Any] = (),
             foreign: Sequence[Mapping[str, Any]] = (), stalls_s: Sequence[tuple[float, float]] | None = None,
-            left: Mapping[str, Mapping[str, Any]] | None = None) -> dict:
+            left: Mapping[str, Mapping[str, Any]] | None = None,
+            misses: Sequence[tuple[str, float, float]] = ()) -> dict:
     """The ``dut`` block (see the module docstring). ``rx_reports``: each plant host's
     ``rx_report``; ``reactions``: every host's episodes as dicts; ``faults``: the injected specs;
     ``stalls_s``: machine stalls in run seconds (real time); ``left``: the nodes that announced they
-    left (:class:`hil.node_leave.LeaveWatch`)."""
+    left (:class:`hil.node_leave.LeaveWatch`); ``misses``: the deadline misses of the nodes this bench
+    runs, ``(node, due_s, late_s)`` (real time)."""
     explained = _fault_messages(network, faults)
     out: dict[str, Any] = {"nodes": {}, "foreign_senders": list(foreign), "failures": []}
     failures: list[str] = out["failures"]
@@ -107,7 +121,8 @@ def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping
         for r in reactions:
             if r["message"] in sent:
                 caused.append({**r, "expected": _expected(r, faults),
-                               "stall": bool(stalls_s) and _stalled(r, stalls_s or ())})
+                               "stall": bool(stalls_s) and _stalled(r, stalls_s or ()),
+                               "late_sender": _late_sender(r, network.message(r["message"]).senders, misses)})
         out["nodes"][node] = {
             "frames_received": int(sum(e["frames"] for e in seen.values())),
             "rejected": {r: n for r, n in rejected.items() if n},
@@ -121,7 +136,7 @@ def verdict(network: Network, nodes: Sequence[str], rx_reports: Sequence[Mapping
             failures.append(f"{node}: {sum(bad.values())} frame(s) rejected ("
                             + ", ".join(f"{r} {n}" for r, n in bad.items()) + ")")
         for r in caused:
-            if not r["expected"] and not r["stall"]:
+            if not (r["expected"] or r["stall"] or r["late_sender"]):
                 failures.append(f"{node}: {r['node']} {r['reaction']} at {r['start_s']:.3f} s ({r['message']} "
                                 f"{r['cause']}, last valid at {r['last_valid_s']:.3f} s)")
     out["foreign_senders"] = [{**f, "expected": _flood_expected(f, faults)} for f in foreign]

@@ -85,13 +85,14 @@ def _result(vehicle: Vehicle, cycle: Cycle, mode: str, arrays, timing: dict, met
 
 def _dut(network: Network, hosts: Sequence, end_s: float, injector: FaultInjector | None,
          nodes: Sequence[str] | None = None, foreign: Sequence[dict] = (),
-         stalls_s: Sequence[tuple[float, float]] | None = None) -> dict:
+         stalls_s: Sequence[tuple[float, float]] | None = None,
+         misses: Sequence[tuple[str, float, float]] = ()) -> dict:
     """The run's ``dut`` block (:mod:`hil.dut`) from the hosts' receivers and reactions."""
     reports = [h.rx_report(end_s) for h in hosts]
     reactions = [e.to_json() for h in hosts for e in h.reactions]
     specs = [a.spec for a in injector.faults] if injector is not None else []
     return verdict(network, default_dut(network) if nodes is None else nodes, reports, reactions, specs,
-                   foreign, stalls_s)
+                   foreign, stalls_s, misses=misses)
 
 
 def _ecus(vehicle: Vehicle, cycle: Cycle, network: Network, substitute: Sequence[Ecu] = ()) -> list[Ecu]:
@@ -176,8 +177,13 @@ def run_realtime(vehicle: Vehicle, cycle: Cycle, network: Network, interface: st
     timing = run.timing()
     timing["bus"] = f"{interface}:{channel}"
     dut = _dut(network, run.hosts, run.duration_s, injector, foreign=run.foreign_senders() + unknown.report(),
-               stalls_s=_run_seconds(stalls))
+               stalls_s=_run_seconds(stalls), misses=_miss_seconds(run.transport.timing_recorder.misses))
     return _result(vehicle, cycle, "realtime", history.arrays(), timing, metrics, observer, dut)
+
+
+def _miss_seconds(misses) -> list[tuple[str, float, float]]:
+    """Deadline misses (:class:`hil.runtime.stall_monitor.Miss`, ns after tick 0) as ``(node, due_s, late_s)``."""
+    return [(m.node, m.due_ns / 1e9, m.late_ns / 1e9) for m in misses]
 
 
 def _run_seconds(stalls) -> list[tuple[float, float]] | None:
@@ -267,7 +273,9 @@ def run_processes(vehicle: Vehicle, cycle: Cycle, network: Network, interface: s
     timing.update({"bus": f"{interface}:{channel}", "wall_s": parent["timing"]["wall_s"]})
     dut = verdict(network, default_dut(network, without), [e for r in reports for e in r["rx_report"].values()],
                   [e for r in reports for e in r["reactions"]], [*faults, *outside_faults],
-                  foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls, left=leaves.left)
+                  foreign + [e for r in reports for e in r["foreign_senders"]], stalls_s=stalls, left=leaves.left,
+                  misses=[(node, due / 1e9, late / 1e9) for r in [parent, *reports]
+                          for due, node, late, _ in r.get("misses", [])])
     reactions = [r for node in dut["nodes"].values() for r in node["reactions"]]
     dut["max_above_trace_kph"] = above_trace_kph(arrays)
     return RunResult(vehicle.name, cycle.name, "realtime", metrics, misses, timing, arrays, notes=notes,

@@ -45,6 +45,15 @@ def test_a_machine_stall_over_the_silence_explains_a_reaction():
     assert verdict(NET, ["HVSC"], [], [reaction()], stalls_s=[(1.0, 1.05)])["failed"]
 
 
+def test_a_late_activation_of_the_bench_s_own_sender_explains_a_reaction():
+    """Our HVSC, on this bench, 40 ms late over the silence: the timing block's miss, not a DUT failure;
+    another node's miss, or one long before, explains nothing."""
+    v = verdict(NET, ["HVSC"], [], [reaction()], misses=[("HVSC", 7.975, 0.04)])
+    assert not v["failed"] and v["nodes"]["HVSC"]["reactions"][0]["late_sender"]
+    assert verdict(NET, ["HVSC"], [], [reaction()], misses=[("ECM", 7.975, 0.04)])["failed"]
+    assert verdict(NET, ["HVSC"], [], [reaction()], misses=[("HVSC", 5.0, 0.04)])["failed"]
+
+
 def test_foreign_senders_fail_it_and_the_dut_is_what_runs_outside():
     foreign = [{"message": "VDS_Status", "frames": 599, "first_s": 0.006},
                {"message": "BENCH_Control", "frames": 60, "first_s": 0.0}]

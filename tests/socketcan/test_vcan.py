@@ -310,8 +310,9 @@ def _run_time_origin(frames, network: Network) -> float:
 
 def _counter_gaps(frames, network: Network, t0: float) -> list[tuple[str, float, float]]:
     """``(message, from s, to s)`` in run time: consecutive frames of a message whose alive counters
-    do not follow (a repeat is 16 frames lost: the 4-bit counter wrapped)."""
-    by_id = {m.frame_id: m for m in network.messages if m.codec.layout.counter_signal}
+    do not follow (a repeat is 16 frames lost: the 4-bit counter wrapped). Cyclic messages only:
+    NODE_Leave is one event frame per leaving node, each counting from 0."""
+    by_id = {m.frame_id: m for m in network.messages if m.codec.layout.counter_signal and m.cycle_time_ns}
     last: dict[int, tuple[float, int]] = {}
     gaps = []
     for stamp, can_id, data in frames:
