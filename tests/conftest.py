@@ -19,6 +19,17 @@ class CliResult:
 
 
 @pytest.fixture
+def saved_figures(monkeypatch) -> list:
+    """Every matplotlib figure saved during the test, kept for its artists (the PNG is still written)."""
+    import matplotlib.figure
+    saved: list = []
+    original = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda self, *a, **k: saved.append(self) or original(self, *a, **k))
+    return saved
+
+
+@pytest.fixture
 def hil(capsys):
     """``hil(*args)`` runs the command line in this process."""
     def run(*args):

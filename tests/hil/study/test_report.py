@@ -15,22 +15,13 @@ def test_regen_share_is_recovered_over_braking_energy():
     assert regen_share(table) == {"udds": 75.0}
 
 
-def _saved_figures(monkeypatch):
-    import matplotlib.figure
-    saved = []
-    original = matplotlib.figure.Figure.savefig
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
-                        lambda self, *a, **k: saved.append(self) or original(self, *a, **k))
-    return saved
-
-
 def _marker_vertices(marker: str):
     from matplotlib.markers import MarkerStyle
     style = MarkerStyle(marker)
     return style.get_path().transformed(style.get_transform()).vertices.tolist()
 
 
-def test_validation_figure_marks_one_sided_limits(tmp_path, monkeypatch):
+def test_validation_figure_marks_one_sided_limits(tmp_path, saved_figures):
     """A ``_min`` target passes at any value above it: +155 % is no error within a tolerance, so its dot is
     a one-sided marker with its own legend entry, not a green dot like the ±5 % rows."""
     import pytest
@@ -41,9 +32,8 @@ def test_validation_figure_marks_one_sided_limits(tmp_path, monkeypatch):
               "performance": {"zero_to_60_s": 9.1, "gradeability_pct_min": 6, "top_speed_kph_min": 160}}
     ours = {"udds": {"fuel_wh_per_km": 102.0}, "performance": {"zero_to_60_s": 9.3, "gradeability_pct": 15.3,
                                                               "top_speed_kph": 150.0}}
-    saved = _saved_figures(monkeypatch)
     plot_validation({"conv-100kw": compare(target, ours)}, tmp_path / "v.png")
-    (ax,) = saved[0].axes
+    (ax,) = saved_figures[0].axes
     points = {}  # x of each point -> (marker vertices, colour)
     for coll in ax.collections:
         for (x, _), colour in zip(coll.get_offsets().tolist(), coll.get_facecolors().tolist() * len(coll.get_offsets())):

@@ -37,16 +37,11 @@ def test_panels_spec():
     assert panels("A+B, C") == [["A", "B"], ["C"]] and panels(",") == []
 
 
-def test_overlay_and_value_names(hil, tmp_path, short_frames, monkeypatch):
-    import matplotlib.figure
-    figures = []
-    original = matplotlib.figure.Figure.savefig
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
-                        lambda self, *a, **k: figures.append(self) or original(self, *a, **k))
+def test_overlay_and_value_names(hil, tmp_path, short_frames, saved_figures):
     trace = write(tmp_path / "t.log", short_frames)
     r = hil("plot", trace, "--signals", "TargetSpeed+VehicleSpeed,GearActual", "--out", tmp_path / "o.png")
     assert r.code == 0, r.err
-    (fig,) = figures
+    (fig,) = saved_figures
     speed, gear = [ax for ax in fig.axes]
     assert [line.get_label() for line in speed.get_lines()] == ["DRIVER_Status.TargetSpeed", "VDS_Status.VehicleSpeed"]
     assert speed.get_legend() is not None
@@ -58,43 +53,32 @@ def test_overlay_and_value_names(hil, tmp_path, short_frames, monkeypatch):
 EPOCH_S = 1_798_086_713.203249
 
 
-@pytest.fixture
-def figures(monkeypatch):
-    """The figures ``hil plot`` saves, kept for their artists."""
-    import matplotlib.figure
-    saved = []
-    original = matplotlib.figure.Figure.savefig
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
-                        lambda self, *a, **k: saved.append(self) or original(self, *a, **k))
-    return saved
-
-
 def _shifted(frames, by_s: float):
     return [can.Message(timestamp=m.timestamp + by_s, arbitration_id=m.arbitration_id, data=m.data,
                         is_extended_id=m.is_extended_id) for m in frames]
 
 
-def test_time_is_from_the_trace_start(hil, tmp_path, short_frames, figures):
+def test_time_is_from_the_trace_start(hil, tmp_path, short_frames, saved_figures):
     """A real-time trace is stamped in epoch seconds: the x axis starts at its first frame, not at 1970."""
     signals = "EngineTorqueReq,VehicleSpeed"
     for name, frames in (("virtual.log", short_frames), ("epoch.log", _shifted(short_frames, EPOCH_S))):
         r = hil("plot", write(tmp_path / name, frames), "--signals", signals, "--out", tmp_path / f"{name}.png")
         assert r.code == 0, r.err
-    virtual, epoch = ([line.get_xdata() for ax in fig.axes for line in ax.get_lines()] for fig in figures)
+    virtual, epoch = ([line.get_xdata() for ax in fig.axes for line in ax.get_lines()] for fig in saved_figures)
     assert epoch[0][0] == 0.0  # HVSC_EngineCmd: the trace's first frame
     assert 0 < epoch[1][0] < 0.01 and max(x[-1] for x in epoch) == pytest.approx(3.0, abs=1e-5)
     for a, b in zip(virtual, epoch):
         assert a == pytest.approx(b, abs=1e-5)
-    assert "2026-12-24 04:31:53.203 UTC" in figures[1].axes[-1].get_xlabel()
+    assert "2026-12-24 04:31:53.203 UTC" in saved_figures[1].axes[-1].get_xlabel()
 
 
-def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, figures):
+def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, saved_figures):
     """Value tables and integer scalings hold their value to the next frame; enums are named on the y axis."""
     trace = write(tmp_path / "t.log", short_frames)
     r = hil("plot", trace, "--signals", "VehicleSpeed,GearActual,WheelForce,EngineState,DiagCode",
             "--out", tmp_path / "o.png")
     assert r.code == 0, r.err
-    speed, gear, force, state, diag = [ax.get_lines()[0] for ax in figures[0].axes]
+    speed, gear, force, state, diag = [ax.get_lines()[0] for ax in saved_figures[0].axes]
     assert speed.get_drawstyle() == "default"
     assert gear.get_drawstyle() == force.get_drawstyle() == state.get_drawstyle() == "steps-post"
     ticks = {t.get_text(): v for t, v in zip(state.axes.get_yticklabels(), state.axes.get_yticks())}
@@ -104,7 +88,7 @@ def test_integer_and_enum_signals_are_steps(hil, tmp_path, short_frames, figures
         assert all(float(v).is_integer() for v in line.axes.get_yticks()), line.get_label()
 
 
-def test_a_single_sample_is_a_marker(hil, tmp_path, short_frames, figures):
+def test_a_single_sample_is_a_marker(hil, tmp_path, short_frames, saved_figures):
     """A message seen once (a node that left, an event) is a dot, not an empty panel."""
     tcm = 0xC0  # TCM_Status
     first = next(i for i, m in enumerate(short_frames) if m.arbitration_id == tcm)
@@ -112,7 +96,7 @@ def test_a_single_sample_is_a_marker(hil, tmp_path, short_frames, figures):
     r = hil("plot", write(tmp_path / "t.log", frames), "--signals", "GearActual,VehicleSpeed",
             "--out", tmp_path / "o.png")
     assert r.code == 0, r.err
-    gear, speed = [ax.get_lines()[0] for ax in figures[0].axes]
+    gear, speed = [ax.get_lines()[0] for ax in saved_figures[0].axes]
     assert len(gear.get_xdata()) == 1 and gear.get_marker() == "o"
     assert len(speed.get_xdata()) > 1 and speed.get_marker() in ("None", "", None)
 
@@ -128,12 +112,12 @@ def test_value_names_shown_are_the_run_from_the_lowest_and_those_taken():
     assert sorted(shown_names(gear, [1.0, 15.0])) == [*range(7), 15]
 
 
-def test_an_overlay_of_two_value_tables_names_each_value_by_both(hil, tmp_path, short_frames, figures):
+def test_an_overlay_of_two_value_tables_names_each_value_by_both(hil, tmp_path, short_frames, saved_figures):
     """EngineState (2 Idle, 3 Running) over HvscState (1 Ready, 2 Degraded, 3 SafeState): a tick names
     the value in each table, not in the last one read."""
     r = hil("plot", write(tmp_path / "t.log", short_frames), "--signals", "EngineState+HvscState",
             "--out", tmp_path / "o.png")
     assert r.code == 0, r.err
-    ax = figures[0].axes[0]
+    ax = saved_figures[0].axes[0]
     ticks = {v: t.get_text() for t, v in zip(ax.get_yticklabels(), ax.get_yticks())}
     assert ticks[2] == "Idle / Degraded" and ticks[3] == "Running / SafeState" and ticks[1] == "Cranking / Ready"
